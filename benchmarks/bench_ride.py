@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """Speed and accuracy benchmark of the Exudyn 7-DOF ride model (``make bench``).
 
-For each bundled event the Exudyn model is run through ``rh_exudyn.simulation.run``
+For each bundled event the Exudyn model is run through ``rh_exudyn.sim.simulation.run``
 (road generation, enveloping, model build, solve and the full TimeHistory with every
 link force), one warm-up and then the median of ``--repeat`` runs, and compared in the
 same process with independent hand-written implementations of the same equations
@@ -35,8 +35,10 @@ sys.path.insert(0, str(HERE))
 
 import hand_models as hm  # noqa: E402
 
-from rh_exudyn import io, model, simulation  # noqa: E402
-from rh_exudyn.resolve import resolve  # noqa: E402
+from rh_exudyn.files import io
+from rh_exudyn.sim import model
+from rh_exudyn.sim import simulation  # noqa: E402
+from rh_exudyn.files.resolve import resolve  # noqa: E402
 
 EVENTS = ("belgian_blocks", "cats_eyes", "potholes", "cross_ditch", "iso8608_class_c")
 

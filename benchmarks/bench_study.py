@@ -50,10 +50,10 @@ def timed_study(study: Path, executor: str, workers: int | None) -> tuple[float,
 
 def memory_profile(runs: int) -> list[tuple[int, float]]:
     """RSS of one process after 0, runs/4, ... runs evaluations of the bundled vehicle."""
-    from rh_exudyn import ride
-    from rh_exudyn.evaluate import evaluate_ballast, load_events
-    from rh_exudyn.io import load_vehicle
-    from rh_exudyn.scoring import load_targets
+    from rh_exudyn.metrics import ride
+    from rh_exudyn.study.evaluate import evaluate_ballast, load_events
+    from rh_exudyn.files.io import load_vehicle
+    from rh_exudyn.metrics.scoring import load_targets
 
     vehicle = load_vehicle(ROOT / "vehicles" / "compact_hatchback.yaml")
     events = load_events(ROOT / "scenarios")
@@ -84,7 +84,7 @@ def main() -> int:
     print(f"  serial:                                  {t_ser:8.1f} s wall")
     print(f"  speed-up {speedup:.2f}x, parallel efficiency {100 * speedup / workers:.0f} % "
           "(includes the serial surface fit, optimum and confirmation)")
-    from rh_exudyn.study import load_study
+    from rh_exudyn.study.pipeline import load_study
 
     n = runs + 2 * len(load_study(study).noise_levels)
     print(f"  {n} evaluations ({runs} batch runs + confirmation of baseline and optimum): "

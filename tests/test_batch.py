@@ -18,7 +18,7 @@ import yaml
 
 from rh_exudyn.cli import main
 from rh_exudyn.cli.doe import execute
-from rh_exudyn.study import load_study
+from rh_exudyn.study.pipeline import load_study
 
 DATA = Path(__file__).resolve().parent / "data" / "mini"
 STUDY = DATA / "study.yaml"

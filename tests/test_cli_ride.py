@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from conftest import BALLASTS, SCENARIOS, VEHICLE, assert_one_line_error
-from rh_exudyn import model
+from rh_exudyn.sim import model
 from rh_exudyn.errors import SimulationError
 from rh_exudyn.units import G
 

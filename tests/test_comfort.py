@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.comfort (ISO 2631-1 comfort processing) and ``rh-exudyn comfort``."""
+"""Tests of rh_exudyn.metrics.comfort (ISO 2631-1 comfort processing) and ``rh-exudyn comfort``."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from rh_exudyn import comfort as cf
+from rh_exudyn.metrics import comfort as cf
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
 

@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.doe: fractional factorials, their checks, crossing, randomising."""
+"""Tests of rh_exudyn.study.doe: fractional factorials, their checks, crossing, randomising."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from rh_exudyn import doe
+from rh_exudyn.study import doe
 from rh_exudyn.errors import SpecError
 
 

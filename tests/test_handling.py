@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.handling (analytic handling metrics) and ``rh-exudyn handling``.
+"""Tests of rh_exudyn.metrics.handling (analytic handling metrics) and ``rh-exudyn handling``.
 
 References: closed forms written out by hand in each test from the fixture's numbers;
 the linear steady-state equations solved by ``numpy.linalg.solve``; the state-space
@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize, signal
 
-from rh_exudyn import handling as hd
+from rh_exudyn.metrics import handling as hd
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
-from rh_exudyn.io import load_vehicle
-from rh_exudyn.resolve import resolve
-from rh_exudyn.spec import (
+from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.files.resolve import resolve
+from rh_exudyn.files.spec import (
     Axle,
     AxleCompliance,
     Ballast,

@@ -1,4 +1,4 @@
-"""Tests of the strict loader (rh_exudyn.io), unit parsing (rh_exudyn.units) and the
+"""Tests of the strict loader (rh_exudyn.files.io), unit parsing (rh_exudyn.units) and the
 bad-input contract of the library: every bad vehicle, scenario or road CSV raises a
 SpecError naming the file and the key path, with what was expected and what was found."""
 
@@ -9,9 +9,12 @@ import math
 import pytest
 
 from conftest import SCENARIOS, VEHICLE
-from rh_exudyn import io, road, simulation, units
+from rh_exudyn.files import io
+from rh_exudyn.sim import road
+from rh_exudyn.sim import simulation
+from rh_exudyn import units
 from rh_exudyn.errors import SpecError
-from rh_exudyn.resolve import resolve
+from rh_exudyn.files.resolve import resolve
 
 PSI = 6894.757293168361  # Pa per psi (NIST: 1 lbf/in^2 = 6894.757 Pa)
 

@@ -1,4 +1,4 @@
-"""The Exudyn 7-DOF model against the analytic linear oracle :mod:`rh_exudyn.linear`.
+"""The Exudyn 7-DOF model against the analytic linear oracle :mod:`rh_exudyn.sim.linear`.
 
 ``linear`` builds M, K and C by hand from the ResolvedVehicle's parameters with the
 exact rigid-body kinematics of Exudyn's ``NodeRigidBodyRxyz`` (yaw locked) linearised
@@ -21,10 +21,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from rh_exudyn import linear, model
-from rh_exudyn.io import load_vehicle
-from rh_exudyn.resolve import resolve
-from rh_exudyn.spec import Ballast, Curve, PointMass
+from rh_exudyn.sim import linear
+from rh_exudyn.sim import model
+from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.files.resolve import resolve
+from rh_exudyn.files.spec import Ballast, Curve, PointMass
 
 import reference_model as ref
 

@@ -37,9 +37,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from rh_exudyn import model, road
-from rh_exudyn.io import load_vehicle
-from rh_exudyn.resolve import resolve
+from rh_exudyn.sim import model
+from rh_exudyn.sim import road
+from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.files.resolve import resolve
 
 import reference_model as ref
 

@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.optimize and of the ``rh-exudyn rsm`` / ``optimise`` commands."""
+"""Tests of rh_exudyn.study.optimize and of the ``rh-exudyn rsm`` / ``optimise`` commands."""
 
 from __future__ import annotations
 
@@ -10,7 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from rh_exudyn import doe, optimize, rsm
+from rh_exudyn.study import doe
+from rh_exudyn.study import optimize
+from rh_exudyn.study import rsm
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
 
@@ -215,7 +217,7 @@ def test_cli_too_few_rows(tmp_path, capsys):
 def test_direct_search_respects_budget_and_improves():
     # a smooth concave function with its maximum inside the box at (0.3, -0.5): the
     # closed-form optimum is the reference; the search must not exceed its budget
-    from rh_exudyn.optimize import direct_search
+    from rh_exudyn.study.optimize import direct_search
 
     calls = []
 

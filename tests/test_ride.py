@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 import yaml
 
-from rh_exudyn import ride, simulation
-from rh_exudyn.calibrate import calibrate
+from rh_exudyn.metrics import ride
+from rh_exudyn.sim import simulation
+from rh_exudyn.study.calibrate import calibrate
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
-from rh_exudyn.io import load_scenario, load_vehicle
+from rh_exudyn.files.io import load_scenario, load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]
 VEHICLE = ROOT / "vehicles" / "compact_hatchback.yaml"

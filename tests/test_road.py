@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.road: generators, ISO 8608 statistics, enveloping, wheel inputs, CSV."""
+"""Tests of rh_exudyn.sim.road: generators, ISO 8608 statistics, enveloping, wheel inputs, CSV."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import signal
 
-from rh_exudyn import road
+from rh_exudyn.sim import road
 from rh_exudyn.errors import SpecError
-from rh_exudyn.road import RoadProfile
+from rh_exudyn.sim.road import RoadProfile
 from rh_exudyn.units import UNITS
 
 V40 = 40 / 3.6   # m/s

@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.rsm: planted surfaces, elimination, Lenth, PRESS, curvature."""
+"""Tests of rh_exudyn.study.rsm: planted surfaces, elimination, Lenth, PRESS, curvature."""
 
 from __future__ import annotations
 
@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from rh_exudyn import doe, rsm
+from rh_exudyn.study import doe
+from rh_exudyn.study import rsm
 from rh_exudyn.errors import SpecError
 
 

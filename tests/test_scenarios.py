@@ -10,9 +10,11 @@ import numpy as np
 import pytest
 
 from conftest import BALLASTS, SCENARIOS, VEHICLE
-from rh_exudyn import io, model, simulation
-from rh_exudyn.model import column_names
-from rh_exudyn.resolve import resolve
+from rh_exudyn.files import io
+from rh_exudyn.sim import model
+from rh_exudyn.sim import simulation
+from rh_exudyn.sim.model import column_names
+from rh_exudyn.files.resolve import resolve
 
 CORNERS = ("FL", "FR", "RL", "RR")
 

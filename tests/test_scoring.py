@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.scoring: normalisation shapes, balance factor, aggregations,
+"""Tests of rh_exudyn.metrics.scoring: normalisation shapes, balance factor, aggregations,
 eqs. (11)-(13) and the targets file.
 
 References: the shapes' breakpoints by definition (figures 8-10), hand arithmetic, and
@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rh_exudyn import scoring as sc
+from rh_exudyn.metrics import scoring as sc
 from rh_exudyn.errors import SpecError
-from rh_exudyn.handling import handling_metrics
-from rh_exudyn.io import load_vehicle
+from rh_exudyn.metrics.handling import handling_metrics
+from rh_exudyn.files.io import load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGETS = ROOT / "vehicles" / "targets.yaml"

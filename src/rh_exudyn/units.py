@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import re
 
-from .errors import SpecError
+from rh_exudyn.errors import SpecError
 
 G = 9.80665  # m/s^2, standard gravity
 PSI = 6894.757293168361  # Pa per psi

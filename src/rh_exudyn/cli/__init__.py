@@ -15,7 +15,7 @@ import importlib
 import pkgutil
 import sys
 
-from ..errors import SimulationError, SpecError
+from rh_exudyn.errors import SimulationError, SpecError
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -31,7 +31,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the top-level parser with every command module of this package."""
-    from .. import __version__
+    from rh_exudyn import __version__
 
     parser = _Parser(prog="rh-exudyn", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"rh-exudyn {__version__}")

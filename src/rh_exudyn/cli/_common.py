@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import SpecError
+from rh_exudyn.errors import SpecError
 
 
 def to_jsonable(obj):

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..calibrate import calibrate
-from ..errors import SpecError
-from ..ride import load_grading, write_grading
-from ._common import dumps
+from rh_exudyn.study.calibrate import calibrate
+from rh_exudyn.errors import SpecError
+from rh_exudyn.metrics.ride import load_grading, write_grading
+from rh_exudyn.cli._common import dumps
 
 
 def register(sub) -> None:

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..comfort import WEIGHTINGS, ComfortResult, comfort_metrics
-from ..errors import SpecError
-from ._common import dumps
+from rh_exudyn.metrics.comfort import WEIGHTINGS, ComfortResult, comfort_metrics
+from rh_exudyn.errors import SpecError
+from rh_exudyn.cli._common import dumps
 
 TIME_COLUMN = "t"
 #: Column preferred when --column is not given: the model's seat vertical acceleration.

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import csv
 
-from ..study import crossed_design, design_record, inner_design, load_study
-from ._common import dumps
+from rh_exudyn.study.pipeline import crossed_design, design_record, inner_design, load_study
+from rh_exudyn.cli._common import dumps
 
 
 def register(sub) -> None:

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import sys
 
-from ..batch import EXECUTORS
-from ..study import execute, load_study
+from rh_exudyn.study.batch import EXECUTORS
+from rh_exudyn.study.pipeline import execute, load_study
 
 
 def register(sub) -> None:

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from .. import ride
-from ..evaluate import bundled_dir, evaluate, load_events
-from ..io import load_vehicle
-from ..scoring import load_targets
-from ._common import dumps
+from rh_exudyn.metrics import ride
+from rh_exudyn.study.evaluate import evaluate, load_events
+from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.metrics.scoring import load_targets
+from rh_exudyn.cli._common import dumps
 
 
 def register(sub) -> None:
@@ -26,7 +26,7 @@ def run(args) -> int:
     vehicle = load_vehicle(args.vehicle)
     for b in args.ballast or []:
         vehicle.ballast(b)
-    targets = load_targets(args.targets or bundled_dir("vehicles") / "targets.yaml")
+    targets = load_targets(args.targets)
     grading = ride.load_grading(args.grading)
     events = load_events(args.scenarios)
     result = evaluate(vehicle, events, grading, targets, args.ballast)

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from .. import simulation
-from ..evaluate import load_events
-from ..io import load_vehicle
-from ._common import dumps
+from rh_exudyn.sim import simulation
+from rh_exudyn.study.evaluate import load_events
+from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.cli._common import dumps
 
 
 def register(sub) -> None:

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..handling import BUDGET_TERMS, HandlingMetrics, handling_metrics
-from ..io import load_vehicle
-from ..units import DEG, G
-from ._common import atomic_output_dir, dumps
+from rh_exudyn.metrics.handling import BUDGET_TERMS, HandlingMetrics, handling_metrics
+from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.units import DEG, G
+from rh_exudyn.cli._common import atomic_output_dir, dumps
 
 
 def register(subparsers) -> None:

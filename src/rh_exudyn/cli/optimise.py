@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..doe import NOISE_FACTOR
-from ..errors import SpecError
-from ._common import dumps
-from .rsm import add_fit_arguments, fit, format_surface, read_results, rows_line, surface_json
+from rh_exudyn.study.doe import NOISE_FACTOR
+from rh_exudyn.errors import SpecError
+from rh_exudyn.cli._common import dumps
+from rh_exudyn.cli.rsm import add_fit_arguments, fit, format_surface, read_results, rows_line, surface_json
 
 ROBUST = ("mean", "worst", "mean-kstd")
 
@@ -56,7 +56,7 @@ def confirmation(results_path: Path, coded: dict, response: str) -> dict:
     noise level of the study named in the batch's manifest."""
     import json
 
-    from ..study import confirm, load_context, load_study
+    from rh_exudyn.study.pipeline import confirm, load_context, load_study
 
     man = results_path.parent / "manifest.json"
     if not man.is_file():
@@ -77,7 +77,7 @@ def confirmation(results_path: Path, coded: dict, response: str) -> dict:
 
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
-    from ..optimize import evaluate, format_table6, maximise, noise_table
+    from rh_exudyn.study.optimize import evaluate, format_table6, maximise, noise_table
 
     table = read_results(Path(args.file), args.response, args.factors)
     surface = fit(table, args.alpha)

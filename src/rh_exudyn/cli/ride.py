@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from .. import ride as ride_features
-from .. import simulation
-from ..errors import SpecError
-from ..io import load_scenario, load_vehicle
-from ..units import DEG
-from ._common import atomic_output_dir, dumps
+from rh_exudyn.metrics import ride as ride_features
+from rh_exudyn.sim import simulation
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.io import load_scenario, load_vehicle
+from rh_exudyn.units import DEG
+from rh_exudyn.cli._common import atomic_output_dir, dumps
 
 _ENVELOPING = {"on": None, "off": "none", "tandem": "tandem", "moving_average": "moving_average", "none": "none"}
 

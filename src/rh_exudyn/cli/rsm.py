@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..doe import CODED_PREFIX, RESPONSE, STATUS_COLUMN
-from ..rsm import ResultsTable, fit, read_results
-from ._common import dumps
+from rh_exudyn.study.doe import CODED_PREFIX, RESPONSE, STATUS_COLUMN
+from rh_exudyn.study.rsm import ResultsTable, fit, read_results
+from rh_exudyn.cli._common import dumps
 
 
 def register(subparsers) -> None:
@@ -101,7 +101,7 @@ def rows_line(table: ResultsTable) -> str:
 
 def format_surface(surface) -> str:
     """Table 4, Table 5, curvature and the elimination steps as text."""
-    from ..rsm import format_table4, format_table5
+    from rh_exudyn.study.rsm import format_table4, format_table5
 
     parts = [format_table4(surface), "", format_table5(surface)]
     c = surface.curvature

@@ -10,14 +10,14 @@ from __future__ import annotations
 from pathlib import Path
 
 
-from .. import report
-from ..optimize import format_table6
-from ..rsm import format_table4, format_table5, table4
-from ..errors import SpecError
-from ..study import inner_design, load_study, run_study
-from ._common import dumps
-from .doe import add_batch_arguments
-from .rsm import surface_json
+from rh_exudyn.report import plots as report
+from rh_exudyn.study.optimize import format_table6
+from rh_exudyn.study.rsm import format_table4, format_table5, table4
+from rh_exudyn.errors import SpecError
+from rh_exudyn.study.pipeline import inner_design, load_study, run_study
+from rh_exudyn.cli._common import dumps
+from rh_exudyn.cli.doe import add_batch_arguments
+from rh_exudyn.cli.rsm import surface_json
 
 
 def register(sub) -> None:

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from ..io import load_vehicle
-from ..resolve import resolve
-from ..spec import CORNERS
-from ._common import dumps
+from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.files.resolve import resolve
+from rh_exudyn.files.spec import CORNERS
+from rh_exudyn.cli._common import dumps
 
 
 def register(sub) -> None:
@@ -20,7 +20,7 @@ def register(sub) -> None:
 
 def resolved_dict(rv) -> dict:
     """The resolved model as plain data (SI; keys documented in docs/vehicle.md)."""
-    from ..model import natural_frequencies
+    from rh_exudyn.sim.model import natural_frequencies
 
     corners = {}
     bump, rebound, tyre_load, travel = rv.bump_clearance, rv.rebound_clearance, rv.static_tyre_load, rv.static_travel

@@ -7,7 +7,7 @@ features of its own event to a 0-10 grade::
     grade_m = clip(w0_m + sum_j W[m, j] * feature_mj, 0, 10)     (higher is better)
 
 and ``f(ride)`` aggregates the four grades with the ride weights of the programme's
-targets file (:mod:`rh_exudyn.scoring`, where the balance factor and the combination
+targets file (:mod:`rh_exudyn.metrics.scoring`, where the balance factor and the combination
 with handling live).
 """
 
@@ -21,10 +21,11 @@ from pathlib import Path
 import numpy as np
 from scipy import signal
 
-from . import comfort
-from .errors import SpecError
-from .io import Node, dump_yaml, load_yaml
-from .spec import RIDE_METRICS
+from rh_exudyn.metrics import comfort
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.bundled import DEFAULT_GRADING, locate
+from rh_exudyn.files.io import Node, dump_yaml, load_yaml
+from rh_exudyn.files.spec import RIDE_METRICS
 
 GRADING_SCHEMA = "rh-exudyn/ride-grading"
 
@@ -74,7 +75,7 @@ def features(history, static_spring_force) -> dict:
 
     Parameters
     ----------
-    history : rh_exudyn.model.TimeHistory
+    history : rh_exudyn.sim.model.TimeHistory
         Time histories of the run.
     static_spring_force : array_like, shape (4,)
         Static spring force per corner (N), removed from the spring force.
@@ -221,15 +222,9 @@ class Grading:
         return {name: self.metrics[name].grade(feats) for name, feats in features_by_metric.items()}
 
 
-def default_grading_path() -> Path:
-    """The bundled grading file ``scenarios/ride_grading.yaml``."""
-    here = Path(__file__).resolve().parents[2] / "scenarios" / "ride_grading.yaml"
-    return here if here.is_file() else Path("scenarios") / "ride_grading.yaml"
-
-
 def load_grading(path: str | os.PathLike | None = None) -> Grading:
     """Read a grading file (``schema: rh-exudyn/ride-grading``), strictly."""
-    path = str(path or default_grading_path())
+    path = str(locate(path or DEFAULT_GRADING, "grading"))
     top = Node(load_yaml(path), path)
     schema = top.raw("schema")
     if schema != GRADING_SCHEMA:
@@ -286,7 +281,7 @@ def static_spring_force(rv) -> np.ndarray:
 
 
 def event_features(ride) -> dict:
-    """Features of a finished :class:`rh_exudyn.simulation.RideRun`."""
+    """Features of a finished :class:`rh_exudyn.sim.simulation.RideRun`."""
     return features(ride.history, static_spring_force(ride.vehicle))
 
 

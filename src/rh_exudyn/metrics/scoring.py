@@ -21,8 +21,9 @@ from typing import Mapping
 
 import numpy as np
 
-from .errors import SpecError
-from .io import Node, load_yaml
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.bundled import DEFAULT_TARGETS, locate
+from rh_exudyn.files.io import Node, load_yaml
 
 __all__ = [
     "AGGREGATIONS",
@@ -49,7 +50,7 @@ SHAPES = ("nominal", "higher", "lower")
 AGGREGATIONS = ("weighted_mean", "derringer_suich")
 DEFAULT_BALANCE_CONSTANT = 2.0
 
-#: The five handling metrics of eq. (12), keyed as :mod:`rh_exudyn.handling` reports them,
+#: The five handling metrics of eq. (12), keyed as :mod:`rh_exudyn.metrics.handling` reports them,
 #: with their reporting unit.
 HANDLING_METRICS = MappingProxyType({
     "roll_gradient_deg_per_g": "deg/g",
@@ -368,13 +369,13 @@ def _metric_target(node: Node, name: str) -> MetricTarget:
     return MetricTarget(name=name, shape=shape, target=target, weight=weight, **kw)
 
 
-def load_targets(path: str | os.PathLike) -> Targets:
+def load_targets(path: str | os.PathLike | None = None) -> Targets:
     """Read and validate a targets file (``schema: rh-exudyn/targets``, version 1).
 
     Unknown or missing keys, wrong shapes, non-numeric values and zero-score points on
     the wrong side of the target raise :class:`SpecError` naming the file and the key.
     """
-    path = str(path)
+    path = str(locate(path or DEFAULT_TARGETS, "targets"))
     top = Node(load_yaml(path), path)
     found = top.raw("schema")
     if found != TARGETS_SCHEMA:

@@ -32,8 +32,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
-from .errors import SpecError
-from .rsm import Surface, parse_term
+from rh_exudyn.errors import SpecError
+from rh_exudyn.study.rsm import Surface, parse_term
 
 ROBUST_MODES = ("mean", "worst", "mean-kstd")
 #: Up to this many controlled factors every vertex of the box is evaluated.

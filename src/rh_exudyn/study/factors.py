@@ -1,7 +1,7 @@
 """Design factors: the one place where a DOE touches vehicle parameters.
 
 A factor has a name (``x1``), natural low/high values in SI and the vehicle
-parameter it sets, given as a dotted path into the :class:`~rh_exudyn.spec.Vehicle`
+parameter it sets, given as a dotted path into the :class:`~rh_exudyn.files.spec.Vehicle`
 dataclasses (``rear.anti_roll.added_wheel_rate``, ``front.tyre.pressure``...).
 DOE, RSM and optimisation work in coded units ``c`` in [-1, 1]; the natural value
 is ``mid + c * half_range`` and reaches the vehicle only through :func:`apply`.
@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SpecError
-from .spec import Vehicle
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.spec import Vehicle
 
 MODES = ("set", "relative")
 #: parameters that may be zero (others must stay > 0) and those that may be negative

@@ -13,9 +13,10 @@ from pathlib import Path
 
 import yaml
 
-from . import units
-from .errors import SpecError
-from .spec import (
+from rh_exudyn import units
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.bundled import locate
+from rh_exudyn.files.spec import (
     RIDE_METRICS,
     AntiRollBar,
     Axle,
@@ -274,8 +275,8 @@ def _curve(node: Node, name: str, x_dim: str, x_key: str, what: str) -> Curve:
 # vehicle
 # --------------------------------------------------------------------------------------
 def load_vehicle(path: str | os.PathLike) -> Vehicle:
-    """Read and validate a vehicle file (``schema: rh-exudyn/vehicle``)."""
-    path = str(path)
+    """Read and validate a vehicle file (``schema: rh-exudyn/vehicle``); a bare name is a bundled one."""
+    path = str(locate(path, "vehicle"))
     top = Node(load_yaml(path), path)
     _header(top, VEHICLE_SCHEMA)
     name = top.string("name")
@@ -513,9 +514,9 @@ MIN_STEPS = 100
 
 def load_scenario(path: str | os.PathLike) -> Scenario:
     """Read and validate a scenario file (``schema: rh-exudyn/scenario``)."""
-    from .road import GENERATORS
+    from rh_exudyn.sim.road import GENERATORS
 
-    path = str(path)
+    path = str(locate(path, "scenario"))
     top = Node(load_yaml(path), path)
     _header(top, SCENARIO_SCHEMA)
     name = top.string("name")
@@ -551,7 +552,7 @@ def load_scenario(path: str | os.PathLike) -> Scenario:
 
 def road_params(node: Node, kind: str, seed: int, base_dir: str = "") -> dict:
     """Validate a road section's keys against the generator's declared parameters."""
-    from .road import GENERATORS, REQUIRED
+    from rh_exudyn.sim.road import GENERATORS, REQUIRED
 
     gen = GENERATORS[kind]
     out = {}

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from .errors import SpecError
-from .spec import CORNERS, Curve, Vehicle
-from .units import G
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.spec import CORNERS, Curve, Vehicle
+from rh_exudyn.units import G
 
 
 @dataclass(frozen=True)

@@ -35,8 +35,8 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from .errors import SpecError
-from .units import UNITS, parse_quantity
+from rh_exudyn.errors import SpecError
+from rh_exudyn.units import UNITS, parse_quantity
 
 __all__ = [
     "RoadProfile", "belgian_blocks", "cats_eyes", "potholes", "cross_ditch", "iso8608",

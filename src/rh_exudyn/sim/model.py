@@ -15,7 +15,7 @@ end time, through named symbolic parameters.
 
 Every run builds a fresh ``SystemContainer`` (safe in a process pool), writes no
 solution files and stores sensors in memory at every time step.  Link forces in the
-outputs are the same laws (``rh_exudyn.resolve.corner_forces``) evaluated on the
+outputs are the same laws (``rh_exudyn.files.resolve.corner_forces``) evaluated on the
 sensed states.
 """
 
@@ -31,9 +31,9 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
-from .errors import SimulationError
-from .resolve import ResolvedVehicle, corner_forces, static_equilibrium
-from .spec import CORNERS, Curve
+from rh_exudyn.errors import SimulationError
+from rh_exudyn.files.resolve import ResolvedVehicle, corner_forces, static_equilibrium
+from rh_exudyn.files.spec import CORNERS, Curve
 
 _esym = exu.symbolic
 _ids = itertools.count()

@@ -3,7 +3,7 @@
 All values are SI (m, kg, s, N, rad, Pa).  Positions are in the *vehicle frame*:
 origin on the ground below the centre of the front axle, x forward, y left, z up
 (ISO 8855), so the rear axle stands at ``x = -wheelbase`` and the kerb CG at
-``x = -cg_to_front_axle``.  Objects are built by :mod:`rh_exudyn.io` (which validates
+``x = -cg_to_front_axle``.  Objects are built by :mod:`rh_exudyn.files.io` (which validates
 them) or directly in code; variants come from :func:`dataclasses.replace`.
 """
 
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import SpecError
+from rh_exudyn.errors import SpecError
 
 CORNERS = ("FL", "FR", "RL", "RR")
 AXLES = ("front", "rear")
@@ -360,7 +360,7 @@ class Scenario:
     """A road event: what the car drives over, how fast, for how long, at which step.
 
     ``speed`` (m/s), ``duration`` (s, simulated time), ``time_step`` (s), ``seed``;
-    ``road_kind`` and ``road_params`` (SI, as accepted by ``rh_exudyn.road.generate``);
+    ``road_kind`` and ``road_params`` (SI, as accepted by ``rh_exudyn.sim.road.generate``);
     ``enveloping``: tyre enveloping method (``"tandem"``, ``"moving_average"``, ``"none"``);
     ``ride_metric``: which ride grade this event feeds (``harshness`` ...), or ``""``.
     """

@@ -41,8 +41,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from .doe import CODED_PREFIX, NATURAL_PREFIX, RESPONSE, STATUS_COLUMN
-from .errors import SpecError
+from rh_exudyn.study.doe import CODED_PREFIX, NATURAL_PREFIX, RESPONSE, STATUS_COLUMN
+from rh_exudyn.errors import SpecError
 
 INTERCEPT = "Intercept"
 

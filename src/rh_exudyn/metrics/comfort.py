@@ -25,7 +25,7 @@ from typing import Mapping
 import numpy as np
 from scipy import fft as sp_fft
 
-from .errors import SpecError
+from rh_exudyn.errors import SpecError
 
 __all__ = [
     "COMFORT_BOUNDARIES",

@@ -1,8 +1,8 @@
 """Analytic handling metrics (METHOD section 4, paper section 2.2), per ballast.
 
-This module owns the handling side of the study: from a :class:`~rh_exudyn.spec.Vehicle`
+This module owns the handling side of the study: from a :class:`~rh_exudyn.files.spec.Vehicle`
 (tyre tables, compliances, steering, test conditions) and the
-:class:`~rh_exudyn.resolve.ResolvedVehicle` of one ballast (masses, CG, inertia, wheel
+:class:`~rh_exudyn.files.resolve.ResolvedVehicle` of one ballast (masses, CG, inertia, wheel
 rates, wheel-referred damper curves, static tyre loads) it computes
 
 * the roll gradient, eq. (4), and its variant with gravity's overturning moment;
@@ -22,7 +22,7 @@ written down in ``docs/handling.md``.
 
 Sign conventions: ISO 8855 (x forward, y left, z up); a left turn has ``a_y > 0``; the
 body rolls out of the turn; a steer angle of the compliance model is positive *out of
-the turn* (:class:`~rh_exudyn.spec.AxleCompliance`); ``a`` is the CG-to-front-axle and
+the turn* (:class:`~rh_exudyn.files.spec.AxleCompliance`); ``a`` is the CG-to-front-axle and
 ``b`` the CG-to-rear-axle distance (the paper writes ``b`` and ``c``).  Cornering
 stiffnesses are per tyre unless a name says ``axle``.
 """
@@ -36,10 +36,10 @@ from typing import Mapping
 import numpy as np
 from scipy import optimize
 
-from .errors import SpecError
-from .resolve import ResolvedVehicle, resolve
-from .spec import Axle, Curve, Vehicle
-from .units import DEG, G
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.resolve import ResolvedVehicle, resolve
+from rh_exudyn.files.spec import Axle, Curve, Vehicle
+from rh_exudyn.units import DEG, G
 
 __all__ = [
     "AxleTyreState",
@@ -364,7 +364,7 @@ def equivalent_damping(curve: Curve, velocity_amplitude: float = DAMPER_REFERENC
     ----------
     curve : Curve
         x: extension velocity (m/s, > 0 rebound), y: force (N, > 0 tension), as
-        :meth:`rh_exudyn.spec.Damper.wheel_curve` returns at the wheel.
+        :meth:`rh_exudyn.files.spec.Damper.wheel_curve` returns at the wheel.
     velocity_amplitude : float
         V (m/s), > 0.
     """

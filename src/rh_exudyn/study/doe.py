@@ -18,7 +18,7 @@ Letters.  Factor ``i`` (0-based, in the order of ``names``) is written with lett
 Montgomery's tables, because ``I`` is the identity column.  Generators and words of the
 defining relation are written with these letters (``{"G": "ABCD"}``, ``"ABCDG"``);
 effect names in alias chains use factor names joined with ``":"`` (``"x1:x2"``), the
-same names as the response-surface terms of :mod:`rh_exudyn.rsm`.
+same names as the response-surface terms of :mod:`rh_exudyn.study.rsm`.
 
 Results-CSV column convention (read by ``rh-exudyn rsm`` / ``optimise``): one row per
 run; ``coded_<factor>`` the coded level of each factor (``coded_ballast`` for the noise
@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import SpecError
+from rh_exudyn.errors import SpecError
 
 #: Letters of factors 0, 1, 2, ... (``I`` is skipped: it denotes the identity).
 LETTERS = "ABCDEFGHJKLMNOPQRSTUVWXYZ"

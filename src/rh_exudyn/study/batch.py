@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from .errors import SimulationError, SpecError
+from rh_exudyn import __version__
+from rh_exudyn.errors import SimulationError, SpecError
 
 STATUS_OK = "ok"
 STATUS_FAILED = "failed"
@@ -70,8 +70,8 @@ def columns(factor_names, noise_name: str, response_names) -> list[str]:
 
 def run_task(ctx: Context, task: Task) -> dict:
     """Evaluate one task; never raises for a bad run (the row says why)."""
-    from .evaluate import evaluate_ballast
-    from .factors import apply
+    from rh_exudyn.study.evaluate import evaluate_ballast
+    from rh_exudyn.study.factors import apply
 
     start = time.perf_counter()
     row = {"run_id": task.run_id, "std_order": task.std_order, "noise_level": task.noise_level,
@@ -191,7 +191,7 @@ def manifest(inputs: dict[str, str], design: dict, seeds: dict) -> dict:
     """Provenance record of a batch."""
     import scipy
 
-    from .model import exudyn_version
+    from rh_exudyn.sim.model import exudyn_version
 
     return {
         "package": "rh-exudyn", "version": __version__,

@@ -11,11 +11,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import model, road
-from .errors import SpecError
-from .io import MIN_STEPS
-from .resolve import ResolvedVehicle, resolve
-from .spec import CORNERS, Scenario, Vehicle
+from rh_exudyn.sim import model
+from rh_exudyn.sim import road
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.io import MIN_STEPS
+from rh_exudyn.files.resolve import ResolvedVehicle, resolve
+from rh_exudyn.files.spec import CORNERS, Scenario, Vehicle
 
 #: settling time simulated after the rear axle leaves a measured (CSV) profile, s
 CSV_SETTLE_TIME = 1.0

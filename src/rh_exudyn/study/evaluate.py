@@ -13,26 +13,23 @@ from pathlib import Path
 
 import numpy as np
 
-from . import handling, ride, simulation
-from .errors import SpecError
-from .io import load_scenario
-from .resolve import resolve
-from .scoring import Targets, handling_scores
-from .spec import Scenario, Vehicle
+from rh_exudyn.metrics import handling
+from rh_exudyn.metrics import ride
+from rh_exudyn.sim import simulation
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.io import load_scenario
+from rh_exudyn.files.resolve import resolve
+from rh_exudyn.metrics.scoring import Targets, handling_scores
+from rh_exudyn.files.spec import Scenario, Vehicle
 
 RIDE_EVENTS = ("belgian_blocks", "cats_eyes", "potholes", "cross_ditch")
 
 
-def bundled_dir(name: str) -> Path:
-    """A top-level folder of the checkout (``scenarios``, ``vehicles``, ``studies``)."""
-    here = Path(__file__).resolve().parents[2] / name
-    return here if here.is_dir() else Path(name)
-
-
 def load_events(folder: str | Path | None = None) -> list[Scenario]:
-    """The four ride events (``belgian_blocks`` ... ``cross_ditch``) from ``folder``."""
-    folder = Path(folder) if folder else bundled_dir("scenarios")
-    return [load_scenario(folder / f"{name}.yaml") for name in RIDE_EVENTS]
+    """The four ride events (``belgian_blocks`` ... ``cross_ditch``) from ``folder`` (default: the bundled ones)."""
+    if folder is None:
+        return [load_scenario(name) for name in RIDE_EVENTS]
+    return [load_scenario(Path(folder) / f"{name}.yaml") for name in RIDE_EVENTS]
 
 
 @dataclass

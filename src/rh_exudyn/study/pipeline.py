@@ -15,16 +15,19 @@ import numpy as np
 
 import time
 
-from . import doe, ride, units
-from .batch import Context, Task, run_batch
-from .errors import SpecError
-from .evaluate import evaluate_ballast, response_names
-from .factors import Factor, apply, check_parameter
-from .io import Node, load_scenario, load_vehicle, load_yaml
-from .optimize import evaluate as surface_at
-from .optimize import direct_search, maximise, noise_table
-from .rsm import fit, read_results
-from .scoring import load_targets
+from rh_exudyn.study import doe
+from rh_exudyn.metrics import ride
+from rh_exudyn import units
+from rh_exudyn.study.batch import Context, Task, run_batch
+from rh_exudyn.errors import SpecError
+from rh_exudyn.files.bundled import is_bare_name, locate
+from rh_exudyn.study.evaluate import evaluate_ballast, response_names
+from rh_exudyn.study.factors import Factor, apply, check_parameter
+from rh_exudyn.files.io import Node, load_scenario, load_vehicle, load_yaml
+from rh_exudyn.study.optimize import evaluate as surface_at
+from rh_exudyn.study.optimize import direct_search, maximise, noise_table
+from rh_exudyn.study.rsm import fit, read_results
+from rh_exudyn.metrics.scoring import load_targets
 
 STUDY_SCHEMA = "rh-exudyn/study"
 
@@ -81,8 +84,8 @@ def _display(value, dim: str) -> tuple[str, float]:
 
 
 def load_study(path: str | os.PathLike) -> Study:
-    """Read and validate a study file (``schema: rh-exudyn/study``)."""
-    path = str(path)
+    """Read and validate a study file (``schema: rh-exudyn/study``); a bare name is a bundled one."""
+    path = str(locate(path, "study"))
     top = Node(load_yaml(path), path)
     schema = top.raw("schema")
     if schema != STUDY_SCHEMA:
@@ -92,6 +95,8 @@ def load_study(path: str | os.PathLike) -> Study:
     base = os.path.dirname(os.path.abspath(path))
 
     def rel(p):
+        if is_bare_name(p):  # a bundled file by name
+            return p
         return p if os.path.isabs(p) else os.path.normpath(os.path.join(base, p))
 
     name = top.string("name")

@@ -5,7 +5,7 @@ regressed on that metric's features by ordinary least squares (statsmodels)::
 
     subjective_grade = w0 + sum_j W_j * feature_j + error
 
-The fit (statsmodels OLS through :func:`rh_exudyn.rsm.linear_fit`) reports coefficients
+The fit (statsmodels OLS through :func:`rh_exudyn.study.rsm.linear_fit`) reports coefficients
 with confidence intervals, R^2 and the leave-one-out (PRESS) prediction error, and
 refuses under-determined fits (fewer rows than coefficients + 1).
 """
@@ -18,9 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SpecError
-from .ride import FEATURES, RIDE_METRICS, Grading, MetricGrading
-from .rsm import linear_fit
+from rh_exudyn.errors import SpecError
+from rh_exudyn.metrics.ride import FEATURES, RIDE_METRICS, Grading, MetricGrading
+from rh_exudyn.study.rsm import linear_fit
 
 METRIC_COLUMN = "metric"
 GRADE_COLUMN = "subjective_grade"
