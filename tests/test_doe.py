@@ -148,8 +148,6 @@ def test_randomise_is_seeded_and_keeps_standard_order():
     order = np.argsort(r1.std_order)
     np.testing.assert_array_equal(r1.coded[order], d.coded)
     assert r1.seed == 7 and d.seed is None
-    rec = doe.records(r1)
-    assert set(rec[0]) == {"run", "std_order"} | {f"coded_{n}" for n in d.names}
 
 
 def test_is_orthogonal_detects_non_orthogonal_columns():

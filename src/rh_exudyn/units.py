@@ -109,8 +109,3 @@ def parse_quantity(value, dimension: str, *, file: str | None = None, key: str |
 def _example(dimension: str) -> str:
     units = [u for u in UNITS[dimension] if u not in ("", "-")]
     return units[min(1, len(units) - 1)] if units else ""
-
-
-def to_unit(value_si: float, unit: str, dimension: str) -> float:
-    """Convert an SI value into ``unit`` of ``dimension`` (for output only)."""
-    return value_si / UNITS[dimension][unit]

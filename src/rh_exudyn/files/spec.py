@@ -16,7 +16,6 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 
 CORNERS = ("FL", "FR", "RL", "RR")
-AXLES = ("front", "rear")
 #: the four ride metrics of the method, one proving-ground event each
 RIDE_METRICS = ("harshness", "absorption", "jounce_bumper", "ride_balance")
 

@@ -217,9 +217,6 @@ class Grading:
                 return m
         return None
 
-    def grades(self, features_by_metric: dict[str, dict]) -> dict[str, float]:
-        """Grade of each metric from its own event's features."""
-        return {name: self.metrics[name].grade(feats) for name, feats in features_by_metric.items()}
 
 
 def load_grading(path: str | os.PathLike | None = None) -> Grading:

@@ -159,11 +159,6 @@ class Design:
         """Letter -> factor name."""
         return {LETTERS[i]: n for i, n in enumerate(self.names)}
 
-    @property
-    def factorial_mask(self) -> np.ndarray:
-        """Boolean mask of the factorial runs (every level -1 or +1)."""
-        return np.all(np.abs(np.abs(self.coded) - 1.0) < 1e-12, axis=1)
-
     def column(self, name: str) -> np.ndarray:
         """Coded column of factor ``name``."""
         return self.coded[:, _index(self.names, name, "name")]
@@ -385,23 +380,6 @@ def randomise(design: Design, seed: int) -> Design:
     std = design.std_order[perm].copy()
     std.setflags(write=False)
     return dataclasses.replace(design, coded=coded, std_order=std, seed=int(seed))
-
-
-def records(design: Design) -> list[dict[str, float | int]]:
-    """Rows of the design as dicts: ``run`` (1-based), ``std_order``, ``coded_<factor>``.
-
-    These are the design columns of the results CSV (see the module docstring).
-    """
-    out = []
-    for i in range(design.n_runs):
-        row: dict[str, float | int] = {"run": i + 1, "std_order": int(design.std_order[i])}
-        for j, name in enumerate(design.names):
-            row[CODED_PREFIX + name] = float(design.coded[i, j])
-        out.append(row)
-    return out
-
-
-# ------------------------------------------------------------------------- analysis
 
 
 def analyse(coded: np.ndarray, names: Sequence[str] | None = None) -> dict:
