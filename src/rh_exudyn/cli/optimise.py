@@ -77,7 +77,7 @@ def confirmation(results_path: Path, coded: dict, response: str) -> dict:
 
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
-    from rh_exudyn.study.optimize import evaluate, format_table6, maximise, noise_table
+    from rh_exudyn.study.optimize import format_table6, predict, maximise, noise_table
 
     table = read_results(Path(args.file), args.response, args.factors)
     surface = fit(table, args.alpha)
@@ -94,7 +94,7 @@ def run(args) -> int:
     if args.robust == "mean-kstd" and not args.k >= 0:
         raise SpecError(f"--k must be a number >= 0. Got {args.k} instead.", key="--k")
     opt = maximise(surface, noise, robust=args.robust, k=args.k, seed=args.seed)
-    base = evaluate(surface, {}, noise, robust=args.robust, k=args.k)
+    base = predict(surface, {}, noise, robust=args.robust, k=args.k)
     controlled = [f for f in surface.factors if f not in noise]
     ranges = {f: r for f, r in table.ranges.items() if f in controlled}
     natural = opt.natural(ranges) if ranges else {}

@@ -312,7 +312,7 @@ def maximise(
     return _optimum(prob, x, source, n_local)
 
 
-def evaluate(surface: Surface, point: Mapping[str, float] | None = None,
+def predict(surface: Surface, point: Mapping[str, float] | None = None,
              noise: str | Sequence[str] | None = None, levels: Sequence[float] = (-1.0, 1.0),
              robust: str = "mean", k: float = 1.0) -> Optimum:
     """Robust objective and per-noise predictions at one coded point (no search).
@@ -375,7 +375,7 @@ def noise_table(surface: Surface, designs: Mapping[str, Mapping[str, float] | Op
     for label, point in designs.items():
         if isinstance(point, Optimum):
             point = point.coded
-        ev = evaluate(surface, point, noise, levels, robust, k)
+        ev = predict(surface, point, noise, levels, robust, k)
         vals = np.array(list(ev.per_noise.values()))
         rows.append({"design": label, "coded": ev.coded, "per_noise": ev.per_noise,
                      "mean": float(vals.mean()), "worst": float(vals.min()),

@@ -24,7 +24,7 @@ from rh_exudyn.files.bundled import is_bare_name, locate
 from rh_exudyn.study.evaluate import evaluate_ballast, response_names
 from rh_exudyn.study.factors import Factor, apply, check_parameter
 from rh_exudyn.files.io import Node, load_scenario, load_vehicle, load_yaml
-from rh_exudyn.study.optimize import evaluate as surface_at
+from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.optimize import direct_search, maximise, noise_table
 from rh_exudyn.study.rsm import fit, read_results
 from rh_exudyn.metrics.scoring import load_targets
