@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 
-.PHONY: study demo test install bench clean
+.PHONY: study demo test wheel-check install bench clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,13 +14,17 @@ $(BIN)/.installed: pyproject.toml
 install: $(BIN)/.installed
 
 study: $(BIN)/.installed
-	$(BIN)/rh-exudyn study studies/paper_study.yaml --out study_out
+	$(BIN)/rh-exudyn study paper_study --out study_out
 
 demo: $(BIN)/.installed
-	$(BIN)/rh-exudyn events vehicles/compact_hatchback.yaml
+	$(BIN)/rh-exudyn events compact_hatchback
 
 test: $(BIN)/.installed
 	$(BIN)/python -m pytest -q
+	$(BIN)/lint-imports --no-cache
+
+wheel-check:
+	.ci/wheel_check
 
 bench: $(BIN)/.installed
 	$(BIN)/python -m pip install --quiet -e '.[bench]'

@@ -2,9 +2,9 @@
 schema: rh-exudyn/study
 version: 1
 name: mini_study
-vehicle: ../../../vehicles/compact_hatchback.yaml
-targets: ../../../vehicles/targets.yaml
-grading: ../../../scenarios/ride_grading.yaml
+vehicle: compact_hatchback          # bundled files by name
+targets: targets
+grading: ride_grading
 events: [belgian_blocks.yaml, cats_eyes.yaml, potholes.yaml, cross_ditch.yaml]
 factors:
   - {name: x2, parameter: front.spring.rate, low: 18 N/mm, high: 22 N/mm, label: front spring}
