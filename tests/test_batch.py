@@ -77,9 +77,6 @@ def test_manifest_records_versions_hashes_and_design(tmp_path):
 def test_failure_inside_a_batch_is_recorded_and_the_batch_goes_on(tmp_path):
     data = yaml.safe_load(STUDY.read_text())
     data["factors"][0]["low"] = "-10 N/mm"  # coded -1 gives a negative front spring: a bad combination
-    data["vehicle"] = str((DATA / data["vehicle"]).resolve())
-    data["targets"] = str((DATA / data["targets"]).resolve())
-    data["grading"] = str((DATA / data["grading"]).resolve())
     data["events"] = [str((DATA / e).resolve()) for e in data["events"]]
     study = tmp_path / "bad_study.yaml"
     study.write_text(yaml.safe_dump(data))
@@ -136,9 +133,7 @@ def test_resume_refuses_changed_inputs(tmp_path):
     out = tmp_path / "run"
     study = tmp_path / "study.yaml"
     data = yaml.safe_load(STUDY.read_text())
-    for key in ("vehicle", "targets", "grading"):
-        data[key] = str((DATA / data[key]).resolve())
-    data["events"] = [str((DATA / e).resolve()) for e in data["events"]]
+    data["events"] = [str((DATA / e).resolve()) for e in data["events"]]  # vehicle etc. are bundled names
     study.write_text(yaml.safe_dump(data))
     execute(load_study(study), out, executor="serial", quiet=True)
     data["description"] = "edited"

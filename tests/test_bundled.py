@@ -65,9 +65,9 @@ def test_a_users_study_names_bundled_files(tmp_path):
                         "events: [belgian_blocks, cats_eyes, potholes, cross_ditch]")
     study.write_text(text)
     s = load_study(study)
-    assert s.event_paths == ("belgian_blocks", "cats_eyes", "potholes", "cross_ditch")
-    assert [load_scenario(e).name for e in s.event_paths] == list(s.event_paths)
-    assert s.vehicle_path == "compact_hatchback"
+    names = ["belgian_blocks", "cats_eyes", "potholes", "cross_ditch"]
+    assert [Path(e) for e in s.event_paths] == [bundled.find(n) for n in names]
+    assert Path(s.vehicle_path) == bundled.find("compact_hatchback")
 
 
 def test_commands_find_bundled_names_from_any_folder_and_write_nothing(cli, tmp_path, monkeypatch):

@@ -131,6 +131,11 @@ class ResolvedVehicle:
         return self.travel(self.q_static)
 
     @property
+    def static_spring_force(self) -> np.ndarray:
+        """Static spring force per corner at this ballast (N, pushing the body up), (4,)."""
+        return np.array([c.preload + c.wheel_rate * s for c, s in zip(self.corners, self.static_travel)])
+
+    @property
     def bump_clearance(self) -> np.ndarray:
         """Bump clearance left at this ballast's static position, m of wheel travel (4,)."""
         return np.array([c.bump_clearance_design for c in self.corners]) - self.static_travel

@@ -20,6 +20,17 @@ CORNERS = ("FL", "FR", "RL", "RR")
 RIDE_METRICS = ("harshness", "absorption", "jounce_bumper", "ride_balance")
 
 
+def segment_index(x, value, side: str = "right"):
+    """Index of the segment of the breakpoints ``x`` that holds ``value`` (clipped to the
+    first and last segments beyond the ends).
+
+    ``side="right"``: at a breakpoint, the segment ahead of it (right-continuous);
+    ``side="left"``: the segment behind it.  ``value`` may be an array.
+    """
+    idx = np.searchsorted(np.asarray(x, dtype=float), value, side=side) - 1
+    return np.clip(idx, 0, len(x) - 2)
+
+
 @dataclass(frozen=True)
 class Curve:
     """A piecewise-linear curve ``y(x)`` through points with strictly increasing ``x``.
@@ -60,6 +71,13 @@ class Curve:
         for xi, dsi in hinges:
             out = out + dsi * np.maximum(0.0, v - xi)
         return out
+
+    def slope_sides(self, value: float) -> tuple[float, float]:
+        """Slopes just left and right of ``value`` (the end slopes beyond the ends)."""
+        s = self.slopes
+        left = segment_index(self.x, value, side="left")
+        right = segment_index(self.x, value, side="right")
+        return float(s[left]), float(s[right])
 
     def scaled(self, fx: float = 1.0, fy: float = 1.0) -> "Curve":
         """The curve with x multiplied by ``fx`` and y by ``fy`` (``fx > 0``)."""

@@ -272,14 +272,9 @@ def write_grading(grading: Grading, path: str | os.PathLike, header: str = "") -
 # --------------------------------------------------------------------------------------
 # one event, end to end
 # --------------------------------------------------------------------------------------
-def static_spring_force(rv) -> np.ndarray:
-    """Static spring force per corner (N) at the run's ballast."""
-    return np.array([c.preload for c in rv.corners]) + np.array([c.wheel_rate for c in rv.corners]) * rv.static_travel
-
-
 def event_features(ride) -> dict:
     """Features of a finished :class:`rh_exudyn.sim.simulation.RideRun`."""
-    return features(ride.history, static_spring_force(ride.vehicle))
+    return features(ride.history, ride.vehicle.static_spring_force)
 
 
 def event_grade(ride, grading: Grading | None = None) -> tuple[str | None, float | None, dict]:

@@ -73,31 +73,9 @@ def _check_kinematics(kinematics: str) -> str:
     return kinematics
 
 
-def _pwl(xs, ys, v: float) -> float:
-    """Piecewise-linear curve through (xs, ys), extended linearly with its end slopes."""
-    xs = np.asarray(xs, dtype=float)
-    ys = np.asarray(ys, dtype=float)
-    if v < xs[0]:
-        return float(ys[0] + (ys[1] - ys[0]) / (xs[1] - xs[0]) * (v - xs[0]))
-    if v > xs[-1]:
-        return float(ys[-1] + (ys[-1] - ys[-2]) / (xs[-1] - xs[-2]) * (v - xs[-1]))
-    return float(np.interp(v, xs, ys))
-
-
-def _slope_sides(xs, ys, v: float) -> tuple[float, float]:
-    """Slopes of the piecewise-linear (linearly extended) curve just left and right of ``v``."""
-    xs = np.asarray(xs, dtype=float)
-    ys = np.asarray(ys, dtype=float)
-    s = np.diff(ys) / np.diff(xs)
-    # segment index for the right-hand slope: last i with xs[i] <= v (clipped to a segment)
-    i_right = int(np.clip(np.searchsorted(xs, v, side="right") - 1, 0, len(s) - 1))
-    i_left = int(np.clip(np.searchsorted(xs, v, side="left") - 1, 0, len(s) - 1))
-    return float(s[i_left]), float(s[i_right])
-
-
-def _local_slope(xs, ys, v: float) -> float:
-    """Slope at ``v``; at a breakpoint the mean of the two neighbouring slopes."""
-    left, right = _slope_sides(xs, ys, v)
+def _local_slope(curve, v: float) -> float:
+    """Slope of ``curve`` at ``v``; at a breakpoint the mean of the two neighbouring slopes."""
+    left, right = curve.slope_sides(v)
     return 0.5 * (left + right)
 
 
@@ -217,16 +195,16 @@ def static_link_forces(rv, q=None, kinematics: str = "rxyz") -> dict[str, np.nda
         rate = cor.wheel_rate
         bx = c[i] - cor.bump_clearance_design
         if bx > 0.0:
-            out["bumper"][i] = _pwl(cor.bumper_curve.x, cor.bumper_curve.y, bx)
-            rate += _local_slope(cor.bumper_curve.x, cor.bumper_curve.y, bx)
+            out["bumper"][i] = float(cor.bumper_curve(bx))
+            rate += _local_slope(cor.bumper_curve, bx)
         elif bx == 0.0:  # exactly at contact: mean of 0 and the first slope
-            rate += 0.5 * _slope_sides(cor.bumper_curve.x, cor.bumper_curve.y, 0.0)[1]
+            rate += 0.5 * cor.bumper_curve.slope_sides(0.0)[1]
         rx = -c[i] - cor.rebound_clearance_design
         if rx > 0.0:
-            out["rebound"][i] = -_pwl(cor.rebound_curve.x, cor.rebound_curve.y, rx)
-            rate += _local_slope(cor.rebound_curve.x, cor.rebound_curve.y, rx)
+            out["rebound"][i] = -float(cor.rebound_curve(rx))
+            rate += _local_slope(cor.rebound_curve, rx)
         elif rx == 0.0:
-            rate += 0.5 * _slope_sides(cor.rebound_curve.x, cor.rebound_curve.y, 0.0)[1]
+            rate += 0.5 * cor.rebound_curve.slope_sides(0.0)[1]
         out["rate"][i] = rate
         comp = cor.tyre_deflection_design - q[3 + i]
         out["tyre_compression"][i] = comp
@@ -374,8 +352,8 @@ def damper_rates(rv, damper_slope="mean") -> np.ndarray:
     """
     out = np.zeros(4)
     for i, cor in enumerate(rv.corners):
-        xs, ys = cor.damper_curve.x, cor.damper_curve.y
-        left, right = _slope_sides(xs, ys, 0.0)  # left: compression side (x < 0), right: rebound
+        curve = cor.damper_curve
+        left, right = curve.slope_sides(0.0)  # left: compression side (x < 0), right: rebound
         if isinstance(damper_slope, str):
             if damper_slope == "mean":
                 out[i] = 0.5 * (left + right)
@@ -389,7 +367,7 @@ def damper_rates(rv, damper_slope="mean") -> np.ndarray:
             v = float(damper_slope)
             if not v > 0.0:
                 raise ValueError(f"a secant damper velocity must be > 0 m/s, got {v}")
-            out[i] = (_pwl(xs, ys, v) - _pwl(xs, ys, -v)) / (2.0 * v)
+            out[i] = float(curve(v) - curve(-v)) / (2.0 * v)
     return out
 
 

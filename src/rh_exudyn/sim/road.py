@@ -36,6 +36,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.spec import segment_index
 from rh_exudyn.units import UNITS, parse_quantity
 
 __all__ = [
@@ -188,9 +189,8 @@ class RoadProfile:
             right-continuous.  Outside ``[x[0], x[-1])`` the slope is 0 (flat road).
         """
         xq = np.asarray(xq, dtype=float)
-        idx = np.searchsorted(self.x, xq, side="right") - 1
-        inside = (idx >= 0) & (idx < len(self.x) - 1)
-        idx_c = np.clip(idx, 0, len(self.x) - 2)
+        inside = (xq >= self.x[0]) & (xq < self.x[-1])
+        idx_c = segment_index(self.x, xq, side="right")
         dx = np.diff(self.x)
         out = []
         for z in (self.z_left, self.z_right):

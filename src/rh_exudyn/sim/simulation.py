@@ -134,8 +134,7 @@ def summary(ride: RideRun) -> dict:
         "body_roll_acc_peak": float(np.max(np.abs(h["body_roll_acc"]))),
         "corners": {},
     }
-    static_spring = np.array([c.preload for c in rv.corners]) + np.array(
-        [c.wheel_rate for c in rv.corners]) * rv.static_travel
+    static_spring = rv.static_spring_force
     for i, c in enumerate(CORNERS):
         travel = h[f"travel_{c}"]
         lift = h[f"liftoff_{c}"].astype(bool)

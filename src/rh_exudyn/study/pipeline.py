@@ -94,20 +94,20 @@ def load_study(path: str | os.PathLike) -> Study:
         raise top.error("version", f"expected 1, got {top.data.get('version')!r}")
     base = os.path.dirname(os.path.abspath(path))
 
-    def rel(p):
+    def rel(p, kind):
         if is_bare_name(p):  # a bundled file by name
-            return p
+            return str(locate(p, kind, key=kind))
         return p if os.path.isabs(p) else os.path.normpath(os.path.join(base, p))
 
     name = top.string("name")
     top.raw("description", "")
-    vehicle_path = rel(top.string("vehicle"))
-    targets_path = rel(top.string("targets"))
-    grading_path = rel(top.string("grading"))
+    vehicle_path = rel(top.string("vehicle"), "vehicle")
+    targets_path = rel(top.string("targets"), "targets")
+    grading_path = rel(top.string("grading"), "grading")
     events_raw = top.raw("events")
     if not isinstance(events_raw, list) or not events_raw or not all(isinstance(e, str) for e in events_raw):
         raise top.error("events", f"expected a list of scenario files, got {events_raw!r}")
-    event_paths = tuple(rel(e) for e in events_raw)
+    event_paths = tuple(rel(e, "scenario") for e in events_raw)
 
     raw_factors = top.raw("factors")
     if not isinstance(raw_factors, list) or not raw_factors:
