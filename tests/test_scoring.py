@@ -173,7 +173,7 @@ handling:
   steering_sensitivity_g_per_100deg: {shape: nominal, target: 1.5, tolerance_below: 0.75, tolerance_above: 1.5}
   roll_peak_ratio: {shape: lower, target: 1.5, ceiling: 2.5}
   lateral_accel_bandwidth_hz: {shape: higher, target: 1.2, floor: 0.5}
-ride_weights: {harshness: 1}
+ride_weights: {harshness: 1, absorption: 1, jounce_bumper: 1, ride_balance: 1}
 """
 
 
@@ -220,7 +220,14 @@ def test_minimal_file_and_defaults(tmp_path):
      r"roll_gradient_deg_per_g\.weight: expected a value >= 0"),
     ("name: t\n", "name: t\naggregation: median\n", r"aggregation: expected one of"),
     ("name: t\n", "name: t\nbalance_constant: 0\n", r"balance_constant: expected a value > 0"),
-    ("ride_weights: {harshness: 1}", "ride_weights: {harshness: 0}", r"ride_weights: expected at least one"),
+    ("ride_weights: {harshness: 1, absorption: 1, jounce_bumper: 1, ride_balance: 1}",
+     "ride_weights: {harshness: 0, absorption: 0, jounce_bumper: 0, ride_balance: 0}",
+     r"ride_weights: expected at least one"),
+    # f(ride) aggregates all four grades: a weight for an unknown grade, or a missing one, would fail every run
+    ("ride_weights: {harshness: 1, absorption: 1,", "ride_weights: {harshnes: 1, absorption: 1,",
+     r"ride_weights\.harshnes: unknown ride grade; expected one of \['harshness'"),
+    ("ride_weights: {harshness: 1, absorption: 1,", "ride_weights: {absorption: 1,",
+     r"ride_weights\.harshness: missing ride grade weight"),
 ])
 def test_bad_targets_files(tmp_path, old, new, match):
     assert old in GOOD

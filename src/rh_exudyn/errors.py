@@ -7,6 +7,26 @@ arguments); it subclasses ``ValueError`` so callers may catch either.
 
 from __future__ import annotations
 
+import reprlib
+
+#: the longest value an error message quotes (characters); longer ones are cut with "..."
+QUOTE_LIMIT = 200
+#: the longest error message (characters)
+MESSAGE_LIMIT = 2000
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 3
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = 8
+_REPR.maxstring = _REPR.maxother = QUOTE_LIMIT
+
+
+def quote(value) -> str:
+    """``repr(value)`` bounded to :data:`QUOTE_LIMIT` characters, whatever the value's size
+    (a YAML alias bomb is never expanded into a message)."""
+    text = _REPR.repr(value)
+    return text if len(text) <= QUOTE_LIMIT else text[:QUOTE_LIMIT - 3] + "..."
+
+
 
 class SpecError(ValueError):
     """Bad input: names the file, the key path, the expectation and what was found.
@@ -24,6 +44,8 @@ class SpecError(ValueError):
     def __init__(self, message: str, file: str | None = None, key: str | None = None):
         self.file = None if file is None else str(file)
         self.key = key
+        if len(message) > MESSAGE_LIMIT:
+            message = message[:MESSAGE_LIMIT - 3] + "..."
         self.detail = message
         where = ""
         if self.file and key:

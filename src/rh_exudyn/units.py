@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import re
 
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import SpecError, quote
 
 G = 9.80665  # m/s^2, standard gravity
 PSI = 6894.757293168361  # Pa per psi
@@ -85,7 +85,7 @@ def parse_quantity(value, dimension: str, *, file: str | None = None, key: str |
         match = _VALUE_RE.match(value)
         if not match:
             raise SpecError(f"expected a {dimension.replace('_', ' ')} such as '20 {_example(dimension)}', "
-                            f"got {value!r}", file, key)
+                            f"got {quote(value)}", file, key)
         number = float(match.group(1))
         unit = match.group(2)
         if unit == "":
@@ -94,10 +94,10 @@ def parse_quantity(value, dimension: str, *, file: str | None = None, key: str |
             factor = table[unit]
         else:
             raise SpecError(f"unknown unit {unit!r} for a {dimension.replace('_', ' ')}; expected one of "
-                            f"{expected_units(dimension)}, got {value!r}", file, key)
+                            f"{expected_units(dimension)}, got {quote(value)}", file, key)
     else:
         raise SpecError(f"expected a {dimension.replace('_', ' ')} (number or string with unit "
-                        f"{expected_units(dimension)}), got {type(value).__name__} {value!r}", file, key)
+                        f"{expected_units(dimension)}), got {type(value).__name__} {quote(value)}", file, key)
     if not math.isfinite(number):
         raise SpecError(f"expected a finite number, got {value!r}", file, key)
     si = number * factor

@@ -11,13 +11,63 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from pathlib import Path
+from types import MappingProxyType
+
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.units import PSI
 
 CORNERS = ("FL", "FR", "RL", "RR")
 #: the four ride metrics of the method, one proving-ground event each
 RIDE_METRICS = ("harshness", "absorption", "jounce_bumper", "ride_balance")
+
+#: The five handling metrics of eq. (12), keyed as :mod:`rh_exudyn.metrics.handling` reports
+#: them, with their reporting unit (the keys of a targets file's ``handling`` section).
+HANDLING_METRICS = MappingProxyType({
+    "roll_gradient_deg_per_g": "deg/g",
+    "understeer_gradient_deg_per_g": "deg/g",
+    "steering_sensitivity_g_per_100deg": "g/100 deg SWA",
+    "roll_peak_ratio": "-",
+    "lateral_accel_bandwidth_hz": "Hz",
+})
+
+#: Ride features a grading file may weight: name -> (unit, description); computed by
+#: :func:`rh_exudyn.metrics.ride.features`.
+RIDE_FEATURES: dict[str, tuple[str, str]] = {
+    "seat_aw": ("m/s^2", "ISO 2631-1 Wk-weighted RMS vertical seat acceleration"),
+    "seat_vdv": ("m/s^1.75", "vibration dose value of the Wk-weighted seat acceleration"),
+    "seat_mtvv": ("m/s^2", "maximum transient vibration value (1 s running RMS, Wk)"),
+    "seat_peak": ("m/s^2", "peak |vertical seat acceleration| (unweighted)"),
+    "seat_rms": ("m/s^2", "RMS vertical seat acceleration (unweighted)"),
+    "seat_jerk_peak": ("m/s^3", "peak |seat jerk|, acceleration low-passed at 30 Hz before differentiating"),
+    "pitch_acc_we_rms": ("rad/s^2", "We-weighted RMS body pitch acceleration"),
+    "pitch_acc_peak": ("rad/s^2", "peak |body pitch acceleration|"),
+    "roll_acc_we_rms": ("rad/s^2", "We-weighted RMS body roll acceleration"),
+    "roll_acc_peak": ("rad/s^2", "peak |body roll acceleration|"),
+}
+for _axle in ("front", "rear"):
+    RIDE_FEATURES.update({
+        f"spring_force_peak_{_axle}": ("N", f"peak |dynamic spring force| (static removed), {_axle} corners"),
+        f"spring_force_rms_{_axle}": ("N", f"RMS dynamic spring force, worse {_axle} corner"),
+        f"damper_force_peak_{_axle}": ("N", f"peak |damper force|, {_axle} corners"),
+        f"damper_force_rms_{_axle}": ("N", f"RMS damper force, worse {_axle} corner"),
+        f"bumper_force_peak_{_axle}": ("N", f"peak jounce-bumper force, {_axle} corners"),
+        f"bumper_force_rms_{_axle}": ("N", f"RMS jounce-bumper force, worse {_axle} corner"),
+        f"bumper_energy_{_axle}": ("J", f"energy put into the jounce bumper (compression work), worse {_axle} corner"),
+        f"tyre_load_cov_{_axle}": ("-", f"coefficient of variation of the tyre load, worse {_axle} corner"),
+        f"liftoff_time_{_axle}": ("s", f"time with the tyre off the ground, worse {_axle} corner"),
+    })
+del _axle
+RIDE_FEATURES.update({
+    "pitch_rate_peak_after": ("rad/s", "peak |pitch rate| once the rear axle has left the obstacle"),
+    "pitch_overshoots_after": ("-", "number of pitch overshoots (zero crossings beyond 10 % of the first "
+                                    "deviation) after the obstacle"),
+    "pitch_settling_time": ("s", "time after the obstacle until |pitch - final| stays within 10 % of its peak"),
+    "front_rear_phase_deg": ("deg", "phase of rear travel behind front travel at the dominant frequency "
+                                    "after the obstacle (0 = in phase, flat ride)"),
+})
 
 
 def segment_index(x, value, side: str = "right"):
@@ -223,12 +273,23 @@ class Tyre:
     camber_stiffness: float = 0.0  # N/rad per tyre (camber thrust)
 
     def __post_init__(self):
+        problem = self.pressure_problem(self.pressure)
+        if problem:
+            raise SpecError(problem, key="tyre.pressure")
+
+    def pressure_problem(self, pressure: float) -> str:
+        """Why an inflation ``pressure`` (Pa) cannot be used with this tyre's tables, or ``""``.
+
+        The one tyre-pressure range check: the vehicle file, a study's factor levels and
+        every variant built in code go through it (tyre data are not extrapolated).
+        """
         for name, table in (("radial_stiffness", self.radial_stiffness.x), ("cornering_stiffness",
                             self.cornering_stiffness.x), ("aligning_stiffness", self.aligning_stiffness.x)):
-            if len(table) > 1 and not min(table) - 1e-9 <= self.pressure <= max(table) + 1e-9:
-                raise SpecError(f"inflation pressure {self.pressure:g} Pa lies outside the {name} table "
-                                f"({min(table):g} .. {max(table):g} Pa); tyre data are not extrapolated",
-                                key="tyre.pressure")
+            if len(table) > 1 and not min(table) * (1 - 1e-12) <= pressure <= max(table) * (1 + 1e-12):
+                return (f"inflation pressure {pressure / PSI:.4g} psi lies outside the {name} table "
+                        f"({min(table) / PSI:.4g} .. {max(table) / PSI:.4g} psi); extend the table, the tool "
+                        f"does not extrapolate tyre data")
+        return ""
 
     @property
     def radial_rate(self) -> float:
@@ -393,3 +454,108 @@ class Scenario:
     ride_metric: str = ""
     description: str = ""
     source: str = ""
+
+
+# --------------------------------------------------------------------------------------
+# study
+# --------------------------------------------------------------------------------------
+FACTOR_MODES = ("set", "relative")
+
+
+@dataclass(frozen=True)
+class Factor:
+    """A two-level design factor (natural values SI; ``unit`` only for display).
+
+    ``parameter`` is a dotted vehicle path as the vehicle schema declares it
+    (``front.spring.rate``); ``mode = "set"`` writes the natural value, ``"relative"``
+    multiplies the nominal value by ``1 + natural``.
+    """
+
+    name: str
+    parameter: str
+    low: float
+    high: float
+    label: str = ""
+    unit: str = ""  # display unit of the natural value, e.g. "N/mm"
+    display_scale: float = 1.0  # SI value / display_scale = value in ``unit``
+    mode: str = "set"
+
+    def __post_init__(self):
+        if self.mode not in FACTOR_MODES:
+            raise SpecError(f"factor {self.name!r}: mode must be one of {FACTOR_MODES}, got {self.mode!r}")
+        if not self.high > self.low:
+            raise SpecError(f"factor {self.name!r}: high ({self.high:g}) must exceed low ({self.low:g})")
+
+    @property
+    def mid(self) -> float:
+        return 0.5 * (self.low + self.high)
+
+    @property
+    def half_range(self) -> float:
+        return 0.5 * (self.high - self.low)
+
+    def natural(self, coded: float) -> float:
+        """Natural (SI) value at a coded level."""
+        return self.mid + coded * self.half_range
+
+    def coded(self, natural: float) -> float:
+        """Coded level of a natural (SI) value."""
+        return (natural - self.mid) / self.half_range
+
+    def display(self, natural: float) -> float:
+        """Natural value in the factor's display unit."""
+        return natural / self.display_scale
+
+
+TOLERANCE_DISTRIBUTIONS = ("normal", "uniform")
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Manufacturing tolerance of a factor: ``value`` in the factor's natural SI units
+    (for a ``relative`` factor: a fraction); ``normal``: ``value`` is the standard
+    deviation; ``uniform``: ``value`` is the half width (+- value)."""
+
+    factor: str
+    value: float
+    distribution: str = "normal"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed study file (paths resolved, values SI).
+
+    Paths are absolute, relative to the study file, or bare names of bundled files.
+    ``handling``: how handling metrics are obtained (``analytic`` or ``simulated``);
+    ``tolerances``: per-factor manufacturing tolerances (may be empty).
+    """
+
+    name: str
+    path: str
+    vehicle_path: str
+    targets_path: str
+    grading_path: str
+    event_paths: tuple[str, ...]
+    factors: tuple[Factor, ...]
+    noise_name: str
+    noise_levels: tuple[str, ...]
+    design_type: str
+    resolution: int | None
+    generators: object
+    center_points: int
+    seed: int
+    augment: bool
+    response: str
+    alpha: float
+    robust: str
+    k: float
+    handling: str = "analytic"
+    tolerances: tuple[Tolerance, ...] = ()
+    description: str = ""
+
+    def inputs(self) -> dict[str, str]:
+        """Every input file by role (for the manifest's hashes)."""
+        out = {"study": self.path, "vehicle": self.vehicle_path, "targets": self.targets_path,
+               "grading": self.grading_path}
+        out.update({f"event:{Path(p).stem}": p for p in self.event_paths})
+        return out

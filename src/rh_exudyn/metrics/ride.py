@@ -23,45 +23,13 @@ from scipy import signal
 
 from rh_exudyn.metrics import comfort
 from rh_exudyn.errors import SpecError
-from rh_exudyn.files.bundled import DEFAULT_GRADING, locate
-from rh_exudyn.files.io import Node, dump_yaml, load_yaml
-from rh_exudyn.files.spec import RIDE_METRICS
+from rh_exudyn.files.grading import SCHEMA_ID as GRADING_SCHEMA
+from rh_exudyn.files.grading import read_grading
+from rh_exudyn.files.spec import RIDE_FEATURES, RIDE_METRICS
+from rh_exudyn.files.yamlfile import dump_yaml
 
-GRADING_SCHEMA = "rh-exudyn/ride-grading"
-
-#: feature name -> (unit, description)
-FEATURES: dict[str, tuple[str, str]] = {
-    "seat_aw": ("m/s^2", "ISO 2631-1 Wk-weighted RMS vertical seat acceleration"),
-    "seat_vdv": ("m/s^1.75", "vibration dose value of the Wk-weighted seat acceleration"),
-    "seat_mtvv": ("m/s^2", "maximum transient vibration value (1 s running RMS, Wk)"),
-    "seat_peak": ("m/s^2", "peak |vertical seat acceleration| (unweighted)"),
-    "seat_rms": ("m/s^2", "RMS vertical seat acceleration (unweighted)"),
-    "seat_jerk_peak": ("m/s^3", "peak |seat jerk|, acceleration low-passed at 30 Hz before differentiating"),
-    "pitch_acc_we_rms": ("rad/s^2", "We-weighted RMS body pitch acceleration"),
-    "pitch_acc_peak": ("rad/s^2", "peak |body pitch acceleration|"),
-    "roll_acc_we_rms": ("rad/s^2", "We-weighted RMS body roll acceleration"),
-    "roll_acc_peak": ("rad/s^2", "peak |body roll acceleration|"),
-}
-for _axle in ("front", "rear"):
-    FEATURES.update({
-        f"spring_force_peak_{_axle}": ("N", f"peak |dynamic spring force| (static removed), {_axle} corners"),
-        f"spring_force_rms_{_axle}": ("N", f"RMS dynamic spring force, worse {_axle} corner"),
-        f"damper_force_peak_{_axle}": ("N", f"peak |damper force|, {_axle} corners"),
-        f"damper_force_rms_{_axle}": ("N", f"RMS damper force, worse {_axle} corner"),
-        f"bumper_force_peak_{_axle}": ("N", f"peak jounce-bumper force, {_axle} corners"),
-        f"bumper_force_rms_{_axle}": ("N", f"RMS jounce-bumper force, worse {_axle} corner"),
-        f"bumper_energy_{_axle}": ("J", f"energy put into the jounce bumper (compression work), worse {_axle} corner"),
-        f"tyre_load_cov_{_axle}": ("-", f"coefficient of variation of the tyre load, worse {_axle} corner"),
-        f"liftoff_time_{_axle}": ("s", f"time with the tyre off the ground, worse {_axle} corner"),
-    })
-FEATURES.update({
-    "pitch_rate_peak_after": ("rad/s", "peak |pitch rate| once the rear axle has left the obstacle"),
-    "pitch_overshoots_after": ("-", "number of pitch overshoots (zero crossings beyond 10 % of the first "
-                                    "deviation) after the obstacle"),
-    "pitch_settling_time": ("s", "time after the obstacle until |pitch - final| stays within 10 % of its peak"),
-    "front_rear_phase_deg": ("deg", "phase of rear travel behind front travel at the dominant frequency "
-                                    "after the obstacle (0 = in phase, flat ride)"),
-})
+#: feature name -> (unit, description), declared with the grading file's keys
+FEATURES: dict[str, tuple[str, str]] = RIDE_FEATURES
 
 JERK_CUTOFF_HZ = 30.0
 SETTLING_FRACTION = 0.10
@@ -220,42 +188,12 @@ class Grading:
 
 
 def load_grading(path: str | os.PathLike | None = None) -> Grading:
-    """Read a grading file (``schema: rh-exudyn/ride-grading``), strictly."""
-    path = str(locate(path or DEFAULT_GRADING, "grading"))
-    top = Node(load_yaml(path), path)
-    schema = top.raw("schema")
-    if schema != GRADING_SCHEMA:
-        raise top.error("schema", f"expected {GRADING_SCHEMA!r}, got {schema!r}")
-    version = top.raw("version")
-    if version != 1:
-        raise top.error("version", f"expected 1, got {version!r}")
-    top.raw("description", "")
-    metrics_node = top.node("metrics")
-    metrics = {}
-    for name in metrics_node.data:
-        if name not in RIDE_METRICS:
-            raise metrics_node.error(str(name), f"unknown ride metric; expected one of {list(RIDE_METRICS)}")
-        m = metrics_node.node(name)
-        event = m.string("event")
-        offset = m.quantity("offset", "dimensionless")
-        wn = m.node("weights")
-        weights = {}
-        for feat in wn.data:
-            if feat not in FEATURES:
-                raise wn.error(str(feat), f"unknown feature; expected one of {sorted(FEATURES)}")
-            weights[feat] = wn.quantity(feat, "dimensionless")
-        wn.done()
-        if not weights:
-            raise m.error("weights", "expected at least one feature weight")
-        note = m.string("note", default="")
-        m.done()
-        metrics[name] = MetricGrading(name=name, event=event, offset=offset, weights=weights, note=note)
-    metrics_node.done()
-    for name in RIDE_METRICS:
-        if name not in metrics:
-            raise metrics_node.error(name, "missing ride metric (a grading file grades all four)")
-    top.done()
-    return Grading(metrics=metrics, source=path)
+    """Read a grading file (``schema: rh-exudyn/ride-grading``), strictly (keys declared in
+    :mod:`rh_exudyn.files.grading`); a bare name is a bundled file (default: the bundled one)."""
+    v = read_grading(path)
+    metrics = {name: MetricGrading(name=m.name, event=m.event, offset=m.offset, weights=dict(m.weights), note=m.note)
+               for name, m in v.metrics.items()}
+    return Grading(metrics=metrics, source=v.source)
 
 
 def write_grading(grading: Grading, path: str | os.PathLike, header: str = "") -> None:

@@ -16,14 +16,14 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass
-from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
 
 from rh_exudyn.errors import SpecError
-from rh_exudyn.files.bundled import DEFAULT_TARGETS, locate
-from rh_exudyn.files.io import Node, load_yaml
+from rh_exudyn.files.spec import HANDLING_METRICS
+from rh_exudyn.files.targets import AGGREGATIONS, DEFAULT_BALANCE_CONSTANT, SCHEMA_ID as TARGETS_SCHEMA, SHAPES
+from rh_exudyn.files.targets import read_targets
 
 __all__ = [
     "AGGREGATIONS",
@@ -43,23 +43,6 @@ __all__ = [
     "load_targets",
     "score",
 ]
-
-TARGETS_SCHEMA = "rh-exudyn/targets"
-SUPPORTED_VERSION = 1
-SHAPES = ("nominal", "higher", "lower")
-AGGREGATIONS = ("weighted_mean", "derringer_suich")
-DEFAULT_BALANCE_CONSTANT = 2.0
-
-#: The five handling metrics of eq. (12), keyed as :mod:`rh_exudyn.metrics.handling` reports them,
-#: with their reporting unit.
-HANDLING_METRICS = MappingProxyType({
-    "roll_gradient_deg_per_g": "deg/g",
-    "understeer_gradient_deg_per_g": "deg/g",
-    "steering_sensitivity_g_per_100deg": "g/100 deg SWA",
-    "roll_peak_ratio": "-",
-    "lateral_accel_bandwidth_hz": "Hz",
-})
-
 
 # --------------------------------------------------------------------------------------
 # normalisation, balance factor, aggregation
@@ -287,6 +270,10 @@ class Targets:
     aggregation: str = "weighted_mean"
     description: str = ""
     source: str = ""
+    #: roll gradient model of the handling metrics (``paper`` or ``compliant``)
+    roll_gradient_model: str = "paper"
+    #: frequency-response figures (``printed``, ``derived`` or ``bicycle``)
+    frequency_response_model: str = "derived"
 
     @property
     def handling_weights(self) -> dict[str, float]:
@@ -316,110 +303,17 @@ def handling_scores(metrics: Mapping[str, float], targets: Targets) -> dict[str,
     return {k: t.score(metrics[k]) for k, t in targets.handling.items()}
 
 
-def _number(node: Node, name: str, unit: str, *, default=None, positive=False, nonnegative=False):
-    if default is not None and not node.has(name):
-        node.raw(name, default)
-        return float(default)
-    value = node.raw(name)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise node.error(name, f"expected a plain number{(' in ' + unit) if unit else ''} (the unit is "
-                         f"implied by the metric's name), got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise node.error(name, f"expected a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise node.error(name, f"expected a value > 0, got {value:g}")
-    if nonnegative and value < 0:
-        raise node.error(name, f"expected a value >= 0, got {value:g}")
-    return value
-
-
-def _metric_target(node: Node, name: str) -> MetricTarget:
-    unit = HANDLING_METRICS[name]
-    shape = node.string("shape", choices=SHAPES)
-    target = _number(node, "target", unit)
-    weight = _number(node, "weight", "", default=1.0, nonnegative=True)
-    kw = {}
-    if shape == "nominal":
-        has_sym = node.has("tolerance")
-        has_pair = node.has("tolerance_below") or node.has("tolerance_above")
-        if has_sym == has_pair:
-            raise node.error("tolerance", "a nominal-the-better metric needs either 'tolerance' (symmetric) "
-                             "or both 'tolerance_below' and 'tolerance_above' (zero score at target - below "
-                             "and target + above)")
-        if has_sym:
-            tol = _number(node, "tolerance", unit, positive=True)
-            kw = {"tolerance_below": tol, "tolerance_above": tol}
-        else:
-            kw = {"tolerance_below": _number(node, "tolerance_below", unit, positive=True),
-                  "tolerance_above": _number(node, "tolerance_above", unit, positive=True)}
-    elif shape == "higher":
-        floor = _number(node, "floor", unit)
-        if not floor < target:
-            raise node.error("floor", f"the zero-score floor of a higher-the-better metric must be below its "
-                             f"target {target:g} {unit}, got {floor:g}")
-        kw = {"floor": floor}
-    else:
-        ceiling = _number(node, "ceiling", unit)
-        if not ceiling > target:
-            raise node.error("ceiling", f"the zero-score ceiling of a lower-the-better metric must be above "
-                             f"its target {target:g} {unit}, got {ceiling:g}")
-        kw = {"ceiling": ceiling}
-    node.done()
-    return MetricTarget(name=name, shape=shape, target=target, weight=weight, **kw)
-
-
 def load_targets(path: str | os.PathLike | None = None) -> Targets:
     """Read and validate a targets file (``schema: rh-exudyn/targets``, version 1).
 
-    Unknown or missing keys, wrong shapes, non-numeric values and zero-score points on
-    the wrong side of the target raise :class:`SpecError` naming the file and the key.
+    The keys are declared in :mod:`rh_exudyn.files.targets`; unknown or missing keys,
+    wrong shapes, non-numeric values and zero-score points on the wrong side of the
+    target raise :class:`SpecError` naming the file and the key.  A bare name is a
+    bundled file (default: the bundled targets).
     """
-    path = str(locate(path or DEFAULT_TARGETS, "targets"))
-    top = Node(load_yaml(path), path)
-    found = top.raw("schema")
-    if found != TARGETS_SCHEMA:
-        raise top.error("schema", f"expected {TARGETS_SCHEMA!r}, got {found!r}")
-    version = top.raw("version")
-    if version != SUPPORTED_VERSION:
-        raise top.error("version", f"expected {SUPPORTED_VERSION} (the version this tool reads), got {version!r}")
-    name = top.string("name")
-    description = top.string("description", default="")
-    aggregation = top.string("aggregation", default="weighted_mean", choices=AGGREGATIONS)
-    if top.has("balance_constant") and top.data["balance_constant"] is None:
-        top.raw("balance_constant", None)
-        balance = None
-    else:
-        balance = _number(top, "balance_constant", "", default=DEFAULT_BALANCE_CONSTANT, positive=True)
-
-    weights = top.node("weights")
-    p_ride = _number(weights, "ride", "", nonnegative=True)
-    p_handling = _number(weights, "handling", "", nonnegative=True)
-    if p_ride + p_handling <= 0:
-        raise weights.error(None, "expected p_ride + p_handling > 0, got both zero")
-    weights.done()
-
-    hnode = top.node("handling")
-    handling = {}
-    for metric in HANDLING_METRICS:
-        if not hnode.has(metric):
-            raise hnode.error(metric, f"missing handling metric (every one of {list(HANDLING_METRICS)} "
-                              f"needs a target; set weight: 0 to leave one out)")
-        handling[metric] = _metric_target(hnode.node(metric), metric)
-    hnode.done()
-    if not any(t.weight > 0 for t in handling.values()):
-        raise hnode.error(None, "every handling weight is zero; at least one must be > 0")
-
-    rnode = top.node("ride_weights")
-    ride = {}
-    for grade in rnode.data:
-        if not isinstance(grade, str):
-            raise rnode.error(str(grade), f"expected a ride grade name, got {grade!r}")
-        ride[grade] = _number(rnode, grade, "", nonnegative=True)
-    if not ride or not any(v > 0 for v in ride.values()):
-        raise rnode.error(None, "expected at least one ride grade with a weight > 0")
-    rnode.done()
-    top.done()
-    return Targets(name=name, handling=handling, ride_weights=ride,
-                   p_ride=p_ride, p_handling=p_handling, balance_constant=balance, aggregation=aggregation,
-                   description=description, source=path)
+    v = read_targets(path)
+    handling = {name: MetricTarget(**fields) for name, fields in v.handling.items()}
+    return Targets(name=v.name, handling=handling, ride_weights=dict(v.ride_weights), p_ride=v.p_ride,
+                   p_handling=v.p_handling, balance_constant=v.balance_constant, aggregation=v.aggregation,
+                   description=v.description, source=v.source, roll_gradient_model=v.roll_gradient_model,
+                   frequency_response_model=v.frequency_response_model)

@@ -7,8 +7,9 @@ patch as a function of time":
 * seeded generators for the ride events of METHOD section 2 - :func:`belgian_blocks`,
   :func:`cats_eyes`, :func:`potholes`, :func:`cross_ditch` - plus ISO 8608 random roads
   (:func:`iso8608`) and measured profiles (:func:`from_csv`);
-* the registry :data:`GENERATORS` (parameter names, dimensions and defaults, so the
-  scenario loader can validate YAML keys generically) and :func:`generate`;
+* the registry :data:`GENERATORS`: each road type declared in
+  :mod:`rh_exudyn.files.roads` (parameter names, dimensions, defaults) with its
+  generator function, and :func:`generate`;
 * the tyre enveloping filter :func:`envelop` / :func:`envelop_profile` (moving average,
   or the two-cam "tandem" basic-function model of Schmeitz and Pacejka);
 * :func:`corner_inputs` - road height and its time derivative at the four contact
@@ -26,7 +27,6 @@ same arrays bit for bit.  No YAML, no Exudyn, no global state.
 from __future__ import annotations
 
 import csv
-import inspect
 import math
 import numbers
 from dataclasses import dataclass, field
@@ -36,8 +36,8 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.roads import DEFAULT_DX, REQUIRED, ROAD_TYPES, ParamSpec
 from rh_exudyn.files.spec import segment_index
-from rh_exudyn.units import UNITS, parse_quantity
 
 __all__ = [
     "RoadProfile", "belgian_blocks", "cats_eyes", "potholes", "cross_ditch", "iso8608",
@@ -46,10 +46,6 @@ __all__ = [
     "RoadGenerator", "ParamSpec", "REQUIRED", "ISO8608_GD_N0", "ISO8608_N0",
     "DEFAULT_DX", "ENVELOPING_METHODS", "CORNERS",
 ]
-
-#: Default largest sample spacing of generated roads, m.  1 kHz at 100 km/h advances
-#: 27.8 mm per step; 5 mm keeps every step within a few samples of the truth.
-DEFAULT_DX = 0.005
 
 #: ISO 8608 reference spatial frequency n0, cycles/m.
 ISO8608_N0 = 0.1
@@ -1119,107 +1115,6 @@ def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, co
 # --------------------------------------------------------------------------------------
 # registry
 # --------------------------------------------------------------------------------------
-
-class _Required:
-    _instance = None
-
-    def __new__(cls):
-        if cls._instance is None:
-            cls._instance = super().__new__(cls)
-        return cls._instance
-
-    def __repr__(self):
-        return "REQUIRED"
-
-    def __reduce__(self):
-        return (_Required, ())
-
-
-#: Sentinel default of a parameter that has no default.
-REQUIRED = _Required()
-
-_KINDS = ("quantity", "int", "str", "bool")
-
-
-@dataclass(frozen=True)
-class ParamSpec:
-    """How one generator parameter is written in a scenario file.
-
-    Parameters
-    ----------
-    dimension : str, optional
-        Key of :data:`rh_exudyn.units.UNITS` (required for ``kind="quantity"``, None
-        otherwise); the value is converted with :func:`rh_exudyn.units.parse_quantity`.
-    default : object, default REQUIRED
-        SI default value, or :data:`REQUIRED`.
-    kind : {"quantity", "int", "str", "bool"}, default "quantity"
-        Value type.
-    choices : tuple of str, optional
-        Allowed values of a ``"str"`` parameter.
-    doc : str
-        One-line description with unit.
-    """
-
-    dimension: str | None = None
-    default: Any = REQUIRED
-    kind: str = "quantity"
-    choices: tuple | None = None
-    doc: str = ""
-
-    def __post_init__(self):
-        if self.kind not in _KINDS:
-            raise ValueError(f"ParamSpec.kind must be one of {_KINDS}, got {self.kind!r}")
-        if self.kind == "quantity" and self.dimension not in UNITS:
-            raise ValueError(f"ParamSpec.dimension must be a key of units.UNITS, got {self.dimension!r}")
-        if self.choices is not None:
-            object.__setattr__(self, "choices", tuple(self.choices))
-
-    @property
-    def required(self) -> bool:
-        """True when the parameter has no default."""
-        return self.default is REQUIRED
-
-    def convert(self, value, *, name: str = "", file: str | None = None, key: str | None = None):
-        """Check and convert a raw value (number, unit string, ...) to its SI/Python value.
-
-        Parameters
-        ----------
-        value : object
-            Raw value from a scenario file or a caller.
-        name : str, optional
-            Parameter name, used as the error key when ``key`` is not given.
-        file, key : str, optional
-            Where the value was read, for the error message.
-
-        Returns
-        -------
-        float, int, str or bool
-            SI float for quantities, else the checked value.
-
-        Raises
-        ------
-        SpecError
-            Wrong type, unknown unit, or value not among ``choices``.
-        """
-        key = key or name
-        if self.kind == "quantity":
-            return parse_quantity(value, self.dimension, file=file, key=key)
-        if self.kind == "int":
-            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-                raise SpecError(f"expected an integer, got {type(value).__name__} {value!r}", file, key)
-            return int(value)
-        if self.kind == "bool":
-            if not isinstance(value, (bool, np.bool_)):
-                raise SpecError(f"expected true or false, got {type(value).__name__} {value!r}", file, key)
-            return bool(value)
-        if not isinstance(value, str):
-            raise SpecError(f"expected a string, got {type(value).__name__} {value!r}", file, key)
-        if self.choices is not None and value not in self.choices:
-            raise SpecError(f"expected one of {', '.join(repr(c) for c in self.choices)}, got {value!r}",
-                            file, key)
-        return value
-
-
 @dataclass(frozen=True)
 class RoadGenerator:
     """A road generator and the description of its keyword parameters.
@@ -1229,7 +1124,7 @@ class RoadGenerator:
     func : callable
         Called as ``func(**kwargs)`` with SI values; returns a :class:`RoadProfile`.
     params : dict of str to ParamSpec
-        Every keyword ``func`` accepts.
+        Every keyword ``func`` accepts (the declarations of :mod:`rh_exudyn.files.roads`).
     doc : str
         One-line description.
     """
@@ -1244,68 +1139,15 @@ class RoadGenerator:
         return "seed" in self.params
 
 
-def _L(default=REQUIRED, doc=""):
-    return ParamSpec("length", default, "quantity", None, doc)
-
-
-_LEAD = _L(2.0, "flat road before the event, m")
-_RUN = _L(2.0, "flat road after the event, m")
-_DX = _L(DEFAULT_DX, "largest sample spacing, m (1e-4 .. 0.05)")
-_SEED = ParamSpec(None, REQUIRED, "int", None, "random seed (>= 0), supplied by the scenario loader")
-
-#: Generators by the ``kind`` name used in scenario files.
-GENERATORS: dict[str, RoadGenerator] = {
-    "belgian_blocks": RoadGenerator(belgian_blocks, {
-        "length": _L(doc="length of the paved section, m"),
-        "seed": _SEED,
-        "block_length": _L(0.15, "block length along the road, m"),
-        "height_sigma": _L(0.005, "standard deviation of block heights, m"),
-        "chamfer": _L(0.005, "ramp length at each block edge, m"),
-        "correlated": ParamSpec(None, False, "bool", None, "identical left and right tracks"),
-        "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
-    }, "Belgian pave of random-height blocks (harshness)"),
-    "cats_eyes": RoadGenerator(cats_eyes, {
-        "length": _L(doc="length of the studded section, m"),
-        "height": _L(0.05, "stud height, m"),
-        "stud_length": _L(0.15, "stud length along the road, m"),
-        "spacing": _L(5.0, "centre-to-centre stud spacing, m"),
-        "side": ParamSpec(None, "left", "str", ("left", "right"), "track carrying the studs"),
-        "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
-    }, "half-cosine road studs on one track (absorption)"),
-    "potholes": RoadGenerator(potholes, {
-        "length": _L(doc="length of the section holding potholes, m"),
-        "seed": _SEED,
-        "depth": _L(0.06, "pothole depth, m"),
-        "pothole_length": _L(0.5, "pothole length at road level, m"),
-        "edge_length": _L(0.05, "length of each rounded edge, m"),
-        "mean_spacing": _L(6.0, "mean start-to-start spacing, m"),
-        "spacing_jitter": ParamSpec("dimensionless", 0.5, "quantity", None,
-                                    "relative spacing jitter, uniform +-, in [0, 1)"),
-        "tracks": ParamSpec(None, "both", "str", ("both", "independent", "left", "right"),
-                            "which tracks carry potholes"),
-        "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
-    }, "rounded potholes at irregular spacing (jounce bumper)"),
-    "cross_ditch": RoadGenerator(cross_ditch, {
-        "depth": _L(0.08, "ditch depth, m"),
-        "ditch_length": _L(2.5, "ditch length, m"),
-        "lead_in": _LEAD,
-        "run_out": _L(35.0, "flat road after the ditch, m"),
-        "dx": _DX,
-    }, "1-cos cross ditch on both tracks, then flat (ride balance)"),
-    "iso8608": RoadGenerator(iso8608, {
-        "road_class": ParamSpec(None, REQUIRED, "str", tuple(ISO8608_GD_N0), "ISO 8608 class A..H"),
-        "length": _L(doc="length of the rough section, m"),
-        "seed": _SEED,
-        "correlated": ParamSpec(None, False, "bool", None, "identical left and right tracks"),
-        "waviness": ParamSpec("dimensionless", 2.0, "quantity", None, "PSD exponent w"),
-        "n_min": ParamSpec("dimensionless", 0.011, "quantity", None, "lowest spatial frequency, cycles/m"),
-        "n_max": ParamSpec("dimensionless", 2.83, "quantity", None, "highest spatial frequency, cycles/m"),
-        "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
-    }, "ISO 8608 random road"),
-    "csv": RoadGenerator(from_csv, {
-        "path": ParamSpec(None, REQUIRED, "str", None, "CSV file with columns x, z_left, z_right (m)"),
-    }, "measured profile from CSV"),
+#: generator function of each road type declared in :data:`rh_exudyn.files.roads.ROAD_TYPES`
+FUNCTIONS: dict[str, Callable[..., RoadProfile]] = {
+    "belgian_blocks": belgian_blocks, "cats_eyes": cats_eyes, "potholes": potholes,
+    "cross_ditch": cross_ditch, "iso8608": iso8608, "csv": from_csv,
 }
+
+#: Generators by the ``type`` name used in scenario files, with their declared parameters.
+GENERATORS: dict[str, RoadGenerator] = {
+    kind: RoadGenerator(func, ROAD_TYPES[kind].params, ROAD_TYPES[kind].doc) for kind, func in FUNCTIONS.items()}
 
 
 def generate(kind: str, **kwargs) -> RoadProfile:
@@ -1341,19 +1183,3 @@ def generate(kind: str, **kwargs) -> RoadProfile:
         raise SpecError(f"missing parameter(s) {', '.join(missing)} for road kind {kind!r}", key=missing[0])
     converted = {n: gen.params[n].convert(v, name=n) for n, v in kwargs.items()}
     return gen.func(**converted)
-
-
-def _check_registry() -> None:
-    """Import-time guard: registry parameters match the functions' signatures."""
-    for kind, gen in GENERATORS.items():
-        sig = inspect.signature(gen.func).parameters
-        if set(sig) != set(gen.params):
-            raise AssertionError(f"registry of {kind!r} out of sync with its signature")
-        for name, spec in gen.params.items():
-            default = sig[name].default
-            if (default is inspect.Parameter.empty) != spec.required or (
-                    not spec.required and default != spec.default):
-                raise AssertionError(f"registry default of {kind}.{name} differs from the function")
-
-
-_check_registry()

@@ -1,0 +1,140 @@
+"""Declaration of the scenario file (``schema: rh-exudyn/scenario``) and its reader.
+
+A scenario is a road event: speed, duration (or length), time step, seed, tyre
+enveloping, and a ``road`` section whose keys are declared per road type in
+:mod:`rh_exudyn.files.roads`.  The reader builds the frozen
+:class:`~rh_exudyn.files.spec.Scenario`; file paths in the road section are resolved
+against the scenario file's folder.
+"""
+
+from __future__ import annotations
+
+import os
+
+from rh_exudyn.files.bundled import locate
+from rh_exudyn.files.roads import REQUIRED, ROAD_TYPES, ParamSpec
+from rh_exudyn.files.schema import (
+    MISSING,
+    At,
+    Decl,
+    FileKind,
+    Flag,
+    Integer,
+    Obj,
+    Quantity,
+    Tagged,
+    Text,
+    header,
+)
+from rh_exudyn.files.spec import RIDE_METRICS, Scenario
+
+SCHEMA_ID = "rh-exudyn/scenario"
+ENVELOPING = ("tandem", "moving_average", "none")
+#: shortest run accepted, in time steps (features such as jerk and VDV need a few samples)
+MIN_STEPS = 100
+
+
+def param_decl(spec: ParamSpec) -> Decl:
+    """The schema declaration of one road parameter."""
+    default = MISSING if spec.default is REQUIRED else spec.default
+    if spec.kind == "quantity":
+        return Quantity(spec.dimension, spec.doc, default=default)
+    if spec.kind == "int":
+        return Integer(spec.doc, default=default, lo=spec.lo)
+    if spec.kind == "bool":
+        return Flag(spec.doc, default=default)
+    return Text(spec.doc, default=default, choices=spec.choices)
+
+
+class _MissingForRoad(Obj):
+    """A road section: a missing required key names the road type."""
+
+    def __init__(self, kind: str, fields, description: str):
+        super().__init__(fields, description)
+        self.kind = kind
+
+    def read(self, raw, at: At):
+        for name, decl in self.fields.items():
+            if decl.required and name not in raw:
+                raise at.child(name).error(f"missing required key for a {self.kind!r} road "
+                                           f"({ROAD_TYPES[self.kind].params[name].doc})")
+        values = super().read(raw, at)
+        values.pop("type")
+        return values
+
+
+def _road_variant(kind: str) -> Obj:
+    fields: dict[str, Decl] = {"type": Text(choices=(kind,))}
+    for name, spec in ROAD_TYPES[kind].params.items():
+        if name == "seed":
+            fields[name] = Integer(spec.doc, default=None, lo=0)
+        else:
+            fields[name] = param_decl(spec)
+    return _MissingForRoad(kind, fields, ROAD_TYPES[kind].doc)
+
+
+ROAD = Tagged({kind: _road_variant(kind) for kind in ROAD_TYPES},
+              "the road: type selects the generator and its keys")
+
+
+def _scenario(v, at: At) -> Scenario:
+    kind = v["road"]["_kind"]
+    params = dict(v["road"])
+    del params["_kind"]
+    base_dir = os.path.dirname(at.file or "")
+    for name, spec in ROAD_TYPES[kind].params.items():
+        if name == "seed" and params.get("seed") is None:
+            params["seed"] = v["seed"]
+        if spec.relative and base_dir and isinstance(params.get(name), str) and not os.path.isabs(params[name]):
+            params[name] = os.path.join(base_dir, params[name])
+    has_duration, has_length = v["duration"] is not None, v["length"] is not None
+    if has_duration == has_length:
+        raise at.child("duration").error("expected exactly one of 'duration' (simulated time) or 'length' "
+                                         "(distance the front axle travels)")
+    duration = v["duration"] if has_duration else v["length"] / v["speed"]
+    if duration / v["time_step"] < MIN_STEPS:
+        raise at.child("duration" if has_duration else "length").error(
+            f"the run must last at least {MIN_STEPS} time steps ({MIN_STEPS * v['time_step']:g} s at "
+            f"{v['time_step']:g} s), got {duration:g} s")
+    return Scenario(name=v["name"], speed=v["speed"], duration=duration, time_step=v["time_step"], seed=v["seed"],
+                    road_kind=kind, road_params=params, enveloping=v["enveloping"], ride_metric=v["ride_metric"],
+                    description=v["description"], source=at.file or "")
+
+
+class _Road(Decl):
+    """The road section, remembering which type it was."""
+
+    description = ROAD.description
+
+    def read(self, raw, at: At):
+        values = ROAD.read(raw, at)
+        values["_kind"] = raw["type"]
+        return values
+
+    def json(self) -> dict:
+        return ROAD.json()
+
+
+SCENARIO = Obj({
+    **header(SCHEMA_ID),
+    "name": Text("event name (a grading file's metric names its event by this name)"),
+    "description": Text("one-line description", default=""),
+    "ride_metric": Text("the ride grade this event feeds (empty: found by the event's name)", default="",
+                        choices=("",) + RIDE_METRICS),
+    "speed": Quantity("speed", "constant vehicle speed", lo=0, lo_open=True),
+    "time_step": Quantity("time", "integration time step", lo=0, lo_open=True, hi=0.01),
+    "seed": Integer("random seed of the road (>= 0)", lo=0),
+    "enveloping": Text("tyre enveloping filter", default="tandem", choices=ENVELOPING),
+    "road": _Road(),
+    "duration": Quantity("time", "simulated time (exactly one of duration or length)", default=None,
+                         lo=0, lo_open=True),
+    "length": Quantity("length", "distance the front axle travels (exactly one of duration or length)",
+                       default=None, lo=0, lo_open=True),
+}, "a road event for rh-exudyn", build=_scenario, title="rh-exudyn scenario")
+
+KIND = FileKind("scenario", SCHEMA_ID, "rh-exudyn scenario file", SCENARIO)
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario file (``schema: rh-exudyn/scenario``); a bare name is a bundled one."""
+    return KIND.read(str(locate(path, "scenario")))

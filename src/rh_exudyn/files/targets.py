@@ -1,0 +1,162 @@
+"""Declaration of the handling targets file (``schema: rh-exudyn/targets``) and its reader.
+
+Targets, zero-score points and weights of the five handling metrics (plain numbers in
+the unit each metric's name carries), the ride-grade weights, the weights of eq. (13),
+the balance constant and the aggregation, and which handling models produce the
+metrics.  The reader returns the validated values (:class:`TargetsValues`);
+:func:`rh_exudyn.metrics.scoring.load_targets` builds the library's ``Targets``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rh_exudyn.files.bundled import DEFAULT_TARGETS, locate
+from rh_exudyn.files.schema import At, FileKind, MapOf, Number, Obj, Text, header
+from rh_exudyn.files.spec import HANDLING_METRICS, RIDE_METRICS
+
+SCHEMA_ID = "rh-exudyn/targets"
+SHAPES = ("nominal", "higher", "lower")
+AGGREGATIONS = ("weighted_mean", "derringer_suich")
+DEFAULT_BALANCE_CONSTANT = 2.0
+ROLL_GRADIENT_MODELS = ("paper", "compliant")
+FREQUENCY_RESPONSE_MODELS = ("printed", "derived", "bicycle")
+
+
+@dataclass(frozen=True)
+class TargetsValues:
+    """A validated targets file (``handling``: metric -> dict of MetricTarget fields)."""
+
+    name: str
+    handling: dict
+    ride_weights: dict
+    p_ride: float
+    p_handling: float
+    balance_constant: float | None
+    aggregation: str
+    roll_gradient_model: str
+    frequency_response_model: str
+    description: str = ""
+    source: str = ""
+
+
+def _metric(name: str) -> Obj:
+    unit = HANDLING_METRICS[name]
+
+    def build(v, at):
+        shape, target = v["shape"], v["target"]
+        out = {"name": name, "shape": shape, "target": target, "weight": v["weight"]}
+        allowed = {"nominal": ("tolerance", "tolerance_below", "tolerance_above"), "higher": ("floor",),
+                   "lower": ("ceiling",)}[shape]
+        if shape == "nominal":
+            has_sym = v["tolerance"] is not None
+            has_pair = v["tolerance_below"] is not None or v["tolerance_above"] is not None
+            if has_sym == has_pair or (has_pair and None in (v["tolerance_below"], v["tolerance_above"])):
+                raise at.child("tolerance").error(
+                    "a nominal-the-better metric needs either 'tolerance' (symmetric) or both 'tolerance_below' "
+                    "and 'tolerance_above' (zero score at target - below and target + above)")
+            below, above = (v["tolerance"], v["tolerance"]) if has_sym else (v["tolerance_below"],
+                                                                             v["tolerance_above"])
+            out.update(tolerance_below=below, tolerance_above=above)
+        elif shape == "higher":
+            if v["floor"] is None:
+                raise at.child("floor").error("missing required key")
+            if not v["floor"] < target:
+                raise at.child("floor").error(f"the zero-score floor of a higher-the-better metric must be below "
+                                              f"its target {target:g} {unit}, got {v['floor']:g}")
+            out["floor"] = v["floor"]
+        else:
+            if v["ceiling"] is None:
+                raise at.child("ceiling").error("missing required key")
+            if not v["ceiling"] > target:
+                raise at.child("ceiling").error(f"the zero-score ceiling of a lower-the-better metric must be "
+                                                f"above its target {target:g} {unit}, got {v['ceiling']:g}")
+            out["ceiling"] = v["ceiling"]
+        for key in ("tolerance", "tolerance_below", "tolerance_above", "floor", "ceiling"):
+            if v[key] is not None and key not in allowed:
+                raise at.child(key).error(f"unknown key for a {shape!r} metric; expected one of "
+                                          f"{sorted(('shape', 'target', 'weight') + allowed)}")
+        return out
+
+    return Obj({
+        "shape": Text("normalisation: nominal (10 at the target), higher or lower the better", choices=SHAPES),
+        "target": Number("where the score reaches 10", unit=unit),
+        "weight": Number("p_i of eq. (12)", default=1.0, nonnegative=True),
+        "tolerance": Number("nominal: symmetric zero-score distance from the target", unit=unit, default=None,
+                            positive=True),
+        "tolerance_below": Number("nominal: zero score at target - tolerance_below", unit=unit, default=None,
+                                  positive=True),
+        "tolerance_above": Number("nominal: zero score at target + tolerance_above", unit=unit, default=None,
+                                  positive=True),
+        "floor": Number("higher: zero score at or below floor", unit=unit, default=None),
+        "ceiling": Number("lower: zero score at or above ceiling", unit=unit, default=None),
+    }, f"target of {name} [{unit}]", build=build)
+
+
+def _handling(v, at):
+    if not any(t["weight"] > 0 for t in v.values()):
+        raise at.error("every handling weight is zero; at least one must be > 0")
+    return v
+
+
+class _AllMetrics(Obj):
+    """The handling section: every metric needs a target (message names the rule)."""
+
+    def read(self, raw, at: At):
+        if isinstance(raw, dict):
+            for metric in HANDLING_METRICS:
+                if metric not in raw:
+                    raise at.child(metric).error(f"missing handling metric (every one of {list(HANDLING_METRICS)} "
+                                                 f"needs a target; set weight: 0 to leave one out)")
+        return super().read(raw, at)
+
+
+def _ride_weights(v, at):
+    for grade in RIDE_METRICS:
+        if grade not in v:
+            raise at.child(grade).error(f"missing ride grade weight (every one of {list(RIDE_METRICS)} needs a "
+                                        f"weight; set 0 to leave one out)")
+    if not any(w > 0 for w in v.values()):
+        raise at.error("expected at least one ride grade with a weight > 0")
+    return v
+
+
+def _weights(v, at):
+    if v["ride"] + v["handling"] <= 0:
+        raise at.error("expected p_ride + p_handling > 0, got both zero")
+    return v
+
+
+TARGETS = Obj({
+    **header(SCHEMA_ID),
+    "name": Text("name of the targets"),
+    "description": Text("one-line description", default=""),
+    "aggregation": Text("how scores aggregate: weighted mean (eq. 12) or weighted geometric mean",
+                        default="weighted_mean", choices=AGGREGATIONS),
+    "balance_constant": Number("c of the balance factor h(s) = (10 + c)/(s + c); null: no balance factor",
+                               default=DEFAULT_BALANCE_CONSTANT, positive=True, nullable=True),
+    "weights": Obj({"ride": Number("p_ride of eq. (13)", nonnegative=True),
+                    "handling": Number("p_handling of eq. (13)", nonnegative=True)},
+                   "weights of f(ride) and f(handling) in f(optimisation)", build=_weights),
+    "handling": _AllMetrics({m: _metric(m) for m in HANDLING_METRICS}, "targets of the handling metrics",
+                            build=_handling),
+    "ride_weights": MapOf(Number("weight of the ride grade", nonnegative=True), "weights of f(ride) over the ride "
+                          "grades", keys=RIDE_METRICS, key_what="a ride grade name", build=_ride_weights,
+                          unknown=f"unknown ride grade; expected one of {list(RIDE_METRICS)}"),
+    "roll_gradient_model": Text("roll gradient model of the handling metrics: paper (rigid, eq. 4) or "
+                                "compliant", default="paper", choices=ROLL_GRADIENT_MODELS),
+    "frequency_response_model": Text("frequency-response figures: printed (the paper's), derived or bicycle",
+                                     default="derived", choices=FREQUENCY_RESPONSE_MODELS),
+}, "handling targets and scoring for rh-exudyn", title="rh-exudyn targets",
+    build=lambda v, at: TargetsValues(
+        name=v["name"], handling=v["handling"], ride_weights=v["ride_weights"], p_ride=v["weights"]["ride"],
+        p_handling=v["weights"]["handling"], balance_constant=v["balance_constant"], aggregation=v["aggregation"],
+        roll_gradient_model=v["roll_gradient_model"], frequency_response_model=v["frequency_response_model"],
+        description=v["description"], source=at.file or ""))
+
+KIND = FileKind("targets", SCHEMA_ID, "rh-exudyn targets file", TARGETS)
+
+
+def read_targets(path=None) -> TargetsValues:
+    """Read and validate a targets file; a bare name is a bundled one (default: the bundled targets)."""
+    return KIND.read(str(locate(path or DEFAULT_TARGETS, "targets")))

@@ -1,0 +1,93 @@
+"""The only YAML reader of the package: safe loader, duplicate keys refused, one-line errors.
+
+Owns reading and writing YAML text.  Only the safe loader is used; a duplicate key, a
+key that is a list or a mapping, nesting deeper than a reader can follow and bytes that
+are not UTF-8 raise :class:`~rh_exudyn.errors.SpecError` naming the file (and the line
+where YAML knows it).  A UTF-8 byte-order mark is accepted.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import yaml
+
+from rh_exudyn.errors import SpecError, quote
+
+
+def describe(value) -> str:
+    """A short, bounded description of a raw value for an error message."""
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)} items"
+    if value is None:
+        return "nothing (null)"
+    return f"{type(value).__name__} {quote(value)}"
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys (the last one would silently win) and keys
+    that are lists or mappings."""
+
+
+def _mapping_no_duplicates(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        mark = key_node.start_mark
+        if not isinstance(key_node, yaml.ScalarNode):
+            raise yaml.constructor.ConstructorError(
+                None, None, f"a key must be a plain name, found a {'list' if isinstance(key_node, yaml.SequenceNode) else 'mapping'} "
+                f"(line {mark.line + 1})", mark)
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            duplicate = key in seen
+        except TypeError:  # pragma: no cover - scalar keys are hashable
+            duplicate = False
+        if duplicate:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {quote(key)} (line {mark.line + 1})", mark)
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates)
+
+
+def load_yaml(path: str | os.PathLike) -> dict:
+    """Read a YAML file with the safe loader (errors name the file and the line).
+
+    Returns the top-level mapping; anything else at the top level is an error.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise SpecError("file not found" if not path.exists() else "not a file", str(path))
+    try:
+        with open(path, encoding="utf-8-sig") as fh:  # -sig: a byte-order mark is not content
+            loader = _StrictLoader(fh)  # yaml.safe_load's loader, refusing duplicate keys
+            try:
+                data = loader.get_single_data()
+            finally:
+                loader.dispose()
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise SpecError(f"not valid YAML{where}: {problem}", str(path)) from None
+    except RecursionError:
+        raise SpecError("not valid YAML: nested too deeply for a data file", str(path)) from None
+    except UnicodeDecodeError:
+        raise SpecError("not a UTF-8 text file", str(path)) from None
+    if not isinstance(data, dict):
+        raise SpecError(f"expected a mapping at the top level, got {describe(data)}", str(path))
+    return data
+
+
+def dump_yaml(data: dict, path: str | os.PathLike, header: str = "") -> None:
+    """Write ``data`` as YAML (plain types only), with an optional comment header."""
+    text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+    with open(path, "w", encoding="utf-8") as fh:
+        if header:
+            fh.write("".join(f"# {line}\n" if line else "#\n" for line in header.splitlines()))
+        fh.write(text)
