@@ -4,6 +4,7 @@ process pool and Dask LocalCluster giving the same rows as a serial run."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import os
 import signal
@@ -75,18 +76,19 @@ def test_manifest_records_versions_hashes_and_design(tmp_path):
 
 
 def test_failure_inside_a_batch_is_recorded_and_the_batch_goes_on(tmp_path):
-    data = yaml.safe_load(STUDY.read_text())
-    data["factors"][0]["low"] = "-10 N/mm"  # coded -1 gives a negative front spring: a bad combination
-    data["events"] = [str((DATA / e).resolve()) for e in data["events"]]
-    study = tmp_path / "bad_study.yaml"
-    study.write_text(yaml.safe_dump(data))
-    _, _, summary = execute(load_study(study), tmp_path / "out", executor="serial", quiet=True)
+    # a study file cannot ask for a negative spring any more (its levels are range-checked
+    # at load time, see test_schema.py); a study built in code still can, and the batch
+    # must record the bad runs and go on
+    study = load_study(STUDY)
+    bad = dataclasses.replace(study.factors[0], low=-10e3)  # coded -1 gives a negative front spring
+    study = dataclasses.replace(study, factors=(bad,) + study.factors[1:])
+    _, _, summary = execute(study, tmp_path / "out", executor="serial", quiet=True)
     rows = read_rows(tmp_path / "out" / "results.csv")
     assert len(rows) == N_RUNS and summary["failures"] == N_RUNS // 2
     for r in rows:
         if float(r["coded_x2"]) < 0:
             assert r["status"] == "failed"
-            assert "front.spring.rate" in r["error"] and "expected a value > 0" in r["error"]
+            assert "front.spring.rate" in r["error"] and "expected a value >= 1000" in r["error"]
             assert r["f_optimisation"] == "nan"
         else:
             assert r["status"] == "ok"

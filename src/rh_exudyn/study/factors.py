@@ -1,8 +1,9 @@
 """Design factors: the one place where a DOE touches vehicle parameters.
 
-A factor has a name (``x1``), natural low/high values in SI and the vehicle
-parameter it sets, given as a dotted path into the :class:`~rh_exudyn.files.spec.Vehicle`
-dataclasses (``rear.anti_roll.added_wheel_rate``, ``front.tyre.pressure``...).
+A factor (:class:`~rh_exudyn.files.spec.Factor`) has a name (``x1``), natural low/high
+values in SI and the vehicle parameter it sets, given as the dotted spec path the vehicle
+schema declares (``rear.anti_roll.added_wheel_rate``, ``front.tyre.pressure``...; see
+:data:`rh_exudyn.files.vehicle.PARAMETERS`), whose range every value it sets must keep.
 DOE, RSM and optimisation work in coded units ``c`` in [-1, 1]; the natural value
 is ``mid + c * half_range`` and reaches the vehicle only through :func:`apply`.
 
@@ -15,57 +16,16 @@ vehicle is never mutated: :func:`apply` returns a new one (``dataclasses.replace
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 
 import numpy as np
 
 from rh_exudyn.errors import SpecError
-from rh_exudyn.files.spec import Vehicle
+from rh_exudyn.files.spec import FACTOR_MODES, Factor, Vehicle
+from rh_exudyn.files.vehicle import PARAMETERS
 
-MODES = ("set", "relative")
-#: parameters that may be zero (others must stay > 0) and those that may be negative
-MAY_BE_ZERO = {"added_wheel_rate", "torsional_stiffness", "clearance", "damping", "column_compliance"}
-MAY_BE_NEGATIVE = {"roll_centre_height"}
+__all__ = ["MODES", "Factor", "apply", "check_parameter", "get_parameter"]
 
-
-@dataclass(frozen=True)
-class Factor:
-    """A two-level design factor (natural values SI; ``unit`` only for display)."""
-
-    name: str
-    parameter: str
-    low: float
-    high: float
-    label: str = ""
-    unit: str = ""  # display unit of the natural value, e.g. "N/mm"
-    display_scale: float = 1.0  # SI value / display_scale = value in ``unit``
-    mode: str = "set"
-
-    def __post_init__(self):
-        if self.mode not in MODES:
-            raise SpecError(f"factor {self.name!r}: mode must be one of {MODES}, got {self.mode!r}")
-        if not self.high > self.low:
-            raise SpecError(f"factor {self.name!r}: high ({self.high:g}) must exceed low ({self.low:g})")
-
-    @property
-    def mid(self) -> float:
-        return 0.5 * (self.low + self.high)
-
-    @property
-    def half_range(self) -> float:
-        return 0.5 * (self.high - self.low)
-
-    def natural(self, coded: float) -> float:
-        """Natural (SI) value at a coded level."""
-        return self.mid + coded * self.half_range
-
-    def coded(self, natural: float) -> float:
-        """Coded level of a natural (SI) value."""
-        return (natural - self.mid) / self.half_range
-
-    def display(self, natural: float) -> float:
-        """Natural value in the factor's display unit."""
-        return natural / self.display_scale
+MODES = FACTOR_MODES
 
 
 def get_parameter(vehicle: Vehicle, path: str):
@@ -111,10 +71,10 @@ def apply(vehicle: Vehicle, factors: list[Factor] | tuple[Factor, ...], coded) -
         value = f.natural(float(c))
         if f.mode == "relative":
             value = get_parameter(vehicle, f.parameter) * (1.0 + value)
-        leaf = f.parameter.rsplit(".", 1)[-1]
-        if leaf not in MAY_BE_NEGATIVE and (value < 0 or (value == 0 and leaf not in MAY_BE_ZERO)):
+        declared = PARAMETERS.get(f.parameter)
+        if declared is not None and not declared.allows(value):  # the vehicle file's range
             raise SpecError(f"factor {f.name!r} at coded level {float(c):g} sets {f.parameter} to {value:g} (SI); "
-                            f"expected a value {'>=' if leaf in MAY_BE_ZERO else '>'} 0", key=f.name)
+                            f"expected {declared.range_text()}", key=f.name)
         out = _set_path(out, f.parameter.split("."), value)
     return out
 

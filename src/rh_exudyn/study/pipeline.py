@@ -17,158 +17,55 @@ import time
 
 from rh_exudyn.study import doe
 from rh_exudyn.metrics import ride
-from rh_exudyn import units
-from rh_exudyn.study.batch import Context, Task, run_batch
+from rh_exudyn.study.batch import Context, Task, columns, run_batch
 from rh_exudyn.errors import SpecError
-from rh_exudyn.files.bundled import is_bare_name, locate
+from rh_exudyn.files import study as files_study
+from rh_exudyn.files.spec import Study
 from rh_exudyn.study.evaluate import evaluate_ballast, response_names
-from rh_exudyn.study.factors import Factor, apply, check_parameter
-from rh_exudyn.files.io import Node, load_scenario, load_vehicle, load_yaml
+from rh_exudyn.study.factors import Factor, apply, check_parameter  # noqa: F401 - Factor re-exported
+from rh_exudyn.files.io import load_scenario, load_vehicle
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.optimize import direct_search, maximise, noise_table
 from rh_exudyn.study.rsm import fit, read_results
 from rh_exudyn.metrics.scoring import load_targets
 
-STUDY_SCHEMA = "rh-exudyn/study"
-
-#: leaf parameter name -> unit dimension of its natural value (``mode: set``)
-PARAMETER_DIMENSIONS = {
-    "rate": "stiffness", "added_wheel_rate": "stiffness", "torsional_stiffness": "torsional_stiffness",
-    "diameter": "length", "active_length": "length", "lever_arm": "length", "clearance": "length",
-    "contact_length": "length", "track": "length", "roll_centre_height": "length",
-    "pressure": "pressure", "shear_modulus": "pressure", "unsprung_mass": "mass", "sprung_mass": "mass",
-    "installation_ratio": "dimensionless", "ratio": "dimensionless", "scale": "dimensionless",
-    "damping": "damping", "column_compliance": "steer_torque_compliance",
-}
-
-
-@dataclass(frozen=True)
-class Study:
-    """A parsed study file (paths resolved, values SI)."""
-
-    name: str
-    path: str
-    vehicle_path: str
-    targets_path: str
-    grading_path: str
-    event_paths: tuple[str, ...]
-    factors: tuple[Factor, ...]
-    noise_name: str
-    noise_levels: tuple[str, ...]
-    design_type: str
-    resolution: int | None
-    generators: object
-    center_points: int
-    seed: int
-    augment: bool
-    response: str
-    alpha: float
-    robust: str
-    k: float
-
-    def inputs(self) -> dict[str, str]:
-        """Every input file by role (for the manifest's hashes)."""
-        out = {"study": self.path, "vehicle": self.vehicle_path, "targets": self.targets_path,
-               "grading": self.grading_path}
-        out.update({f"event:{Path(p).stem}": p for p in self.event_paths})
-        return out
-
-
-def _display(value, dim: str) -> tuple[str, float]:
-    """Display unit and its SI factor from how the file wrote a value."""
-    if isinstance(value, str):
-        unit = value.strip().split(None, 1)[1] if len(value.strip().split(None, 1)) == 2 else ""
-        if unit in units.UNITS[dim]:
-            return unit, units.UNITS[dim][unit]
-    return "", 1.0
+STUDY_SCHEMA = files_study.SCHEMA_ID
+#: most simulations (design rows x noise levels) a study may ask for
+MAX_RUNS = 4096
 
 
 def load_study(path: str | os.PathLike) -> Study:
-    """Read and validate a study file (``schema: rh-exudyn/study``); a bare name is a bundled one."""
-    path = str(locate(path, "study"))
-    top = Node(load_yaml(path), path)
-    schema = top.raw("schema")
-    if schema != STUDY_SCHEMA:
-        raise top.error("schema", f"expected {STUDY_SCHEMA!r}, got {schema!r}")
-    if top.raw("version") != 1:
-        raise top.error("version", f"expected 1, got {top.data.get('version')!r}")
-    base = os.path.dirname(os.path.abspath(path))
+    """Read and validate a study file (``schema: rh-exudyn/study``); a bare name is a bundled one.
 
-    def rel(p, kind):
-        if is_bare_name(p):  # a bundled file by name
-            return str(locate(p, kind, key=kind))
-        return p if os.path.isabs(p) else os.path.normpath(os.path.join(base, p))
-
-    name = top.string("name")
-    top.raw("description", "")
-    vehicle_path = rel(top.string("vehicle"), "vehicle")
-    targets_path = rel(top.string("targets"), "targets")
-    grading_path = rel(top.string("grading"), "grading")
-    events_raw = top.raw("events")
-    if not isinstance(events_raw, list) or not events_raw or not all(isinstance(e, str) for e in events_raw):
-        raise top.error("events", f"expected a list of scenario files, got {events_raw!r}")
-    event_paths = tuple(rel(e, "scenario") for e in events_raw)
-
-    raw_factors = top.raw("factors")
-    if not isinstance(raw_factors, list) or not raw_factors:
-        raise top.error("factors", "expected a non-empty list of factors")
-    factors = []
-    for i, item in enumerate(raw_factors):
-        fn = Node(item, path, f"factors[{i}]")
-        fname = fn.string("name")
-        parameter = fn.string("parameter")
-        mode = fn.string("mode", default="set", choices=("set", "relative"))
-        leaf = parameter.rsplit(".", 1)[-1]
-        dim = "dimensionless" if mode == "relative" else PARAMETER_DIMENSIONS.get(leaf)
-        if dim is None:
-            raise fn.error("parameter", f"no known unit for the vehicle parameter {leaf!r}; expected one of "
-                                        f"{sorted(PARAMETER_DIMENSIONS)}")
-        low = fn.quantity("low", dim)
-        high = fn.quantity("high", dim)
-        if not high > low:
-            raise fn.error("high", f"expected high > low, got low {fn.data['low']!r}, high {fn.data['high']!r}")
-        unit, scale = _display(fn.data["low"], dim)
-        label = fn.string("label", default=fname)
-        fn.done()
-        factors.append(Factor(name=fname, parameter=parameter, low=low, high=high, label=label, unit=unit,
-                              display_scale=scale, mode=mode))
-    names = [f.name for f in factors]
-    if len(set(names)) != len(names):
-        raise top.error("factors", f"factor names must be unique, got {names}")
-
-    noise = top.node("noise")
-    noise_name = noise.string("name")
-    levels = noise.raw("levels")
-    if not isinstance(levels, list) or len(levels) != 2 or not all(isinstance(v, str) for v in levels):
-        raise noise.error("levels", f"expected two ballast names (coded -1, +1), got {levels!r}")
-    noise.done()
-
-    d = top.node("design")
-    design_type = d.string("type", choices=("fractional_factorial", "full_factorial", "face_centred_composite"))
-    resolution = d.integer("resolution", default=None, lo=3) if d.has("resolution") else None
-    generators = d.raw("generators", None)
-    center = d.integer("center_points", default=0, lo=0)
-    seed = d.integer("seed", default=0, lo=0)
-    augment = d.boolean("augment", default=True)
-    d.done()
-    response = top.string("response", default="f_optimisation")
-    r = top.optional_node("rsm")
-    alpha = 0.05
-    if r is not None:
-        alpha = r.quantity("alpha", "dimensionless", default=0.05, lo=0, hi=1, lo_open=True, hi_open=True)
-        r.done()
-    o = top.optional_node("optimisation")
-    robust, k = "mean", 1.0
-    if o is not None:
-        robust = o.string("robust", default="mean", choices=("mean", "worst", "mean-kstd"))
-        k = o.quantity("k", "dimensionless", default=1.0, lo=0)
-        o.done()
-    top.done()
-    return Study(name=name, path=path, vehicle_path=vehicle_path, targets_path=targets_path,
-                 grading_path=grading_path, event_paths=event_paths, factors=tuple(factors),
-                 noise_name=noise_name, noise_levels=tuple(levels), design_type=design_type,
-                 resolution=resolution, generators=generators, center_points=center, seed=seed,
-                 augment=augment, response=response, alpha=alpha, robust=robust, k=k)
+    The keys and the checks against the files it names are those of
+    :mod:`rh_exudyn.files.study`; here, what needs the study layer: the response must be
+    a results column, factor and noise names must not collide with results columns,
+    and the design must stay within :data:`MAX_RUNS` simulations.
+    """
+    study = files_study.load_study(path)
+    responses = response_names(load_targets(study.targets_path))
+    if study.response not in responses:
+        raise SpecError(f"expected a response among the results columns ({', '.join(responses)}), got "
+                        f"{study.response!r}", study.path, "response")
+    factor_names = [f.name for f in study.factors]
+    header = columns(factor_names, study.noise_name, responses)
+    for i, name in enumerate(factor_names):
+        if header.count(name) > 1:
+            raise SpecError(f"a factor name must not be a results column name, got {name!r}", study.path,
+                            f"factors[{i}].name")
+    if header.count(study.noise_name) > 1:
+        raise SpecError(f"the noise name must not be a results column name, got {study.noise_name!r}",
+                        study.path, "noise.name")
+    k = len(study.factors)
+    if study.design_type == "fractional_factorial" and 2 ** k > MAX_RUNS:
+        runs = inner_design(study).n_runs
+    else:
+        runs = 2 ** k + (2 * k if study.design_type == "face_centred_composite" else 0) + study.center_points
+    total = runs * len(study.noise_levels)
+    if total > MAX_RUNS:
+        raise SpecError(f"expected a design of at most {MAX_RUNS} simulations, got {runs} rows x "
+                        f"{len(study.noise_levels)} noise levels = {total}", study.path, "design")
+    return study
 
 
 def inner_design(study: Study) -> doe.Design:
