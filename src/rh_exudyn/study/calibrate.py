@@ -44,7 +44,7 @@ class MetricFit:
 def read_ratings(path: str) -> tuple[list[str], list[dict[str, str]]]:
     """Read RATINGS.csv: a header row with ``metric``, ``subjective_grade`` and feature columns."""
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
             reader = csv.DictReader(fh, skipinitialspace=True)
             rows = list(reader)
             header = [h.strip() for h in (reader.fieldnames or [])]

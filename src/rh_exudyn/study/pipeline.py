@@ -50,7 +50,7 @@ def load_study(path: str | os.PathLike) -> Study:
     factor_names = [f.name for f in study.factors]
     header = columns(factor_names, study.noise_name, responses)
     for i, name in enumerate(factor_names):
-        if header.count(name) > 1:
+        if name in header:  # its own columns are coded_<name> and natural_<name>
             raise SpecError(f"a factor name must not be a results column name, got {name!r}", study.path,
                             f"factors[{i}].name")
     if header.count(study.noise_name) > 1:
