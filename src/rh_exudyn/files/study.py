@@ -87,11 +87,20 @@ def _factor(v, at: At) -> Factor:
                   mode=v["mode"])
 
 
+class _ParameterPath(Text):
+    """A vehicle parameter path; the JSON Schema lists every one (editors complete them)."""
+
+    def json(self) -> dict:
+        out = super().json()
+        out["enum"] = sorted(vehicle_file.PARAMETERS)
+        return out
+
+
 _FACTOR = Obj({
     "name": Text("factor name (x1 ...): a column name of results.csv"),
     "label": Text("what the factor is, for reports", default=None),
-    "parameter": Text("vehicle parameter, by its spec path: "
-                      + ", ".join(sorted(vehicle_file.PARAMETERS))),
+    "parameter": _ParameterPath("vehicle parameter, by its spec path (front.spring.rate ...); its dimension "
+                                "and range are the vehicle file's"),
     "mode": Text("set: the level is the parameter's value; relative: the parameter times (1 + level)",
                  default="set", choices=FACTOR_MODES),
     "low": Any_("coded -1: a value in the parameter's dimension (relative: a fraction or %), inside the "
