@@ -328,6 +328,8 @@ STUDY_ERRORS = [
                                                                    "distribution": "uniform"}]),
      "tolerances[0].value", r"expected a tolerance within the factor's range .*got '3 N/mm'"),
     ("targets-unknown-grade", None, "ride_weights.comfort", r"unknown ride grade"),
+    ("unknown-bundled-event", lambda d: d["events"].append("cobbles"), "events[4]",
+     r"expected the name of a bundled scenario file \(.*\), got 'cobbles'"),
 ]
 
 
@@ -378,7 +380,7 @@ def test_study_paths_resolve_against_the_study_file(tmp_path):
     (tmp_path / "cars" / "my car.yaml").write_text(bundled.find("compact_hatchback").read_text())
     s = read_study(_write(tmp_path, "study", data))
     assert s.vehicle_path == str(tmp_path / "cars" / "my car.yaml")
-    assert s.targets_path == "targets"  # a bare name stays a bundled name
+    assert s.targets_path == str(bundled.find("targets"))  # a bare name is the bundled file
     assert load_study(tmp_path / "study.yaml").vehicle_path == s.vehicle_path
 
 
