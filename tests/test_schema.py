@@ -8,6 +8,7 @@ got ...`` on one line, with the key path as the user wrote it."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -107,7 +108,7 @@ def test_unit_of_the_wrong_dimension_for_every_kind(tmp_path, kind, key, value, 
     with pytest.raises(SpecError, match=match) as info:
         LOADERS[kind](path)
     assert (info.value.file, info.value.key) == (str(path), where)
-    assert str(info.value).startswith(f"{path}: {where}: expected") or "unknown unit" in str(info.value)
+    assert str(info.value).startswith(f"{path}: {where}: ")
 
 
 @pytest.mark.parametrize("kind, key, value, where, match", OUT_OF_RANGE, ids=[c[0] for c in OUT_OF_RANGE])
@@ -124,7 +125,7 @@ def test_unknown_key_for_every_kind(tmp_path, kind):
     data = _source_data(kind)
     data["colour"] = "red"
     path = _write(tmp_path, kind, data)
-    with pytest.raises(SpecError, match=r": colour: unknown key; expected one of \[.*'name'|: colour: unknown key") \
+    with pytest.raises(SpecError, match=r": colour: unknown key; expected one of \[.*'schema'.*'version'.*\]") \
             as info:
         LOADERS[kind](path)
     assert (info.value.file, info.value.key) == (str(path), "colour")
@@ -146,7 +147,8 @@ def test_byte_order_mark_is_accepted_by_every_kind(tmp_path, kind):
     path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
     plain = _write(tmp_path, kind, _source_data(kind), name=f"plain_{kind}.yaml")
     a, b = LOADERS[kind](path), LOADERS[kind](plain)
-    assert type(a) is type(b)  # same content read: the BOM is not part of the first key
+    where = "path" if kind == "study" else "source"  # the only difference: which file was read
+    assert dataclasses.replace(a, **{where: ""}) == dataclasses.replace(b, **{where: ""})
 
 
 # --------------------------------------------------------------------------------------
@@ -165,18 +167,25 @@ def test_hostile_yaml_gives_one_line(tmp_path, text, match):
     assert "\n" not in str(info.value)
 
 
-def test_alias_bomb_is_not_expanded_into_the_message(tmp_path):
-    lines = ["schema: rh-exudyn/vehicle", "version: 1", "a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+@pytest.mark.parametrize("key, where, match", [
+    ("name", "name", r"expected a string, got a list of 9 items"),
+    ("version", "version", r"expected 1 \(the version this tool reads\), got \[\["),
+    ("body", "body.sprung_mass", r"expected a mass \(number or string with unit 'kg', 't', 'g'\), got list \[\["),
+])
+def test_alias_bomb_is_not_expanded_into_the_message(tmp_path, key, where, match):
+    data = _source_data("vehicle")
+    lines = ["a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
     for i in range(1, 9):
-        lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
-    lines.append("name: *a8")  # 9**9 strings if expanded
+        lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")  # 9**9 strings if expanded
+    bomb = "\n".join(lines) + "\n"
+    value = "*a8" if key != "body" else "{sprung_mass: *a8}"
+    data.pop(key)
     path = tmp_path / "bomb.yaml"
-    path.write_text("\n".join(lines) + "\n")
-    with pytest.raises(SpecError) as info:
+    path.write_text(bomb + f"{key}: {value}\n" + yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(SpecError, match=match) as info:
         io.load_vehicle(path)
-    message = str(info.value)
-    assert len(message) < len(str(path)) + 2 * QUOTE_LIMIT + 200  # quoted values are capped
-    assert message.startswith(f"{path}: name: expected a string, got a list of 9 items") or "a0" in message
+    assert info.value.key == where
+    assert len(info.value.detail) < 2 * QUOTE_LIMIT + 150  # the quoted value is capped
 
 
 def test_integer_ballast_key_is_refused_cleanly(tmp_path):
@@ -316,8 +325,8 @@ STUDY_ERRORS = [
     ("relative-level-out-of-range", lambda d: d["factors"][6].update(low="-120 %"), "factors[6].low",
      r"expected a relative change > -100 %"),
     ("unknown-parameter", lambda d: d["factors"][0].update(parameter="rear.anti_roll.rate"), "factors[0].parameter",
-     r"expected a numeric vehicle parameter path such as 'front\.spring\.rate' \(one of .*\), got "
-     r"'rear\.anti_roll\.rate'"),
+     r"expected a numeric vehicle parameter path such as 'front\.spring\.rate' \(closest: "
+     r"rear\.anti_roll\..*'rh-exudyn schema study' lists all 59\), got 'rear\.anti_roll\.rate'"),
     ("handling-mode", lambda d: d.update(handling="measured"), "handling",
      r"expected one of \['analytic', 'simulated'\], got 'measured'"),
     ("tolerance-unknown-factor", lambda d: d.update(tolerances=[{"factor": "x99", "value": "1 N/mm"}]),

@@ -8,10 +8,11 @@ study's factors are checked: the same dimension and the same range as in the fil
 
 from __future__ import annotations
 
+import difflib
 import os
 
 from rh_exudyn import units
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.bundled import locate
 from rh_exudyn.files.schema import (
     At,
@@ -424,8 +425,10 @@ def parameter(path: str, *, file: str | None = None, key: str | None = None) -> 
     try:
         return PARAMETERS[path]
     except KeyError:
-        raise SpecError(f"expected a numeric vehicle parameter path such as 'front.spring.rate' (one of "
-                        f"{', '.join(sorted(PARAMETERS))}), got {path!r}", file, key) from None
+        close = difflib.get_close_matches(path, list(PARAMETERS), n=4, cutoff=0.5)
+        hint = f"closest: {', '.join(close)}; " if close else ""
+        raise SpecError(f"expected a numeric vehicle parameter path such as 'front.spring.rate' ({hint}"
+                        f"'rh-exudyn schema study' lists all {len(PARAMETERS)}), got {quote(path)}", file, key) from None
 
 
 def load_vehicle(path: str | os.PathLike) -> Vehicle:
