@@ -442,3 +442,15 @@ def test_vehicle_schema_carries_units_and_ranges():
     validator = jsonschema.Draft202012Validator(rate)
     assert validator.is_valid("20 N/mm") and validator.is_valid(20000) and validator.is_valid("2.2e5")
     assert not validator.is_valid("20 psi") and not validator.is_valid(5)  # 5 N/m is below the range
+
+
+def test_a_fraction_of_a_large_design_is_within_the_bound(tmp_path):
+    # 12 factors: 2^12 x 2 noise levels = 8192 full-factorial runs exceed MAX_RUNS, but a
+    # resolution IV fraction needs 2^(12-p) rows (p >= 4 for 12 factors, Montgomery Table 8.14)
+    def edit(d):
+        _twelve_factor_full_factorial(d)
+        d["design"] = {"type": "fractional_factorial", "resolution": 4}
+    study = load_study(_study(tmp_path, edit))
+    from rh_exudyn.study.pipeline import inner_design
+
+    assert len(study.factors) == 12 and inner_design(study).n_runs <= 2 ** 8

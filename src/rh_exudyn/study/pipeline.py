@@ -56,12 +56,11 @@ def load_study(path: str | os.PathLike) -> Study:
     if header.count(study.noise_name) > 1:
         raise SpecError(f"the noise name must not be a results column name, got {study.noise_name!r}",
                         study.path, "noise.name")
-    k = len(study.factors)
-    if study.design_type == "fractional_factorial" and 2 ** k > MAX_RUNS:
-        runs = inner_design(study).n_runs
-    else:
-        runs = 2 ** k + (2 * k if study.design_type == "face_centred_composite" else 0) + study.center_points
-    total = runs * len(study.noise_levels)
+    k, levels = len(study.factors), len(study.noise_levels)
+    runs = 2 ** k + (2 * k if study.design_type == "face_centred_composite" else 0) + study.center_points
+    if study.design_type == "fractional_factorial" and runs * levels > MAX_RUNS:
+        runs = inner_design(study).n_runs  # at most 2^15 rows (files.study.MAX_FACTORS): cheap to build
+    total = runs * levels
     if total > MAX_RUNS:
         raise SpecError(f"expected a design of at most {MAX_RUNS} simulations, got {runs} rows x "
                         f"{len(study.noise_levels)} noise levels = {total}", study.path, "design")
