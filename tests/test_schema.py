@@ -454,3 +454,17 @@ def test_a_fraction_of_a_large_design_is_within_the_bound(tmp_path):
     from rh_exudyn.study.pipeline import inner_design
 
     assert len(study.factors) == 12 and inner_design(study).n_runs <= 2 ** 8
+
+
+@pytest.mark.parametrize("row, found", [(["harshness", 0.6, 6, 99], 4), (["harshness", 0.6], 2)])
+def test_ratings_row_with_extra_or_missing_cells(tmp_path, cli, row, found):
+    path = tmp_path / "ratings.csv"
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(["metric", "seat_aw", "subjective_grade"])
+        w.writerow(["harshness", 0.5, 7])
+        w.writerow(row)  # the file's line 3
+    code, out, err = cli("calibrate-ride", str(path), "--out", str(tmp_path / "g.yaml"))
+    assert code == 2
+    assert_one_line_error(err, f"{path}: row 3: expected 3 cells (one per header column), found {found}")
+    assert not (tmp_path / "g.yaml").exists()

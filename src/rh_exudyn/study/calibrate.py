@@ -46,7 +46,7 @@ def read_ratings(path: str) -> tuple[list[str], list[dict[str, str]]]:
     try:
         with open(path, newline="", encoding="utf-8-sig") as fh:
             reader = csv.DictReader(fh, skipinitialspace=True)
-            rows = list(reader)
+            rows = [(reader.line_num, row) for row in reader]  # line_num: the file's line of the row
             header = [h.strip() for h in (reader.fieldnames or [])]
     except FileNotFoundError:
         raise SpecError("file not found", path) from None
@@ -60,7 +60,16 @@ def read_ratings(path: str) -> tuple[list[str], list[dict[str, str]]]:
                and h not in ("vehicle", "event", "ballast", "rater", "note")]
     if unknown:
         raise SpecError(f"unknown feature column; expected features from {sorted(FEATURES)}", path, unknown[0])
-    return header, [{(k or "").strip(): (v or "").strip() for k, v in r.items()} for r in rows]
+    out = []
+    for line, r in rows:
+        cells = [v for k, v in r.items() if k is not None]
+        extra = r.get(None)  # csv.DictReader keeps cells beyond the header under the key None
+        if extra or any(v is None for v in cells):
+            found = len(header) + len(extra or []) - sum(v is None for v in cells)
+            raise SpecError(f"expected {len(header)} cells (one per header column), found {found}", path,
+                            f"row {line}")
+        out.append({k.strip(): v.strip() for k, v in r.items()})
+    return header, out
 
 
 def _number(path, row_no, col, text) -> float:
