@@ -433,7 +433,7 @@ def test_csv_missing_file(tmp_path):
 
 def test_registry_matches_signatures():
     assert set(road.GENERATORS) == {"belgian_blocks", "cats_eyes", "potholes", "cross_ditch",
-                                    "iso8608", "csv"}
+                                    "iso8608", "csv", "opencrg"}
     for kind, gen in road.GENERATORS.items():
         sig = inspect.signature(gen.func).parameters
         assert set(sig) == set(gen.params), kind

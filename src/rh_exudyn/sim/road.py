@@ -41,7 +41,7 @@ from rh_exudyn.files.spec import segment_index
 
 __all__ = [
     "RoadProfile", "belgian_blocks", "cats_eyes", "potholes", "cross_ditch", "iso8608",
-    "from_csv", "envelop", "envelop_profile", "corner_inputs", "corner_input_function",
+    "from_csv", "opencrg", "envelop", "envelop_profile", "corner_inputs", "corner_input_function",
     "CornerInputs", "generate", "GENERATORS",
     "RoadGenerator", "ParamSpec", "REQUIRED", "ISO8608_GD_N0", "ISO8608_N0",
     "DEFAULT_DX", "ENVELOPING_METHODS", "CORNERS",
@@ -758,6 +758,20 @@ def from_csv(path) -> RoadProfile:
     return _profile(data[:, 0], data[:, 1], data[:, 2], p.stem, dict(kind="csv", file=fname))
 
 
+def opencrg(*, file: str, v_offset: float = 0.0, u_start: float | None = None, u_end: float | None = None,
+            repeat: int = 1):
+    """An OpenCRG surface (``.crg``, read by :mod:`rh_exudyn.sim.crg`).
+
+    Unlike the other generators this returns a :class:`rh_exudyn.sim.crg.CrgRoad`, not a
+    profile: the heights depend on the vehicle's tracks (each wheel runs on its own
+    line), so :meth:`~rh_exudyn.sim.crg.CrgRoad.wheel_profiles` gives one profile per
+    axle once the vehicle is known.  Parameters as in :class:`~rh_exudyn.sim.crg.CrgRoad`.
+    """
+    from rh_exudyn.sim.crg import CrgRoad
+
+    return CrgRoad(file=file, v_offset=v_offset, u_start=u_start, u_end=u_end, repeat=repeat)
+
+
 # --------------------------------------------------------------------------------------
 # tyre enveloping
 # --------------------------------------------------------------------------------------
@@ -1012,12 +1026,13 @@ class CornerInputs:
 
 def corner_input_function(profile: RoadProfile, *, speed: float, wheelbase: float, contact_length=None,
                           enveloping: str = "tandem", x0: float | None = None,
-                          envelop_options: Mapping[str, Any] | None = None) -> CornerInputs:
+                          envelop_options: Mapping[str, Any] | None = None,
+                          rear_profile: RoadProfile | None = None) -> CornerInputs:
     """Prepare the wheel inputs of :func:`corner_inputs` once, for evaluation at any time.
 
     Parameters
     ----------
-    profile, speed, wheelbase, contact_length, enveloping, x0, envelop_options
+    profile, speed, wheelbase, contact_length, enveloping, x0, envelop_options, rear_profile
         As in :func:`corner_inputs`.
 
     Returns
@@ -1027,13 +1042,16 @@ def corner_input_function(profile: RoadProfile, *, speed: float, wheelbase: floa
     """
     if not isinstance(profile, RoadProfile):
         raise SpecError(f"profile must be a RoadProfile, got {type(profile).__name__}", key="profile")
+    if rear_profile is not None and not isinstance(rear_profile, RoadProfile):
+        raise SpecError(f"rear_profile must be a RoadProfile, got {type(rear_profile).__name__}", key="rear_profile")
     speed = _positive("speed", speed, "m/s")
     wheelbase = _positive("wheelbase", wheelbase, "m")
     enveloping = _choice("enveloping", enveloping, ENVELOPING_METHODS)
     x_start = float(profile.x[0]) if x0 is None else _number("x0", x0, "m")
     opts = dict(envelop_options or {})
+    rear = profile if rear_profile is None else rear_profile
     if enveloping == "none":
-        prof_f = prof_r = profile
+        prof_f, prof_r = profile, rear
     else:
         if contact_length is None:
             raise SpecError(f"contact_length (m) is required with enveloping={enveloping!r}",
@@ -1049,13 +1067,13 @@ def corner_input_function(profile: RoadProfile, *, speed: float, wheelbase: floa
         cl_f = _positive("contact_length", cl_f)
         cl_r = _positive("contact_length", cl_r)
         prof_f = envelop_profile(profile, cl_f, enveloping, **opts)
-        prof_r = prof_f if cl_r == cl_f else envelop_profile(profile, cl_r, enveloping, **opts)
+        prof_r = prof_f if (cl_r == cl_f and rear is profile) else envelop_profile(rear, cl_r, enveloping, **opts)
     return CornerInputs(front=prof_f, rear=prof_r, speed=speed, wheelbase=wheelbase, x0=x_start)
 
 
 def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, contact_length=None,
                   enveloping: str = "tandem", x0: float | None = None,
-                  envelop_options: Mapping[str, Any] | None = None):
+                  envelop_options: Mapping[str, Any] | None = None, rear_profile: RoadProfile | None = None):
     """Road height and its rate under the four contact patches at times ``t``.
 
     Parameters
@@ -1079,6 +1097,9 @@ def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, co
     envelop_options : mapping, optional
         Extra keyword arguments for :func:`envelop_profile` (``cam_half_length``,
         ``cam_height``, ``cam_order``, ``shift``, ``dx``).
+    rear_profile : RoadProfile, optional
+        The road under the rear wheels when it is not ``profile`` (an OpenCRG surface
+        read on the rear track, :mod:`rh_exudyn.sim.crg`); same x as ``profile``.
 
     Returns
     -------
@@ -1108,7 +1129,8 @@ def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, co
         raise SpecError(f"t must be strictly increasing (s), got t[{i}] = {float(ta[i])!r} followed by "
                         f"t[{i + 1}] = {float(ta[i + 1])!r}", key="t")
     fn = corner_input_function(profile, speed=speed, wheelbase=wheelbase, contact_length=contact_length,
-                               enveloping=enveloping, x0=x0, envelop_options=envelop_options)
+                               enveloping=enveloping, x0=x0, envelop_options=envelop_options,
+                               rear_profile=rear_profile)
     return fn(ta)
 
 
@@ -1142,7 +1164,7 @@ class RoadGenerator:
 #: generator function of each road type declared in :data:`rh_exudyn.files.roads.ROAD_TYPES`
 FUNCTIONS: dict[str, Callable[..., RoadProfile]] = {
     "belgian_blocks": belgian_blocks, "cats_eyes": cats_eyes, "potholes": potholes,
-    "cross_ditch": cross_ditch, "iso8608": iso8608, "csv": from_csv,
+    "cross_ditch": cross_ditch, "iso8608": iso8608, "csv": from_csv, "opencrg": opencrg,
 }
 
 #: Generators by the ``type`` name used in scenario files, with their declared parameters.

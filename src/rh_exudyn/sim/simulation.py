@@ -1,19 +1,29 @@
 """One ride run: a vehicle at a ballast over a scenario's road, and its summary.
 
-Joins the pieces: scenario -> road profile -> enveloped corner inputs (rear wheels
-``L / V`` behind the front) -> Exudyn model -> time histories -> summary figures.
+Joins the pieces: scenario -> road profile (or, for an OpenCRG surface, one profile per
+axle on the vehicle's own wheel lines) -> enveloped corner inputs (rear wheels ``L / V``
+behind the front) -> Exudyn model -> time histories -> summary figures.
+
+It also owns the guards that keep a run from passing garbage off as a result: speed
+inside physical bounds, a time step fine enough for the model's highest natural
+frequency (:func:`check_time_step`), and results inside bounds derived from the vehicle
+(:func:`check_physical`: travel far past the bumper or rebound-stop curve, link forces
+far past the curves' range).
 """
 
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from rh_exudyn.sim import crg
+from rh_exudyn.sim import linear
 from rh_exudyn.sim import model
 from rh_exudyn.sim import road
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import MIN_STEPS
 from rh_exudyn.files.resolve import ResolvedVehicle, resolve
 from rh_exudyn.files.spec import CORNERS, Scenario, Vehicle
@@ -24,6 +34,25 @@ CSV_SETTLE_TIME = 1.0
 MAX_STEPS = 20_000_000
 #: slowest speed accepted, m/s (0.1 km/h)
 MIN_SPEED = 0.1 / 3.6
+#: fastest speed accepted, m/s (400 km/h: above the top speed of road-going passenger
+#: cars; beyond it a speed is a unit mistake, and at 1e9 km/h the road passes under the
+#: wheels between two steps and the run reports a perfect ride)
+MAX_SPEED = 400.0 / 3.6
+#: largest omega_max * h accepted, omega_max the model's highest undamped natural
+#: frequency (rad/s) and h the time step (s).  Generalized-alpha (spectral radius 0.9) is
+#: second-order accurate: the dynamic tyre-force peak of the wheel-hop response to a road
+#: step is 0.4 % off a converged run at omega h = 0.1, 2.4 % at 0.3, 5.7 % at 0.5, 17 % at
+#: 1.0 and 40 % at 2.0 (bundled car, docs/model.md "Time step";
+#: tests/test_guards.py::test_time_step_bound_measurement)
+OMEGA_H_MAX = 0.3
+#: travel accepted past the end of the bumper / rebound-stop curve (beyond the curve's
+#: own length past its end), m: "far past the curve", a run that went there diverged or
+#: was fed an absurd input (a road in mm)
+TRAVEL_ALLOWANCE = 0.05
+#: a link force (spring, damper, bumper, rebound stop, anti-roll, tyre) beyond this many
+#: times the largest force the vehicle's curves define (or the corner's static load) is
+#: not a result
+FORCE_FACTOR = 10.0
 
 
 def check_duration(duration: float, key: str = "--duration", time_step: float | None = None) -> float:
@@ -37,14 +66,106 @@ def check_duration(duration: float, key: str = "--duration", time_step: float | 
     return float(duration)
 
 
+def check_speed(speed: float, *, file: str | None = None, key: str = "speed") -> float:
+    """A forward speed must lie in [MIN_SPEED, MAX_SPEED] m/s (0.1 .. 400 km/h)."""
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and MIN_SPEED <= speed <= MAX_SPEED):
+        shown = f"{speed * 3.6:g} km/h" if isinstance(speed, (int, float)) else repr(speed)
+        raise SpecError(f"expected a speed from {MIN_SPEED * 3.6:g} to {MAX_SPEED * 3.6:g} km/h, found {shown}",
+                        file, key)
+    return float(speed)
+
+
+_COORDS = ("body heave", "body roll", "body pitch", "wheel hop FL", "wheel hop FR", "wheel hop RL",
+           "wheel hop RR")
+
+
+def highest_mode(rv: ResolvedVehicle) -> tuple[float, str]:
+    """The highest undamped natural frequency of the linearised model (Hz) and the
+    coordinate that dominates it (largest share of the mode's kinetic energy), e.g.
+    ``(14.2, "wheel hop FL")``; from :mod:`rh_exudyn.sim.linear`."""
+    f_hz, shapes = linear.modes(rv)
+    v = shapes[:, -1]
+    energy = v * (linear.mass_matrix(rv) @ v)
+    return float(f_hz[-1]), _COORDS[int(np.argmax(np.abs(energy)))]
+
+
+def check_time_step(rv: ResolvedVehicle, time_step: float, *, file: str | None = None,
+                    key: str = "time_step") -> float:
+    """Refuse a time step too coarse for the model's highest natural frequency.
+
+    Generalized-alpha loses accuracy on a mode as omega h grows (period elongation and
+    numerical damping): a step with ``2 pi f_max h > OMEGA_H_MAX`` is refused with the
+    mode named.  Returns omega_max h.
+    """
+    f_max, label = highest_mode(rv)
+    wh = 2.0 * math.pi * f_max * time_step
+    if not wh <= OMEGA_H_MAX:
+        h_max = OMEGA_H_MAX / (2.0 * math.pi * f_max)
+        raise SpecError(f"expected a time step <= {h_max:.3g} s for this vehicle: its highest natural frequency "
+                        f"is {f_max:.4g} Hz ({label}, at ballast {rv.ballast}) and generalized-alpha needs "
+                        f"omega h <= {OMEGA_H_MAX:g} there; found {time_step:g} s (omega h = {wh:.3g})", file, key)
+    return wh
+
+
+def physical_bounds(rv: ResolvedVehicle) -> dict[str, np.ndarray]:
+    """Bounds a run's results must stay inside, per corner (FL, FR, RL, RR), SI.
+
+    ``compression`` / ``extension``: travel from this ballast's static position, m -
+    the clearance, plus the curve's length, plus as much again (at least
+    :data:`TRAVEL_ALLOWANCE`) past its end.  ``force``: :data:`FORCE_FACTOR` times the
+    largest of the bumper, rebound-stop and damper curves' forces and the static corner
+    load, N.
+    """
+    comp, ext, force = [], [], []
+    for i, c in enumerate(rv.corners):
+        lb, lr = float(c.bumper_curve.x[-1]), float(c.rebound_curve.x[-1])
+        comp.append(rv.bump_clearance[i] + lb + max(lb, TRAVEL_ALLOWANCE))
+        ext.append(rv.rebound_clearance[i] + lr + max(lr, TRAVEL_ALLOWANCE))
+        curves = max(np.max(np.abs(c.bumper_curve.y)), np.max(np.abs(c.rebound_curve.y)),
+                     np.max(np.abs(c.damper_curve.y)), abs(c.preload), c.unsprung_mass * rv.gravity)
+        force.append(FORCE_FACTOR * curves)
+    return {"compression": np.array(comp), "extension": np.array(ext), "force": np.array(force)}
+
+
+_FORCES = ("spring_force", "damper_force", "bumper_force", "rebound_force", "antiroll_force", "tyre_force")
+
+
+def check_physical(rv: ResolvedVehicle, history: model.TimeHistory, scenario: str = "") -> None:
+    """Raise SimulationError when a run left the bounds of :func:`physical_bounds`.
+
+    The message names the corner, the quantity, its value, the bound and the time.
+    """
+    bounds = physical_bounds(rv)
+    t = history.t
+    for i, c in enumerate(CORNERS):
+        travel = history[f"travel_{c}"]
+        checks = [("travel in compression", travel, bounds["compression"][i], "m", 1e3, "mm"),
+                  ("travel in extension", -travel, bounds["extension"][i], "m", 1e3, "mm")]
+        checks += [(name.replace("_", " "), np.abs(history[f"{name}_{c}"]), bounds["force"][i], "N", 1e-3, "kN")
+                   for name in _FORCES]
+        for what, values, limit, _, scale, unit in checks:
+            k = int(np.argmax(values))
+            if values[k] > limit:
+                hint = (" (bumper and rebound-stop curves: check the vehicle file's curves and the road's units, "
+                        "or a smaller time step)")
+                raise SimulationError(
+                    f"{c} {what} reached {values[k] * scale:.4g} {unit} at t = {t[k]:.4g} s, beyond the physical "
+                    f"bound {limit * scale:.4g} {unit} derived from the vehicle{hint}", scenario)
+
+
 @dataclass(frozen=True)
 class RideRun:
-    """A finished ride run: inputs and time histories."""
+    """A finished ride run: inputs and time histories.
+
+    ``profile`` is the road under the front wheels (and the rear ones unless
+    ``rear_profile`` is given: an OpenCRG surface read on the rear track).
+    """
 
     vehicle: ResolvedVehicle
     scenario: Scenario
     history: model.TimeHistory
     profile: road.RoadProfile
+    rear_profile: road.RoadProfile | None = None
 
 
 def csv_scenario(path: str, speed: float, *, duration: float | None = None, time_step: float = 5e-4,
@@ -54,8 +175,7 @@ def csv_scenario(path: str, speed: float, *, duration: float | None = None, time
     Without ``duration`` the run lasts until the rear axle has left the profile plus
     :data:`CSV_SETTLE_TIME`.
     """
-    if not math.isfinite(speed) or not speed >= MIN_SPEED:
-        raise SpecError(f"expected a speed >= {MIN_SPEED * 3.6:g} km/h, got {speed * 3.6:g} km/h", key="--speed")
+    check_speed(speed, key="--speed")
     if duration is not None:
         check_duration(duration, time_step=time_step)
     profile = road.from_csv(path)
@@ -66,18 +186,64 @@ def csv_scenario(path: str, speed: float, *, duration: float | None = None, time
                     road_kind="csv", road_params={"path": str(path)}, enveloping=enveloping, source=str(path))
 
 
-def build_profile(scenario: Scenario) -> road.RoadProfile:
-    """The scenario's road profile."""
+def crg_scenario(path: str, speed: float, *, duration: float | None = None, time_step: float = 5e-4,
+                 enveloping: str = "tandem", wheelbase: float | None = None, v_offset: float = 0.0,
+                 u_start: float | None = None, u_end: float | None = None, repeat: int = 1) -> Scenario:
+    """A scenario over an OpenCRG surface (``.crg``, any OpenCRG data format).
+
+    Without ``duration`` the run lasts until the rear axle has left the section driven
+    (``repeat`` laps of ``u_start`` .. ``u_end``) plus :data:`CSV_SETTLE_TIME`.
+    """
+    check_speed(speed, key="--speed")
+    if duration is not None:
+        check_duration(duration, time_step=time_step)
+    path = os.path.abspath(os.fspath(path))
+    params = {"file": path, "v_offset": v_offset, "u_start": u_start, "u_end": u_end, "repeat": repeat}
+    surface = road.generate("opencrg", **params)
+    length = surface.length()
+    if duration is None:
+        duration = (length + (wheelbase or 0.0)) / speed + CSV_SETTLE_TIME
+    return Scenario(name=f"opencrg:{os.path.basename(path)}", speed=speed, duration=duration,
+                    time_step=time_step, seed=0, road_kind="opencrg", road_params=params, enveloping=enveloping,
+                    source=path)
+
+
+def _crg_file(scenario: Scenario) -> str:
+    """The scenario's .crg path: relative paths are relative to the scenario file."""
+    file = os.fspath(scenario.road_params["file"])
+    if not os.path.isabs(file) and scenario.source and scenario.source.endswith((".yaml", ".yml")):
+        file = os.path.join(os.path.dirname(scenario.source), file)
+    return file
+
+
+def build_profile(scenario: Scenario) -> road.RoadProfile | crg.CrgRoad:
+    """The scenario's road profile (for an OpenCRG road: the surface, read per axle by
+    :func:`axle_profiles` once the vehicle is known)."""
+    params = scenario.road_params
+    if scenario.road_kind == "opencrg":
+        params = {**params, "file": _crg_file(scenario)}
     try:
-        return road.generate(scenario.road_kind, **scenario.road_params)
+        return road.generate(scenario.road_kind, **params)
     except SpecError as exc:
         if exc.file is None and scenario.source and scenario.road_kind != "csv":
             raise SpecError(exc.detail, scenario.source, f"road.{exc.key}" if exc.key else "road") from None
         raise
 
 
+def axle_profiles(vehicle: ResolvedVehicle, scenario: Scenario) -> tuple[road.RoadProfile, road.RoadProfile | None]:
+    """The road under the front wheels and, for an OpenCRG surface, under the rear ones
+    (each wheel on its own line: +- track/2 of ``v_offset``); ``None`` for the rear
+    means the same road as the front."""
+    surface = build_profile(scenario)
+    if not isinstance(surface, crg.CrgRoad):
+        return surface, None
+    pos = vehicle.positions
+    front_track, rear_track = float(pos[0, 1] - pos[1, 1]), float(pos[2, 1] - pos[3, 1])
+    return surface.wheel_profiles(front_track, rear_track)
+
+
 def corner_inputs(vehicle: ResolvedVehicle, scenario: Scenario, profile: road.RoadProfile,
-                  enveloping: str | None = None):
+                  enveloping: str | None = None, rear_profile: road.RoadProfile | None = None):
     """Times and road inputs ``(t, z, zdot)`` for the run; ``z``/``zdot`` are (n + 1, 4)."""
     ratio = scenario.duration / scenario.time_step
     if not math.isfinite(ratio) or ratio > MAX_STEPS:
@@ -91,7 +257,7 @@ def corner_inputs(vehicle: ResolvedVehicle, scenario: Scenario, profile: road.Ro
     method = scenario.enveloping if enveloping is None else enveloping
     lengths = (vehicle.corners[0].contact_length, vehicle.corners[2].contact_length)
     z, zd = road.corner_inputs(profile, speed=scenario.speed, wheelbase=vehicle.wheelbase, t=t,
-                               contact_length=lengths, enveloping=method)
+                               contact_length=lengths, enveloping=method, rear_profile=rear_profile)
     return t, z, zd
 
 
@@ -102,16 +268,29 @@ def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "
 
     ``duration`` (s) shortens or lengthens the scenario; ``enveloping`` overrides its
     enveloping method (``"none"`` feeds the raw profile, point contact).
+
+    Raises
+    ------
+    SpecError
+        Speed outside [0.1, 400] km/h, a time step too coarse for the vehicle's highest
+        natural frequency (:func:`check_time_step`), a bad road.
+    SimulationError
+        The solver failed, or the results left the vehicle's physical bounds
+        (:func:`check_physical`).
     """
     rv = vehicle if isinstance(vehicle, ResolvedVehicle) else resolve(vehicle, ballast)
     if duration is not None:
         scenario = replace(scenario, duration=check_duration(duration, time_step=scenario.time_step))
     if enveloping is not None:
         scenario = replace(scenario, enveloping=enveloping)
-    profile = build_profile(scenario)
-    _, z, zd = corner_inputs(rv, scenario, profile)
+    from_file = scenario.source if scenario.source.endswith((".yaml", ".yml")) else None
+    check_speed(scenario.speed, file=from_file, key="speed" if from_file else "--speed")
+    check_time_step(rv, scenario.time_step, file=from_file, key="time_step" if from_file else "--time-step")
+    profile, rear = axle_profiles(rv, scenario)
+    _, z, zd = corner_inputs(rv, scenario, profile, rear_profile=rear)
     history = model.simulate(rv, z, zd, scenario.time_step, scenario.name, solver)
-    return RideRun(vehicle=rv, scenario=scenario, history=history, profile=profile)
+    check_physical(rv, history, scenario.name)
+    return RideRun(vehicle=rv, scenario=scenario, history=history, profile=profile, rear_profile=rear)
 
 
 def summary(ride: RideRun) -> dict:

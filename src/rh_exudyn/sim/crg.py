@@ -1,0 +1,286 @@
+"""OpenCRG road surfaces: the lines a vehicle's wheels run on, read from a ``.crg`` file.
+
+This module owns everything between an ASAM OpenCRG file and the two-track
+:class:`~rh_exudyn.sim.road.RoadProfile` of each axle:
+
+* :class:`CrgRoad` - which file, which part of it (``u_start`` .. ``u_end``), where the
+  vehicle runs across it (``v_offset``) and how often the section is driven end to end
+  (``repeat``);
+* :meth:`CrgRoad.wheel_profiles` - the surface height along the four wheel lines
+  (left and right wheels at ``v_offset +- track/2`` of the reference line, each axle with
+  its own track) as two profiles, front and rear, read by the OpenCRG C library;
+* :func:`surface_info` - the u and v ranges of a file (to size a run).
+
+Files are read and evaluated only through ``pycrg`` (bindings of the ASAM OpenCRG C
+API), so every data format the standard defines loads: text (``LRFI``, ``LDFI``) and
+binary (``KRBI``, ``KDBI``).  The file's own modifiers (``$ROAD_CRG_MODS``) are applied,
+OpenCRG's defaults when it has none (they put the start of the reference line at
+x = y = z = 0), except that NaN cells are never filled in: a hole under a wheel line is
+an error, not a guess.  Heights are the surface as OpenCRG evaluates it (bilinear in u
+and v between the grid nodes, reference-line elevation, slope and banking included).
+
+Conventions: SI (m); u is the distance along the reference line, v is across it,
+positive to the left (the same sense as ISO 8855 y).  No YAML, no Exudyn, no global
+state.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from rh_exudyn.errors import SpecError
+from rh_exudyn.sim.road import RoadProfile
+
+__all__ = ["CrgRoad", "SurfaceInfo", "surface_info", "MAX_REPEAT"]
+
+#: most laps of a section accepted with ``repeat`` (beyond it a run is a typing mistake)
+MAX_REPEAT = 10_000
+
+
+@dataclass(frozen=True)
+class SurfaceInfo:
+    """Extent of an OpenCRG surface after its modifiers.
+
+    Attributes
+    ----------
+    u_min, u_max : float
+        First and last cross section along the reference line, m.
+    v_min, v_max : float
+        Rightmost and leftmost long section, m (v positive to the left).
+    u_increment : float
+        Spacing of the cross sections, m.
+    data_format : str
+        ``LRFI``, ``LDFI``, ``KRBI`` or ``KDBI``.
+    """
+
+    u_min: float
+    u_max: float
+    v_min: float
+    v_max: float
+    u_increment: float
+    data_format: str
+
+
+def _open(path: str):
+    """Load ``path`` with pycrg: the file's modifiers (or OpenCRG's defaults) applied,
+    NaN cells left as NaN unless the file itself asks for a NaN treatment."""
+    import pycrg
+
+    if not os.path.exists(path):
+        raise SpecError("OpenCRG file not found", file=path)
+    if os.path.isdir(path):
+        raise SpecError("expected an OpenCRG file, found a folder", file=path)
+    try:
+        header = pycrg.read_header(path)
+        dataset = pycrg.DataSet.open(path, apply_modifiers=False)
+    except (pycrg.OpenCRGError, OSError, ValueError, UnicodeDecodeError) as exc:
+        raise SpecError(f"cannot read the OpenCRG file: {_reason(exc)}", file=path) from None
+    try:
+        mods = header.modifiers or {}
+        if "grid_nan_mode" not in mods:
+            dataset.modifier_set_int(pycrg.MOD_GRID_NAN_MODE, pycrg.GRID_NAN_KEEP)
+        dataset.modifiers_apply()
+    except pycrg.OpenCRGError as exc:
+        dataset.close()
+        raise SpecError(f"cannot apply the OpenCRG file's modifiers: {_reason(exc)}", file=path) from None
+    return dataset, header
+
+
+def _reason(exc: BaseException) -> str:
+    """The first line of an error, without the path pycrg repeats."""
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    return text[:300]
+
+
+def surface_info(path: str | os.PathLike) -> SurfaceInfo:
+    """u and v ranges of an OpenCRG file (after its modifiers).
+
+    Parameters
+    ----------
+    path : str or path-like
+        The ``.crg`` file.
+
+    Returns
+    -------
+    SurfaceInfo
+
+    Raises
+    ------
+    SpecError
+        The file is missing or OpenCRG cannot read it (``file`` = the path).
+    """
+    path = os.fspath(path)
+    dataset, header = _open(path)
+    try:
+        u0, u1 = dataset.u_range()
+        v0, v1 = dataset.v_range()
+        du, _ = dataset.increments()
+        return SurfaceInfo(float(u0), float(u1), float(v0), float(v1), float(du), str(header.data_format))
+    finally:
+        dataset.close()
+
+
+def _finite(name: str, value, unit: str = "m") -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(float(value)):
+        raise SpecError(f"expected a finite number ({unit}), got {value!r}", key=name)
+    return float(value)
+
+
+@dataclass(frozen=True)
+class CrgRoad:
+    """A vehicle's run over an OpenCRG surface.
+
+    Parameters
+    ----------
+    file : str
+        The ``.crg`` file.
+    v_offset : float, default 0
+        Lateral position of the vehicle's centre line on the surface, m (v, positive
+        to the left of the reference line).
+    u_start, u_end : float, optional
+        Section driven, m along the reference line; default the file's first and last
+        cross section.  The front axle stands at ``u_start`` at t = 0.
+    repeat : int, default 1
+        Number of times the section is driven end to end (1 .. :data:`MAX_REPEAT`).
+
+    Raises
+    ------
+    SpecError
+        A parameter is not a finite number, ``u_end <= u_start`` or ``repeat`` is not
+        an integer in range (``key`` = the parameter).
+    """
+
+    file: str
+    v_offset: float = 0.0
+    u_start: float | None = None
+    u_end: float | None = None
+    repeat: int = 1
+
+    def __post_init__(self):
+        if not isinstance(self.file, (str, os.PathLike)) or not os.fspath(self.file):
+            raise SpecError(f"expected the path of a .crg file, got {self.file!r}", key="file")
+        object.__setattr__(self, "file", os.fspath(self.file))
+        object.__setattr__(self, "v_offset", _finite("v_offset", self.v_offset))
+        for name in ("u_start", "u_end"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, _finite(name, value))
+        if self.u_start is not None and self.u_end is not None and not self.u_end > self.u_start:
+            raise SpecError(f"expected u_end > u_start ({self.u_start:g} m), got {self.u_end:g} m", key="u_end")
+        rep = self.repeat
+        if isinstance(rep, bool) or not isinstance(rep, numbers.Integral) or not 1 <= rep <= MAX_REPEAT:
+            raise SpecError(f"expected an integer from 1 to {MAX_REPEAT}, got {rep!r}", key="repeat")
+        object.__setattr__(self, "repeat", int(rep))
+
+    def section(self, info: SurfaceInfo | None = None) -> tuple[float, float]:
+        """The driven section ``(u_start, u_end)``, m, checked against the file's u range.
+
+        Raises
+        ------
+        SpecError
+            The section is not inside the file's u range (``file`` = the file).
+        """
+        info = surface_info(self.file) if info is None else info
+        u0 = info.u_min if self.u_start is None else self.u_start
+        u1 = info.u_max if self.u_end is None else self.u_end
+        tol = 1e-9 * max(1.0, abs(info.u_min), abs(info.u_max))
+        for name, value in (("u_start", u0), ("u_end", u1)):
+            if not info.u_min - tol <= value <= info.u_max + tol:
+                raise SpecError(f"{name} = {value:g} m is outside the surface's u range "
+                                f"[{info.u_min:g}, {info.u_max:g}] m", file=self.file)
+        if not u1 > u0:
+            raise SpecError(f"u_end ({u1:g} m) must be beyond u_start ({u0:g} m)", file=self.file)
+        return u0, u1
+
+    def length(self, info: SurfaceInfo | None = None) -> float:
+        """Distance driven over the surface, ``repeat * (u_end - u_start)``, m."""
+        u0, u1 = self.section(info)
+        return self.repeat * (u1 - u0)
+
+    def wheel_lines(self, front_track: float, rear_track: float) -> dict[str, float]:
+        """v of each wheel's line, m: ``{"FL": v_offset + front_track / 2, "FR": ...}``."""
+        return {"FL": self.v_offset + front_track / 2.0, "FR": self.v_offset - front_track / 2.0,
+                "RL": self.v_offset + rear_track / 2.0, "RR": self.v_offset - rear_track / 2.0}
+
+    def wheel_profiles(self, front_track: float, rear_track: float) -> tuple[RoadProfile, RoadProfile]:
+        """The surface under the front and the rear wheels as two two-track profiles.
+
+        Parameters
+        ----------
+        front_track, rear_track : float
+            Track of each axle, m (> 0): the left wheel runs at ``v_offset + track/2``,
+            the right one at ``v_offset - track/2``.
+
+        Returns
+        -------
+        front, rear : RoadProfile
+            ``x`` is u (m): the cross sections of the file inside ``[u_start, u_end]``
+            plus both ends, then the same u shifted by one section length per further
+            lap (``repeat``); ``z_left`` / ``z_right`` are OpenCRG's heights on the left
+            and right wheel lines of that axle.  OpenCRG interpolates bilinearly, so a
+            fixed-v line is linear in u between cross sections and the profile's
+            linear interpolation reproduces the surface exactly.  Where a lap meets the
+            next, the next lap's first height is used (the last cell of each lap but
+            the final one ramps to it).
+
+        Raises
+        ------
+        SpecError
+            (``file`` = the .crg file) the file cannot be read, the section is outside
+            the u range, a wheel line lies outside the surface's v range, or the surface
+            has a hole (NaN) under a wheel line.
+        """
+        for name, value in (("front_track", front_track), ("rear_track", rear_track)):
+            if not (_finite(name, value) > 0):
+                raise SpecError(f"expected a track > 0 m, got {value!r}", key=name)
+        dataset, header = _open(self.file)
+        try:
+            u_min, u_max = dataset.u_range()
+            v_min, v_max = dataset.v_range()
+            du, _ = dataset.increments()
+            info = SurfaceInfo(float(u_min), float(u_max), float(v_min), float(v_max), float(du),
+                               str(header.data_format))
+            u0, u1 = self.section(info)
+            lines = self.wheel_lines(front_track, rear_track)
+            tol = 1e-9 * max(1.0, abs(v_min), abs(v_max))
+            for corner, v in lines.items():
+                if not v_min - tol <= v <= v_max + tol:
+                    raise SpecError(
+                        f"the {corner} wheel line at v = {v:g} m (v_offset {self.v_offset:g} m +- track/2) is "
+                        f"outside the surface's v range [{v_min:g}, {v_max:g}] m", file=self.file)
+            u_grid = dataset.grid().u
+            inner = u_grid[(u_grid > u0 + 1e-9 * max(1.0, abs(u0))) & (u_grid < u1 - 1e-9 * max(1.0, abs(u1)))]
+            u = np.concatenate([[u0], inner, [u1]])
+            cp = dataset.create_contact_point()
+            heights = {}
+            for corner, v in lines.items():
+                z = cp.uv_to_z_many(u, np.full_like(u, min(max(v, v_min), v_max)))
+                bad = np.flatnonzero(~np.isfinite(z))
+                if bad.size:
+                    raise SpecError(
+                        f"the surface has no height (NaN) under the {corner} wheel line at v = {v:g} m for "
+                        f"u = {u[bad[0]]:g} .. {u[bad[-1]]:g} m ({bad.size} of {u.size} cross sections)",
+                        file=self.file)
+                heights[corner] = z
+        finally:
+            dataset.close()
+        x = u
+        span = u1 - u0
+        if self.repeat > 1:
+            n = u.size
+            x = np.concatenate([u] + [u[1:] + k * span for k in range(1, self.repeat)])
+            for corner, z in heights.items():
+                laps = np.concatenate([z] + [z[1:]] * (self.repeat - 1))
+                laps[np.arange(1, self.repeat) * (n - 1)] = z[0]  # seam: the next lap's first height
+                heights[corner] = laps
+        name = os.path.basename(self.file)
+        meta = dict(kind="opencrg", file=self.file, v_offset=self.v_offset, u_start=u0, u_end=u1,
+                    repeat=self.repeat, lines=lines, data_format=info.data_format)
+        front = RoadProfile(x=x, z_left=heights["FL"], z_right=heights["FR"], name=name, meta=meta)
+        rear = RoadProfile(x=x, z_left=heights["RL"], z_right=heights["RR"], name=name, meta=meta)
+        return front, rear
