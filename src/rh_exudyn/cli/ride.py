@@ -13,45 +13,72 @@ _ENVELOPING = {"on": None, "off": "none", "tandem": "tandem", "moving_average": 
 
 
 def register(sub) -> None:
-    p = sub.add_parser("ride", help="run a vehicle over a ride scenario (or a measured road CSV)",
+    p = sub.add_parser("ride", help="run a vehicle over a ride scenario (or a measured road CSV / OpenCRG file)",
                        description="Run the 7-DOF Exudyn model of VEHICLE over SCENARIO (a scenario YAML) "
-                                   "or over a measured road given with --road-csv and --speed.")
+                                   "or over a measured road given with --road-csv or --road-crg and --speed.")
     p.add_argument("vehicle", metavar="VEHICLE", help="vehicle YAML file")
     p.add_argument("scenario", metavar="SCENARIO", nargs="?", help="scenario YAML file")
     p.add_argument("--ballast", default="kerb_2front", help="ballast condition (default: kerb_2front)")
     p.add_argument("--road-csv", metavar="FILE", help="measured road: CSV with columns x, z_left, z_right (m)")
-    p.add_argument("--speed", type=float, metavar="KPH", help="speed over --road-csv, km/h")
+    p.add_argument("--road-crg", metavar="FILE", help="OpenCRG road surface (.crg, text or binary); each wheel "
+                                                      "runs on its own line at +-track/2")
+    p.add_argument("--v-offset", type=float, metavar="M", default=0.0,
+                   help="--road-crg: vehicle centre line across the surface, m (left positive; default 0)")
+    p.add_argument("--u-start", type=float, metavar="M", help="--road-crg: start of the section driven, m")
+    p.add_argument("--u-end", type=float, metavar="M", help="--road-crg: end of the section driven, m")
+    p.add_argument("--repeat", type=int, metavar="N", default=1,
+                   help="--road-crg: drive the section N times end to end (default 1)")
+    p.add_argument("--speed", type=float, metavar="KPH", help="speed over --road-csv / --road-crg, km/h")
     p.add_argument("--duration", type=float, metavar="S", help="simulated time, s (also shortens a scenario)")
     p.add_argument("--time-step", type=float, metavar="S", default=None,
-                   help="time step for --road-csv, s (default 0.0005, the impact step: a measured road "
-                        "may hold sharp edges)")
+                   help="time step for --road-csv / --road-crg, s (default 0.0005, the impact step: a "
+                        "measured road may hold sharp edges)")
     p.add_argument("--enveloping", choices=sorted(_ENVELOPING), default="on",
                    help="tyre enveloping filter: on (the scenario's, tandem for CSV) or off (point contact)")
     p.add_argument("--out", metavar="DIR", help="write DIR/timeseries.csv and DIR/summary.json")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--plot", metavar="DIR", help="write PNG figures of the run into DIR (road, seat, body, "
+                                                 "travel, forces)")
     p.set_defaults(func=run)
 
 
+_CRG_ONLY = (("v_offset", 0.0, "--v-offset"), ("u_start", None, "--u-start"), ("u_end", None, "--u-end"),
+             ("repeat", 1, "--repeat"))
+
+
 def _scenario(args, vehicle):
-    if args.road_csv and args.scenario:
-        raise SpecError("give either SCENARIO or --road-csv, not both", key="SCENARIO")
-    if args.road_csv:
+    measured = [name for name, value in (("--road-csv", args.road_csv), ("--road-crg", args.road_crg)) if value]
+    if len(measured) > 1:
+        raise SpecError("give either --road-csv or --road-crg, not both", key="--road-crg")
+    if measured and args.scenario:
+        raise SpecError(f"give either SCENARIO or {measured[0]}, not both", key="SCENARIO")
+    if not args.road_crg:
+        for attr, default, option in _CRG_ONLY:
+            if getattr(args, attr) != default:
+                raise SpecError(f"{option} applies to --road-crg only", key=option)
+    if measured:
         if args.speed is None:
-            raise SpecError("--road-csv needs --speed (km/h)", key="--speed")
+            raise SpecError(f"{measured[0]} needs --speed (km/h)", key="--speed")
         if not args.speed > 0:
             raise SpecError(f"expected a speed > 0 km/h, got {args.speed:g}", key="--speed")
         dt = 5e-4 if args.time_step is None else args.time_step
         if not 0 < dt <= 0.01:
             raise SpecError(f"expected a time step in (0, 0.01] s, got {dt:g}", key="--time-step")
+        if args.road_crg:
+            return simulation.crg_scenario(args.road_crg, args.speed / 3.6, duration=args.duration, time_step=dt,
+                                           wheelbase=vehicle.wheelbase, v_offset=args.v_offset,
+                                           u_start=args.u_start, u_end=args.u_end, repeat=args.repeat)
         return simulation.csv_scenario(args.road_csv, args.speed / 3.6, duration=args.duration, time_step=dt,
                                        wheelbase=vehicle.wheelbase)
     if not args.scenario:
-        raise SpecError("expected a SCENARIO file or --road-csv FILE --speed KPH", key="SCENARIO")
+        raise SpecError("expected a SCENARIO file, or --road-csv / --road-crg FILE --speed KPH", key="SCENARIO")
     if args.speed is not None:
-        raise SpecError("--speed applies to --road-csv only; a scenario file sets its own speed", key="--speed")
+        raise SpecError("--speed applies to --road-csv / --road-crg only; a scenario file sets its own speed",
+                        key="--speed")
     scenario = load_scenario(args.scenario)
     if args.time_step is not None:
-        raise SpecError("--time-step applies to --road-csv only; a scenario file sets its own", key="--time-step")
+        raise SpecError("--time-step applies to --road-csv / --road-crg only; a scenario file sets its own",
+                        key="--time-step")
     return scenario
 
 
@@ -68,6 +95,11 @@ def run(args) -> int:
         with atomic_output_dir(args.out) as tmp:
             ride.history.to_csv(tmp / "timeseries.csv")
             (tmp / "summary.json").write_text(dumps(summary) + "\n")
+    if args.plot:
+        from rh_exudyn.report import ride as ride_report
+
+        with atomic_output_dir(args.plot) as tmp:
+            ride_report.write_figures(ride, tmp)
     if args.json:
         print(dumps(summary))
     else:

@@ -199,7 +199,10 @@ def crg_scenario(path: str, speed: float, *, duration: float | None = None, time
         check_duration(duration, time_step=time_step)
     path = os.path.abspath(os.fspath(path))
     params = {"file": path, "v_offset": v_offset, "u_start": u_start, "u_end": u_end, "repeat": repeat}
-    surface = road.generate("opencrg", **params)
+    try:
+        surface = road.generate("opencrg", **{k: v for k, v in params.items() if v is not None})
+    except SpecError as exc:  # a parameter given on the command line
+        raise SpecError(exc.detail, exc.file, f"--{exc.key.replace('_', '-')}" if exc.key else None) from None
     length = surface.length()
     if duration is None:
         duration = (length + (wheelbase or 0.0)) / speed + CSV_SETTLE_TIME
@@ -220,8 +223,8 @@ def build_profile(scenario: Scenario) -> road.RoadProfile | crg.CrgRoad:
     """The scenario's road profile (for an OpenCRG road: the surface, read per axle by
     :func:`axle_profiles` once the vehicle is known)."""
     params = scenario.road_params
-    if scenario.road_kind == "opencrg":
-        params = {**params, "file": _crg_file(scenario)}
+    if scenario.road_kind == "opencrg":  # None: the file's own first / last u
+        params = {**{k: v for k, v in params.items() if v is not None}, "file": _crg_file(scenario)}
     try:
         return road.generate(scenario.road_kind, **params)
     except SpecError as exc:
