@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from rh_exudyn.metrics import ride as ride_features
 from rh_exudyn.sim import simulation
 from rh_exudyn.errors import SpecError
@@ -100,6 +102,8 @@ def run(args) -> int:
 
         with atomic_output_dir(args.plot) as tmp:
             ride_report.write_figures(ride, tmp)
+    for text in summary.get("warnings", []):
+        print(f"rh-exudyn ride: warning: {text}", file=sys.stderr)
     if args.json:
         print(dumps(summary))
     else:
@@ -130,6 +134,8 @@ def format_summary(s: dict) -> str:
         lines.append(f"  warning: travel went past the last point of the bumper or rebound-stop curve at "
                      f"{', '.join(s['beyond_curves'])}; the curve was extended linearly there, check the input "
                      f"and the curves' range")
+    for text in s.get("warnings", []):
+        lines.append(f"  WARNING: {text}")
     if "grade" in s and s["grade"] is not None:
         lines.append(f"  ride grade ({s.get('ride_metric', '')}): {s['grade']:.2f} / 10")
     return "\n".join(lines)

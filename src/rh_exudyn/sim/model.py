@@ -21,6 +21,8 @@ sensed states.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -321,18 +323,29 @@ def simulate(rv: ResolvedVehicle, road_z: np.ndarray, road_v: np.ndarray, time_s
     pre_step(model.mbs, 0.0)
     model.mbs.SetPreStepUserFunction(pre_step)
     settings = _settings(time_step, steps, solver)
+    console = io.StringIO()  # Exudyn prints its solver banners through Python's stdout
     try:
         try:
-            ok = model.mbs.SolveDynamic(settings)
+            with contextlib.redirect_stdout(console):
+                ok = model.mbs.SolveDynamic(settings)
         except Exception as exc:  # exudyn raises its own error types (RuntimeError subclasses)
             text = str(exc).strip()
-            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}",
-                                  scenario) from None
+            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
+                                  f"{_console_reason(console.getvalue())}", scenario) from None
         if ok is False:
-            raise SimulationError("the solver did not converge", scenario)
+            raise SimulationError(f"the solver did not converge{_console_reason(console.getvalue())}", scenario)
         return _collect(model, road_z, road_v, time_step, scenario)
     finally:
         model.close()
+
+
+def _console_reason(text: str) -> str:
+    """The first informative line Exudyn printed (not its banner), for an error message."""
+    for line in text.splitlines():
+        line = line.strip(" *\t")
+        if line and not line.upper().startswith(("DYNAMIC SOLVER FAILED", "USE SHOWHINTS")):
+            return f" ({line[:200]})"
+    return ""
 
 
 def _collect(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory:

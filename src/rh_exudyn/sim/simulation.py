@@ -70,7 +70,7 @@ def check_speed(speed: float, *, file: str | None = None, key: str = "speed") ->
     """A forward speed must lie in [MIN_SPEED, MAX_SPEED] m/s (0.1 .. 400 km/h)."""
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and MIN_SPEED <= speed <= MAX_SPEED):
         shown = f"{speed * 3.6:g} km/h" if isinstance(speed, (int, float)) else repr(speed)
-        raise SpecError(f"expected a speed from {MIN_SPEED * 3.6:g} to {MAX_SPEED * 3.6:g} km/h, found {shown}",
+        raise SpecError(f"expected a speed >= {MIN_SPEED * 3.6:g} km/h and <= {MAX_SPEED * 3.6:g} km/h, found {shown}",
                         file, key)
     return float(speed)
 
@@ -151,6 +151,53 @@ def check_physical(rv: ResolvedVehicle, history: model.TimeHistory, scenario: st
                 raise SimulationError(
                     f"{c} {what} reached {values[k] * scale:.4g} {unit} at t = {t[k]:.4g} s, beyond the physical "
                     f"bound {limit * scale:.4g} {unit} derived from the vehicle{hint}", scenario)
+
+
+#: omega h of a bump- or rebound-stop contact beyond which the run is refused as not
+#: resolved (the contact force then depends on the step several times over: 40 % error
+#: at omega h = 2 on a linear mode, and a "wall" curve of 1e14 N/m at 0.5 ms is omega h = 800)
+CONTACT_OMEGA_H_FAIL = 2.0
+
+
+def stop_contacts(rv: ResolvedVehicle, history: model.TimeHistory, time_step: float) -> list[dict]:
+    """Bump- and rebound-stop contacts stiffer than the time step resolves.
+
+    For each corner and stop that the run entered, the stiffest curve segment reached
+    gives a contact frequency ``omega = sqrt((k_tyre + k_wheel + k_segment) / m_unsprung)``
+    (the wheel between tyre, spring and stop; the body is far heavier).  Returned for
+    every contact with ``omega h > OMEGA_H_MAX`` as ``{"corner", "stop", "stiffness"
+    (N/m), "frequency_hz", "omega_h"}``.
+    """
+    out = []
+    for i, (c, cor) in enumerate(zip(CORNERS, rv.corners)):
+        travel = history[f"travel_{c}"]
+        for stop, pen, curve in (("bumper", np.max(travel) - rv.bump_clearance[i], cor.bumper_curve),
+                                 ("rebound stop", -np.min(travel) - rv.rebound_clearance[i], cor.rebound_curve)):
+            if not pen > 0:
+                continue
+            slopes = np.diff(curve.y) / np.diff(curve.x)
+            reached = curve.x[:-1] < pen  # segments entered (the last one extends beyond the curve)
+            k = float(np.max(np.abs(slopes[reached]))) if np.any(reached) else 0.0
+            omega = math.sqrt((cor.tyre_rate + cor.wheel_rate + k) / cor.unsprung_mass)
+            if omega * time_step > OMEGA_H_MAX:
+                out.append({"corner": c, "stop": stop, "stiffness": k, "frequency_hz": omega / (2 * math.pi),
+                            "omega_h": omega * time_step})
+    return out
+
+
+def check_stop_contacts(rv: ResolvedVehicle, history: model.TimeHistory, time_step: float,
+                        scenario: str = "") -> list[dict]:
+    """Raise SimulationError for a stop contact with omega h > CONTACT_OMEGA_H_FAIL;
+    return the milder ones (OMEGA_H_MAX < omega h <= CONTACT_OMEGA_H_FAIL) as warnings."""
+    contacts = stop_contacts(rv, history, time_step)
+    for ct in contacts:
+        if ct["omega_h"] > CONTACT_OMEGA_H_FAIL:
+            h_max = OMEGA_H_MAX / (2 * math.pi * ct["frequency_hz"])
+            raise SimulationError(
+                f"the {ct['corner']} {ct['stop']} contact is not resolved: its curve reached {ct['stiffness']:.3g} N/m, "
+                f"a {ct['frequency_hz']:.4g} Hz contact, omega h = {ct['omega_h']:.3g} at the {time_step:g} s step "
+                f"(resolved below {OMEGA_H_MAX:g}: a step <= {h_max:.3g} s, or a softer curve)", scenario)
+    return contacts
 
 
 @dataclass(frozen=True)
@@ -293,6 +340,7 @@ def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "
     _, z, zd = corner_inputs(rv, scenario, profile, rear_profile=rear)
     history = model.simulate(rv, z, zd, scenario.time_step, scenario.name, solver)
     check_physical(rv, history, scenario.name)
+    check_stop_contacts(rv, history, scenario.time_step, scenario.name)
     return RideRun(vehicle=rv, scenario=scenario, history=history, profile=profile, rear_profile=rear)
 
 
@@ -339,4 +387,8 @@ def summary(ride: RideRun) -> dict:
         out["corners"][c]["beyond_curves"] = bool(beyond_bump > 0 or beyond_rebound > 0)
     out["liftoff"] = any(v["liftoff_time"] > 0 for v in out["corners"].values())
     out["beyond_curves"] = [c for c, v in out["corners"].items() if v["beyond_curves"]]
+    out["warnings"] = [
+        f"the {ct['corner']} {ct['stop']} contact ({ct['frequency_hz']:.4g} Hz) is coarsely resolved: omega h = "
+        f"{ct['omega_h']:.2g} > {OMEGA_H_MAX:g}; its peak forces carry step errors of several %"
+        for ct in stop_contacts(rv, h, dt)]
     return out
