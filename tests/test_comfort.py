@@ -280,7 +280,8 @@ def test_time_base_rounded_to_microseconds_is_uniform():
 
 # ------------------------------------------------------------------------------- CLI
 
-JSON_KEYS = {"a_w", "mtvv", "vdv", "crest_factor", "comfort_label", "weighting", "duration"}
+JSON_KEYS = {"a_w", "mtvv", "vdv", "crest_factor", "comfort_label", "weighting", "duration", "settle",
+             "assessed_from", "assessed_to", "starts_at_rest"}
 
 
 def write_csv(path, columns, fmt="%.17g"):
@@ -302,7 +303,10 @@ def test_cli_json(seat_csv, capsys):
     assert main(["comfort", str(path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out) == JSON_KEYS
-    ref = cf.comfort_metrics(t, az, "Wk")  # default column is seat_az
+    # default column is seat_az; a sine does not start at rest: the CLI's default drops
+    # the weighting filter's settling time
+    ref = cf.comfort_metrics(t, az, "Wk", settle="auto")
+    assert ref.settle == pytest.approx(cf.settling_time("Wk"), abs=1e-3) and out["starts_at_rest"] is False
     # the CSV carries 17 significant digits, so the values agree to round-off
     for key in ("a_w", "mtvv", "vdv", "crest_factor", "duration"):
         assert out[key] == pytest.approx(getattr(ref, key), rel=1e-9), key
@@ -316,7 +320,7 @@ def test_cli_column_and_weighting(seat_csv, capsys):
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
     # reference: the library on the same samples (round-off tolerance)
-    assert out["a_w"] == pytest.approx(cf.comfort_metrics(t, ax, "Wd").a_w, rel=1e-9)
+    assert out["a_w"] == pytest.approx(cf.comfort_metrics(t, ax, "Wd", settle="auto").a_w, rel=1e-9)
     assert out["weighting"] == "Wd"
 
 
@@ -331,7 +335,8 @@ def test_cli_table(seat_csv, capsys):
 def test_cli_single_column_is_default(tmp_path, capsys):
     t, a = sine(4.0, 0.5, 2.0, 1000.0)
     path = write_csv(tmp_path / "one.csv", {"t": t, "acc": a})
-    assert main(["comfort", str(path), "--json"]) == 0
+    # 2 s of a sine: too short to drop the 2.59 s settling time, so the whole record is asked for
+    assert main(["comfort", str(path), "--json", "--settle", "0"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["a_w"] == pytest.approx(cf.comfort_metrics(t, a).a_w, rel=1e-9)  # round-off
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rh_exudyn.metrics.comfort import WEIGHTINGS, ComfortResult, comfort_metrics
+from rh_exudyn.metrics.comfort import WEIGHTINGS, ComfortResult, comfort_metrics, settling_time, starts_at_rest
 from rh_exudyn.errors import SpecError
 from rh_exudyn.cli._common import dumps
 
@@ -27,7 +27,9 @@ def register(subparsers) -> None:
             "Frequency-weight one acceleration column (m/s^2) of a CSV file with a "
             f"header row and a uniform time column '{TIME_COLUMN}' (s), and report the "
             "ISO 2631-1 weighted r.m.s. a_w, MTVV (1 s linear running r.m.s.), VDV, "
-            "crest factor and Annex C comfort label."
+            "crest factor and Annex C comfort label.  A record that does not start at rest "
+            "(a measurement cut from a longer run) makes the weighting filter ring: by default "
+            "the filter's settling time (2.59 s) is dropped from the assessment then."
         ),
     )
     parser.add_argument("file", metavar="FILE.csv", help="CSV file with a header row")
@@ -43,6 +45,15 @@ def register(subparsers) -> None:
         default="Wk",
         help="frequency weighting: Wk vertical (default), Wd horizontal, We rotational",
     )
+    parser.add_argument(
+        "--settle",
+        metavar="S",
+        default="auto",
+        help="seconds dropped from the start before the assessment (weighting filter settling); "
+        "'auto' (default): the filter's settling time to 1 %% (2.59 s for Wk/Wd/We) when the "
+        "record does not start at rest (r.m.s. of its first 0.05 s above 1 %% of the whole "
+        "record's), else 0",
+    )
     parser.add_argument("--json", action="store_true", help="print the metrics as JSON")
     parser.set_defaults(func=run)
 
@@ -50,22 +61,46 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
     path = Path(args.file)
+    settle = _settle(args.settle)
     t, a, column = read_columns(path, args.column)
     try:
-        result = comfort_metrics(t, a, weighting=args.weighting)
+        at_rest = starts_at_rest(a, 1.0 / (t[1] - t[0])) if t.size > 1 else True
+        result = comfort_metrics(t, a, weighting=args.weighting, settle=settle)
     except SpecError as exc:
-        key = TIME_COLUMN if exc.key == "t" else column
-        raise SpecError(exc.detail, file=str(path), key=key) from None
-    print(dumps(dataclasses.asdict(result)) if args.json else format_table(result, column))
+        key = {"t": TIME_COLUMN, "settle": "--settle"}.get(exc.key, column)
+        raise SpecError(exc.detail, file=None if key == "--settle" else str(path), key=key) from None
+    if args.json:
+        print(dumps({**dataclasses.asdict(result), "starts_at_rest": at_rest}))
+    else:
+        print(format_table(result, column, at_rest))
     return 0
 
 
-def format_table(result: ComfortResult, column: str) -> str:
+def _settle(text: str):
+    """``--settle``: 'auto' or a time >= 0 s."""
+    if text == "auto":
+        return "auto"
+    try:
+        value = float(text)
+    except ValueError:
+        raise SpecError(f"expected a time >= 0 s or 'auto', found {text!r}", key="--settle") from None
+    if not (np.isfinite(value) and value >= 0):
+        raise SpecError(f"expected a time >= 0 s or 'auto', found {text!r}", key="--settle")
+    return value
+
+
+def format_table(result: ComfortResult, column: str, at_rest: bool | None = None) -> str:
     """Readable multi-line summary of ``result`` with units."""
     crest = "n/a" if np.isnan(result.crest_factor) else f"{result.crest_factor:.3f}"
+    if result.settle > 0:
+        why = "" if at_rest is None else (" (the record does not start at rest)" if not at_rest else "")
+        dropped = f"; first {result.settle:.3f} s dropped: weighting filter settling{why}"
+    else:
+        dropped = "; whole record" + (" (starts at rest)" if at_rest else "")
     rows = [
         ("column", column, ""),
         ("weighting", result.weighting, ""),
+        ("assessed", f"t = {result.assessed_from:.3f} .. {result.assessed_to:.3f} s{dropped}", ""),
         ("duration", f"{result.duration:.3f}", "s"),
         ("a_w (weighted r.m.s.)", f"{result.a_w:.4g}", "m/s^2"),
         ("MTVV (1 s running r.m.s.)", f"{result.mtvv:.4g}", "m/s^2"),

@@ -9,7 +9,10 @@ comfort label of Annex C.
 
 Weighting is applied in the frequency domain with the exact analog response (magnitude
 and phase) on a zero-padded FFT, which equals the causal analog filter started from
-rest at the first sample; see :func:`apply_weighting` and ``docs/comfort.md``.
+rest at the first sample; see :func:`apply_weighting` and ``docs/comfort.md``.  A
+measured record that does not start at rest makes that filter ring: ``settle`` in
+:func:`comfort_metrics` drops the filter's settling time (:func:`settling_time`) from
+every evaluation quantity (:func:`starts_at_rest` tells whether it is needed).
 
 All quantities are SI: time in s, frequency in Hz, translational acceleration in
 m/s^2 (rotational in rad/s^2), VDV in m/s^1.75.  Every function is pure.
@@ -38,6 +41,8 @@ __all__ = [
     "comfort_metrics",
     "crest_factor",
     "running_rms",
+    "settling_time",
+    "starts_at_rest",
     "vdv",
     "weighted_rms",
     "weighting_magnitude",
@@ -103,6 +108,17 @@ _Q_BUTTERWORTH = 1.0 / math.sqrt(2.0)
 _IMPULSE_DECAY = 1e-12
 #: Default relative tolerance on the sampling interval (see :func:`check_time_base`).
 DT_RTOL = 1e-6
+#: Level to which the weighting filter's start transient has decayed (slowest pole's
+#: envelope, relative to its start) when the assessment of a record that does not start
+#: at rest begins: 1 % is 2.59 s for Wk, Wd and We (the 0.4 Hz band limit is the slowest
+#: pole of all three).  On a 1 Hz sine it leaves crest factor 0.2 % and MTVV 0.05 % off
+#: their closed forms (docs/comfort.md).
+SETTLE_LEVEL = 0.01
+#: A record starts at rest when the r.m.s. of its first REST_WINDOW_S is at most
+#: REST_RTOL of the r.m.s. of the whole record (a simulated run from static equilibrium
+#: over a flat lead-in; a measurement switched on with the car standing).
+REST_WINDOW_S = 0.05
+REST_RTOL = 0.01
 
 
 @dataclass(frozen=True)
@@ -125,7 +141,12 @@ class ComfortResult:
     weighting : str
         Frequency weighting used (``"Wk"``, ``"Wd"`` or ``"We"``).
     duration : float
-        Length of the evaluated signal, N * dt (s).
+        Length of the assessed part of the signal, N * dt (s).
+    settle : float
+        Time dropped from the start of the record before the assessment (s): the
+        weighting filter's settling time, 0 for a record that starts at rest.
+    assessed_from, assessed_to : float
+        First and last sample time of the assessed part, in the record's time base (s).
     """
 
     a_w: float
@@ -135,6 +156,9 @@ class ComfortResult:
     comfort_label: str
     weighting: str
     duration: float
+    settle: float = 0.0
+    assessed_from: float = 0.0
+    assessed_to: float = 0.0
 
 
 # --------------------------------------------------------------------------- weighting
@@ -246,9 +270,60 @@ def weighting_magnitude(name: str, f_hz) -> np.ndarray:
 
 def _settling_time(name: str) -> float:
     """Time (s) for the slowest pole's impulse response to decay to _IMPULSE_DECAY."""
+    return settling_time(name, _IMPULSE_DECAY)
+
+
+def settling_time(name: str, level: float = SETTLE_LEVEL) -> float:
+    """Time for the weighting filter's start transient to decay to ``level``.
+
+    The envelope of the slowest pole, exp(-sigma t), reaches ``level`` at
+    t = ln(1 / level) / sigma; sigma = 1.777 rad/s for Wk, Wd and We (the 0.4 Hz
+    Butterworth band limit), so 2.59 s at the default 1 %.
+
+    Parameters
+    ----------
+    name : {"Wk", "Wd", "We"}
+        Weighting name.
+    level : float, optional
+        Remaining fraction of the transient, in (0, 1).
+
+    Returns
+    -------
+    float
+        Settling time (s).
+    """
+    if not (isinstance(level, (int, float)) and 0.0 < level < 1.0):
+        raise SpecError(f"settling level must be in (0, 1), got {level!r}", key="level")
     _, den = weighting_tf(name)
     sigma = float(np.min(-np.roots(den).real))
-    return math.log(1.0 / _IMPULSE_DECAY) / sigma
+    return math.log(1.0 / level) / sigma
+
+
+def starts_at_rest(a, fs: float, window_s: float = REST_WINDOW_S, rtol: float = REST_RTOL) -> bool:
+    """Whether a record starts at rest: the r.m.s. of its first ``window_s`` is at most
+    ``rtol`` times the r.m.s. of the whole record (an all-zero record is at rest).
+
+    Parameters
+    ----------
+    a : array_like
+        Acceleration, 1-D (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    window_s : float, optional
+        Length of the start examined (s), at least one sample.
+    rtol : float, optional
+        Relative level (-).
+
+    Returns
+    -------
+    bool
+    """
+    a = _check_signal(a)
+    fs = _check_fs(fs)
+    n = max(1, int(round(window_s * fs)))
+    whole = float(np.sqrt(np.mean(a * a)))
+    start = float(np.sqrt(np.mean(a[:n] ** 2)))
+    return start <= rtol * whole
 
 
 def _check_fs(fs) -> float:
@@ -537,13 +612,13 @@ def check_time_base(t, rtol: float = DT_RTOL) -> float:
 
 
 def comfort_metrics(
-    t, a, weighting: str = "Wk", window_s: float = 1.0, rtol: float = DT_RTOL
+    t, a, weighting: str = "Wk", window_s: float = 1.0, rtol: float = DT_RTOL, settle=0.0
 ) -> ComfortResult:
     """ISO 2631-1 comfort evaluation of a uniformly sampled acceleration signal.
 
-    Weights ``a`` (:func:`apply_weighting`, from rest at the first sample) and
-    evaluates a_w, MTVV (maximum of the linear running r.m.s.), VDV, crest factor and
-    the Annex C label.
+    Weights ``a`` (:func:`apply_weighting`, from rest at the first sample), drops the
+    first ``settle`` seconds of the weighted signal, and evaluates a_w, MTVV (maximum of
+    the linear running r.m.s.), VDV, crest factor and the Annex C label on the rest.
 
     Parameters
     ----------
@@ -557,21 +632,28 @@ def comfort_metrics(
         Running r.m.s. integration time tau (s), 1 s in the standard.
     rtol : float, optional
         Relative tolerance on the sampling interval, see :func:`check_time_base`.
+    settle : float or "auto", optional
+        Time dropped from the start (s), rounded to whole samples; default 0 (a record
+        that starts at rest, such as a simulated run).  ``"auto"``: the weighting's
+        :func:`settling_time` when the record does not :func:`starts_at_rest`, else 0.
 
     Returns
     -------
     ComfortResult
-        The evaluation; ``duration`` is N * dt (s).
+        The evaluation; ``duration`` is the assessed N * dt (s), ``settle`` and
+        ``assessed_from`` / ``assessed_to`` say which part was assessed.
 
     Raises
     ------
     SpecError
         Unknown weighting; bad time base (key ``"t"``); non-finite values, length
-        mismatch, or a signal shorter than one running r.m.s. window (key ``"a"``).
+        mismatch, or a signal shorter than one running r.m.s. window (key ``"a"``); a
+        negative ``settle`` or one that leaves less than one window (key ``"settle"``).
     """
     _parameters(weighting)
     fs = check_time_base(t, rtol=rtol)
-    n_t = np.asarray(t).size
+    t = np.asarray(t, dtype=float)
+    n_t = t.size
     a = _check_signal(a, key="a")
     if a.size != n_t:
         raise SpecError(f"signal has {a.size} samples but the time base has {n_t}", key="a")
@@ -583,7 +665,29 @@ def comfort_metrics(
             "is needed",
             key="a",
         )
-    aw = apply_weighting(a, fs, weighting)
+    auto = isinstance(settle, str)
+    if auto:
+        if settle != "auto":
+            raise SpecError(f"expected a time >= 0 s or 'auto', got {settle!r}", key="settle")
+        settle = 0.0 if starts_at_rest(a, fs) else settling_time(weighting)
+    if isinstance(settle, bool) or not isinstance(settle, (int, float)) or not (
+            math.isfinite(settle) and settle >= 0.0):
+        raise SpecError(f"expected a time >= 0 s or 'auto', got {settle!r}", key="settle")
+    skip = int(round(settle * fs))
+    if a.size - skip < width and auto:
+        raise SpecError(
+            f"the record does not start at rest and its {a.size / fs:g} s are too short to drop the "
+            f"weighting filter's {settle:.3g} s settling time and keep a {window_s:g} s window; give a "
+            "settling time explicitly (0 assesses the whole record, start transient included)",
+            key="settle",
+        )
+    if a.size - skip < width:
+        raise SpecError(
+            f"dropping {settle:g} s of settling leaves {max(a.size - skip, 0) / fs:g} s of the "
+            f"{a.size / fs:g} s record, less than one running r.m.s. window of {window_s:g} s",
+            key="settle",
+        )
+    aw = apply_weighting(a, fs, weighting)[skip:]
     a_w = weighted_rms(aw)
     return ComfortResult(
         a_w=a_w,
@@ -592,5 +696,8 @@ def comfort_metrics(
         crest_factor=crest_factor(aw),
         comfort_label=comfort_label(a_w),
         weighting=weighting,
-        duration=a.size / fs,
+        duration=aw.size / fs,
+        settle=skip / fs,
+        assessed_from=float(t[skip]),
+        assessed_to=float(t[-1]),
     )
