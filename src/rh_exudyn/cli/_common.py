@@ -6,8 +6,8 @@ import contextlib
 import json
 import math
 import os
+import secrets
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,19 @@ def dumps(obj) -> str:
     return json.dumps(to_jsonable(obj), indent=2, allow_nan=False)
 
 
+def _fresh_dir(target: Path) -> Path:
+    """A new empty folder beside ``target`` with the permissions of a normal ``mkdir``
+    (0777 less the umask; ``tempfile.mkdtemp`` would make it 0700, private to its owner)."""
+    for _ in range(100):
+        tmp = target.parent / f".{target.name}.{secrets.token_hex(6)}"
+        try:
+            os.mkdir(tmp)
+        except FileExistsError:
+            continue
+        return tmp
+    raise FileExistsError(f"cannot create a temporary folder beside {target}")  # pragma: no cover
+
+
 @contextlib.contextmanager
 def atomic_output_dir(target: str | os.PathLike):
     """Yield a temporary folder that replaces ``target`` only if the block succeeds.
@@ -47,7 +60,7 @@ def atomic_output_dir(target: str | os.PathLike):
     """
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    tmp = _fresh_dir(target)
     try:
         yield tmp
     except BaseException:
