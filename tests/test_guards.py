@@ -161,7 +161,7 @@ def test_check_physical_bounds_from_the_vehicle():
     lb = c.bumper_curve.x[-1]
     assert bounds["compression"][0] == pytest.approx(rv.bump_clearance[0] + lb + max(lb, 0.05))
     for column, value in (("travel_FL", 1e6), ("travel_RR", -1e6), ("tyre_force_RL", 1e13),
-                          ("damper_force_FR", -1e13)):
+                          ("damper_force_FR", -1e13), ("bumper_force_FL", math.nan)):
         bad = model.TimeHistory(columns={**h.columns, column: h[column] + value})
         with pytest.raises(SimulationError, match=column.split("_")[-1]):
             simulation.check_physical(rv, bad)
@@ -188,3 +188,19 @@ def test_solver_banner_never_reaches_stdout(tmp_path, capsys):
     captured = capsys.readouterr()
     assert code == 3 and captured.out == ""
     assert len(captured.err.strip().splitlines()) == 1 and "DYNAMIC SOLVER FAILED" not in captured.err
+
+
+def test_a_guarded_run_is_a_failed_row_in_a_batch(tmp_path):
+    from rh_exudyn.metrics.ride import load_grading
+    from rh_exudyn.metrics.scoring import load_targets
+    from rh_exudyn.study import batch
+
+    def wall(d):
+        for axle in ("front", "rear"):
+            d["axles"][axle]["bumper"]["curve"]["points"] = [[0, 0], [0.01, 1e9]]
+    vehicle = load_vehicle(_vehicle_copy(tmp_path, wall))
+    ctx = batch.Context(vehicle=vehicle, factors=(), events=(load_scenario("potholes"),),
+                        grading=load_grading(), targets=load_targets())
+    row = batch.run_task(ctx, batch.Task(run_id=1, std_order=1, coded=(), noise_level="kerb_2front",
+                                         noise_coded=-1.0))
+    assert row["status"] == batch.STATUS_FAILED and "bumper contact is not resolved" in row["error"]

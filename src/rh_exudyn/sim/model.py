@@ -367,7 +367,8 @@ def _collect(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory:
             and np.all(np.isfinite(bqdd))):
         bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, seat])), axis=1)))
         raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", scenario)
-    f = corner_forces(rv, q, qd, road_z, road_v)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run is caught by the physical bounds
+        f = corner_forces(rv, q, qd, road_z, road_v)
     cols = {"t": t, "seat_az": seat, "body_z": q[:, 0], "body_roll": q[:, 1], "body_pitch": q[:, 2],
             "body_roll_acc": bqdd[:, 4], "body_pitch_acc": bqdd[:, 5], "body_z_acc": bqdd[:, 3],
             "body_z_rate": qd[:, 0], "body_roll_rate": qd[:, 1], "body_pitch_rate": qd[:, 2]}

@@ -144,6 +144,9 @@ def check_physical(rv: ResolvedVehicle, history: model.TimeHistory, scenario: st
         checks += [(name.replace("_", " "), np.abs(history[f"{name}_{c}"]), bounds["force"][i], "N", 1e-3, "kN")
                    for name in _FORCES]
         for what, values, limit, _, scale, unit in checks:
+            bad = np.flatnonzero(~np.isfinite(values))
+            if bad.size:
+                raise SimulationError(f"{c} {what} is not finite at t = {t[bad[0]]:.4g} s", scenario)
             k = int(np.argmax(values))
             if values[k] > limit:
                 hint = (" (bumper and rebound-stop curves: check the vehicle file's curves and the road's units, "
