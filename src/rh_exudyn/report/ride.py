@@ -85,7 +85,7 @@ def road_figure(ride: RideRun, path: Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize=8, ncol=2)
     axes[1, 0].set_xlabel("time (s)")
-    axes[0, 0].set_title(f"Road under each wheel - {_title(ride)}", fontsize=10)
+    axes[0, 0].set_title(f"Road under each wheel\n{_title(ride)}", fontsize=10)
     return _save(fig, path)
 
 
@@ -102,7 +102,7 @@ def seat_figure(ride: RideRun, path: Path) -> Path:
     ax.set_ylabel("seat acceleration (m/s^2)")
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)
-    ax.set_title(f"Seat vertical acceleration - {_title(ride)}", fontsize=10)
+    ax.set_title(f"Seat vertical acceleration\n{_title(ride)}", fontsize=10)
     ax = axes[1, 0]
     if t.size >= round(fs):
         ax.plot(t, comfort.running_rms(weighted, fs, 1.0), color="tab:blue", lw=1.2,
@@ -126,7 +126,7 @@ def body_figure(ride: RideRun, path: Path) -> Path:
         ax.plot(t, (h[name] - h[name][0]) * scale, color="tab:purple", lw=1.1)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    axes[0, 0].set_title(f"Body motion from the start position - {_title(ride)}", fontsize=10)
+    axes[0, 0].set_title(f"Body motion from the start position\n{_title(ride)}", fontsize=10)
     axes[-1, 0].set_xlabel("time (s)")
     return _save(fig, path)
 
@@ -148,7 +148,7 @@ def travel_figure(ride: RideRun, path: Path) -> Path:
             ax.legend(loc="upper right", fontsize=7)
     for ax in axes[1]:
         ax.set_xlabel("time (s)")
-    fig.suptitle(f"Suspension travel from the static position - {_title(ride)}", fontsize=10)
+    fig.suptitle(f"Suspension travel from the static position\n{_title(ride)}", fontsize=10)
     return _save(fig, path)
 
 
@@ -174,7 +174,7 @@ def forces_figure(ride: RideRun, path: Path) -> Path:
             ax.legend(loc="upper right", fontsize=7, ncol=2)
     for ax in axes[1]:
         ax.set_xlabel("time (s)")
-    fig.suptitle(f"Corner forces (up +) - {_title(ride)}", fontsize=10)
+    fig.suptitle(f"Corner forces (up +)\n{_title(ride)}", fontsize=10)
     return _save(fig, path)
 
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -94,7 +95,8 @@ def _open(path: str):
 def _reason(exc: BaseException) -> str:
     """The first line of an error, without the path pycrg repeats."""
     text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-    return text[:300]
+    match = re.fullmatch(r"[^(]*?: '.*?' \((.*)\)", text)
+    return (match.group(1) if match else text)[:300]
 
 
 def surface_info(path: str | os.PathLike) -> SurfaceInfo:
@@ -253,7 +255,8 @@ class CrgRoad:
                     raise SpecError(
                         f"the {corner} wheel line at v = {v:g} m (v_offset {self.v_offset:g} m +- track/2) is "
                         f"outside the surface's v range [{v_min:g}, {v_max:g}] m", file=self.file)
-            u_grid = dataset.grid().u
+            # cross sections at u_min + k du (the grid's own definition, without copying the grid)
+            u_grid = u_min + du * np.arange(int(round((u_max - u_min) / du)) + 1)
             inner = u_grid[(u_grid > u0 + 1e-9 * max(1.0, abs(u0))) & (u_grid < u1 - 1e-9 * max(1.0, abs(u1)))]
             u = np.concatenate([[u0], inner, [u1]])
             cp = dataset.create_contact_point()
