@@ -261,20 +261,12 @@ def crg_scenario(path: str, speed: float, *, duration: float | None = None, time
                     source=path)
 
 
-def _crg_file(scenario: Scenario) -> str:
-    """The scenario's .crg path: relative paths are relative to the scenario file."""
-    file = os.fspath(scenario.road_params["file"])
-    if not os.path.isabs(file) and scenario.source and scenario.source.endswith((".yaml", ".yml")):
-        file = os.path.join(os.path.dirname(scenario.source), file)
-    return file
-
-
 def build_profile(scenario: Scenario) -> road.RoadProfile | crg.CrgRoad:
     """The scenario's road profile (for an OpenCRG road: the surface, read per axle by
     :func:`axle_profiles` once the vehicle is known)."""
     params = scenario.road_params
-    if scenario.road_kind == "opencrg":  # None: the file's own first / last u
-        params = {**{k: v for k, v in params.items() if v is not None}, "file": _crg_file(scenario)}
+    if scenario.road_kind == "opencrg":  # None: the file's own first / last u (the loader resolved `file`)
+        params = {k: v for k, v in params.items() if v is not None}
     try:
         return road.generate(scenario.road_kind, **params)
     except SpecError as exc:
