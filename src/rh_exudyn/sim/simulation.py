@@ -149,11 +149,10 @@ def check_physical(rv: ResolvedVehicle, history: model.TimeHistory, scenario: st
                 raise SimulationError(f"{c} {what} is not finite at t = {t[bad[0]]:.4g} s", scenario)
             k = int(np.argmax(values))
             if values[k] > limit:
-                hint = (" (bumper and rebound-stop curves: check the vehicle file's curves and the road's units, "
-                        "or a smaller time step)")
                 raise SimulationError(
                     f"{c} {what} reached {values[k] * scale:.4g} {unit} at t = {t[k]:.4g} s, beyond the physical "
-                    f"bound {limit * scale:.4g} {unit} derived from the vehicle{hint}", scenario)
+                    f"bound {limit * scale:.4g} {unit} derived from the vehicle (a diverged run or an absurd input: "
+                    f"check the road's units, the vehicle's curves and the time step)", scenario)
 
 
 #: omega h of a bump- or rebound-stop contact beyond which the run is refused as not
