@@ -1,0 +1,411 @@
+"""Virtual handling tests: steering inputs and metric extraction, pure functions on arrays.
+
+This module owns the test procedures applied to a simulated car (any model that turns a
+steering-wheel history into time histories; ``rh_exudyn.sim.handling_model`` is ours):
+
+* ISO 4138 steady-state circular driving, constant-speed method: a slow steering-wheel
+  ramp at the test speed (:func:`ramp_input`); :func:`steady_state_metrics` fits the
+  roll gradient, the understeer gradient ``d(delta_sw / r_dir)/d(a_y) - L / V^2`` and
+  the steering sensitivities over a stated lateral-acceleration range;
+* ISO 7401 frequency response with a logarithmic sine sweep (:func:`sweep_input`);
+  :func:`frequency_response` computes ``a_y / delta_sw`` and ``roll / a_y`` with the
+  coherence, :func:`frequency_metrics` the -3 dB bandwidth, the frequency and depth of
+  the gain minimum (null gain) and the roll peak ratio;
+* ISO 7401 step steer (:func:`step_input`, :func:`step_metrics`): yaw-rate response
+  time, peak response time and overshoot.
+
+Everything is SI inside (rad, m/s^2, s, Hz for frequencies); the conversions to deg/g
+and g/100 deg happen in the ``*_metrics`` records whose keys carry the unit.
+
+Roll peak ratio with an inclined roll axis.  When the roll axis is inclined the body's
+roll is driven by the yaw acceleration as well as by ``a_y`` (the inertia about the
+inclined axis couples them), so ``|roll / a_y|`` over a steering sweep peaks where the
+``a_y`` gain has its minimum, not at the roll resonance.  The metric of eq. (10) is the
+amplification of the roll mode itself, so we identify it: a least-squares fit of
+``roll'' = -2 zeta w roll' - w^2 roll + b_a a_y + b_r yaw''`` to the sweep's time histories
+(all measured quantities) separates the two inputs, and the ratio is the peak of the
+identified oscillator's ``roll / a_y`` over its 0 Hz value,
+``1 / (2 zeta sqrt(1 - zeta^2))`` (1 for ``zeta >= 1/sqrt(2)``).  The raw peak of
+``|roll/a_y|`` below the null-gain frequency is reported beside it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.units import DEG, G
+
+_MINUS_3DB = 10.0 ** (-3.0 / 20.0)
+
+
+# --------------------------------------------------------------------------------------
+# test definitions and steering inputs
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RampTest:
+    """ISO 4138 constant-speed slow ramp.
+
+    ``rate``: steering-wheel rate, rad/s; ``settle``: straight running before the ramp,
+    s; ``fit_range``: lateral accelerations (m/s^2) between which the gradients are
+    fitted (the linear region); ``max_lateral_acceleration``: where the ramp should end
+    (m/s^2); ``duration``: ramp length, s (from the expected steady-state gain).
+    """
+
+    rate: float = 4.0 * DEG
+    settle: float = 1.0
+    fit_range: tuple[float, float] = (0.05 * G, 0.4 * G)
+    duration: float = 20.0
+
+
+@dataclass(frozen=True)
+class SweepTest:
+    """ISO 7401 logarithmic sine sweep of the steering wheel.
+
+    ``amplitude``: steering-wheel amplitude, rad; ``f_start``, ``f_end``: Hz;
+    ``duration``: sweep length, s; ``settle``: straight running before, s; ``tail``:
+    zero steer after (the response decays), s; ``taper``: cosine taper at both ends, s.
+    """
+
+    amplitude: float = 10.0 * DEG
+    f_start: float = 0.1
+    f_end: float = 4.0
+    duration: float = 60.0
+    settle: float = 1.0
+    tail: float = 4.0
+    taper: float = 1.0
+
+
+@dataclass(frozen=True)
+class StepTest:
+    """ISO 7401 step steer: steering-wheel angle ``amplitude`` (rad) reached in ``rise``
+    s after ``settle`` s, held ``hold`` s."""
+
+    amplitude: float = 20.0 * DEG
+    settle: float = 1.0
+    rise: float = 0.15
+    hold: float = 4.0
+
+
+def _check_step(time_step: float) -> float:
+    if not (isinstance(time_step, (int, float)) and math.isfinite(time_step) and time_step > 0):
+        raise SpecError(f"expected a time step > 0 s, found {time_step!r}", key="time_step")
+    return float(time_step)
+
+
+def ramp_input(test: RampTest, time_step: float) -> np.ndarray:
+    """Steering-wheel angle (rad) at ``k * time_step``: zero, then a ramp at ``test.rate``."""
+    dt = _check_step(time_step)
+    if not test.rate > 0 or not test.duration > 0:
+        raise SpecError(f"expected a ramp rate and duration > 0, found {test.rate!r}, {test.duration!r}",
+                        key="ramp")
+    n = int(round((test.settle + test.duration) / dt))
+    t = np.arange(n + 1) * dt
+    return test.rate * np.maximum(0.0, t - test.settle)
+
+
+def ramp_duration(rate: float, target_lateral_acceleration: float, expected_gain: float,
+                  margin: float = 1.3) -> float:
+    """Ramp length (s) that reaches ``target_lateral_acceleration`` (m/s^2) with the
+    ``expected_gain`` ((m/s^2) per rad of steering wheel) times ``margin``."""
+    if not expected_gain > 0:
+        raise SimulationError(f"the car has no positive steady-state steering gain ({expected_gain:.3g} "
+                              f"(m/s^2)/rad): it is unstable at the test speed (above its critical speed)")
+    return margin * target_lateral_acceleration / expected_gain / rate
+
+
+def _taper(t: np.ndarray, t0: float, t1: float, width: float) -> np.ndarray:
+    w = np.ones_like(t)
+    w[(t < t0) | (t > t1)] = 0.0
+    if width > 0:
+        a = (t >= t0) & (t < t0 + width)
+        w[a] = 0.5 - 0.5 * np.cos(math.pi * (t[a] - t0) / width)
+        b = (t > t1 - width) & (t <= t1)
+        w[b] = 0.5 - 0.5 * np.cos(math.pi * (t1 - t[b]) / width)
+    return w
+
+
+def sweep_input(test: SweepTest, time_step: float) -> np.ndarray:
+    """Steering-wheel angle (rad): zero for ``settle`` s, a tapered logarithmic sine sweep
+    from ``f_start`` to ``f_end`` Hz over ``duration`` s, then zero for ``tail`` s."""
+    dt = _check_step(time_step)
+    if not (0 < test.f_start < test.f_end and test.duration > 0 and test.amplitude > 0):
+        raise SpecError("expected 0 < f_start < f_end, a duration > 0 and an amplitude > 0", key="sweep")
+    if test.f_end > 0.25 / dt:
+        raise SpecError(f"the sweep's end frequency {test.f_end:g} Hz needs a time step <= {0.25 / test.f_end:g} s",
+                        key="sweep.f_end")
+    n = int(round((test.settle + test.duration + test.tail) / dt))
+    t = np.arange(n + 1) * dt
+    tau = np.clip(t - test.settle, 0.0, test.duration)
+    k = math.log(test.f_end / test.f_start) / test.duration
+    phase = 2.0 * math.pi * test.f_start * (np.exp(k * tau) - 1.0) / k
+    w = _taper(t, test.settle, test.settle + test.duration, test.taper)
+    return test.amplitude * w * np.sin(phase)
+
+
+def step_input(test: StepTest, time_step: float) -> np.ndarray:
+    """Steering-wheel angle (rad): zero, a linear rise to ``amplitude`` in ``rise`` s, held."""
+    dt = _check_step(time_step)
+    n = int(round((test.settle + test.rise + test.hold) / dt))
+    t = np.arange(n + 1) * dt
+    return test.amplitude * np.clip((t - test.settle) / test.rise, 0.0, 1.0)
+
+
+# --------------------------------------------------------------------------------------
+# steady state (ISO 4138)
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SteadyState:
+    """Gradients fitted over ``fit_range`` (m/s^2) of a constant-speed ramp.
+
+    ``steer_gradient``: d(delta_sw)/d(a_y), rad per m/s^2; ``roll_gradient``:
+    d(roll)/d(a_y), rad per m/s^2; ``understeer_gradient``: ``steer_gradient / r_dir -
+    L / V^2``, rad per m/s^2; ``speed``: mean forward speed in the fit range, m/s;
+    ``max_lateral_acceleration``: m/s^2 reached; ``r_squared``: of the steer fit.
+    """
+
+    steer_gradient: float
+    roll_gradient: float
+    understeer_gradient: float
+    speed: float
+    max_lateral_acceleration: float
+    fit_range: tuple[float, float]
+    r_squared: float
+    steering_ratio: float
+    wheelbase: float
+
+    def metrics(self) -> dict[str, float]:
+        """Reporting units: deg/g and g per 100 deg of steering wheel."""
+        k = self.understeer_gradient
+        cr = math.inf if k == 0 else 1.0 / (k * self.steering_ratio)
+        return {
+            "roll_gradient_deg_per_g": self.roll_gradient * G / DEG,
+            "understeer_gradient_deg_per_g": k * G / DEG,
+            "steering_sensitivity_g_per_100deg": cr * 100.0 * DEG / G,
+            "steering_sensitivity_constant_speed_g_per_100deg": (1.0 / self.steer_gradient) * 100.0 * DEG / G,
+        }
+
+
+def _fit(x, y):
+    A = np.column_stack([x, np.ones_like(x)])
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    resid = y - A @ coef
+    ss = float(np.sum((y - y.mean()) ** 2))
+    return float(coef[0]), (1.0 - float(np.sum(resid**2)) / ss) if ss > 0 else 0.0
+
+
+def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
+                         fit_range: tuple[float, float] = (0.05 * G, 0.4 * G)) -> SteadyState:
+    """Fit the ramp's gradients over ``fit_range`` of ``a_y`` (m/s^2).
+
+    ``h`` holds ``steering_wheel_angle``, ``a_y``, ``roll``, ``speed`` (SI).  Samples are
+    taken while the steering wheel turns (after it leaves zero) and ``a_y`` is inside the
+    range, up to the first time ``a_y`` leaves the range at its top.
+
+    Raises
+    ------
+    SimulationError
+        If the car does not reach the top of the range, or its response is not a
+        stable, nearly linear rise (the car is unstable at this speed).
+    """
+    delta, ay, roll, speed = (np.asarray(h[k], dtype=float) for k in ("steering_wheel_angle", "a_y", "roll",
+                                                                       "speed"))
+    lo, hi = fit_range
+    moving = delta > 0.0
+    sideslip = np.asarray(h.get("sideslip", np.zeros_like(ay)))
+    if np.max(np.abs(sideslip)) > 0.3 or np.max(np.abs(ay)) > 3.0 * G:
+        raise SimulationError(f"the car spins in the steady-state ramp (sideslip {np.max(np.abs(sideslip)):.2f} rad, "
+                              f"a_y {np.max(np.abs(ay)) / G:.2f} g): it is unstable at "
+                              f"{float(np.mean(speed)) * 3.6:.0f} km/h, above its critical speed")
+    ay_max = float(np.max(ay[moving])) if np.any(moving) else 0.0
+    if ay_max < hi:
+        raise SimulationError(f"the car reaches {ay_max / G:.3f} g in the steady-state ramp, short of the "
+                              f"{hi / G:.2f} g the gradients are fitted to (steering-wheel angle "
+                              f"{float(delta.max()) / DEG:.0f} deg); it cannot reach the ramp's lateral acceleration")
+    idx = np.nonzero(moving)[0]
+    top = idx[np.argmax(ay[idx] >= hi)]
+    sel = idx[(idx <= top) & (ay[idx] >= lo)]
+    if sel.size < 10:
+        raise SimulationError(f"only {sel.size} samples in the fit range {lo / G:.2f}-{hi / G:.2f} g; "
+                              f"slow the ramp or shorten the time step")
+    k_delta, r2 = _fit(ay[sel], delta[sel])
+    k_roll, _ = _fit(ay[sel], roll[sel])
+    v = float(np.mean(speed[sel]))
+    if not k_delta > 0 or r2 < 0.98:
+        raise SimulationError(f"the steady-state ramp's a_y does not rise steadily with the steering wheel "
+                              f"(slope {k_delta:.3g} rad/(m/s^2), R^2 {r2:.3f}): the car is unstable at "
+                              f"{v * 3.6:.0f} km/h, above its critical speed")
+    K = k_delta / steering_ratio - wheelbase / v**2
+    return SteadyState(steer_gradient=k_delta, roll_gradient=k_roll, understeer_gradient=K, speed=v,
+                       max_lateral_acceleration=ay_max, fit_range=(float(lo), float(hi)), r_squared=r2,
+                       steering_ratio=float(steering_ratio), wheelbase=float(wheelbase))
+
+
+# --------------------------------------------------------------------------------------
+# frequency response (ISO 7401)
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepResponse:
+    """Frequency response of a sweep at the FFT bins inside the excited band.
+
+    ``f`` (Hz); ``a_y`` = a_y/delta_sw (complex, (m/s^2)/rad); ``roll`` = roll/a_y
+    (complex, rad per m/s^2); ``coherence`` of a_y with delta_sw (Welch, 0-1).
+    """
+
+    f: np.ndarray
+    a_y: np.ndarray
+    roll: np.ndarray
+    coherence: np.ndarray
+
+    @property
+    def gain(self) -> np.ndarray:
+        return np.abs(self.a_y)
+
+    @property
+    def phase_deg(self) -> np.ndarray:
+        return np.degrees(np.unwrap(np.angle(self.a_y)))
+
+    @property
+    def roll_gain(self) -> np.ndarray:
+        return np.abs(self.roll)
+
+
+def frequency_response(h: dict, test: SweepTest, time_step: float, *, band=(1.25, 0.9)) -> SweepResponse:
+    """``a_y/delta_sw`` and ``roll/a_y`` of a sweep run as the ratio of full-record
+    spectra (exact for a linear system once the response has decayed), at the bins
+    between ``band[0] f_start`` and ``band[1] f_end``; coherence by Welch averaging."""
+    dt = _check_step(time_step)
+    t = np.asarray(h["t"], dtype=float)
+    start = int(round(test.settle / dt))
+    delta = np.asarray(h["steering_wheel_angle"], dtype=float)[start:]
+    ay = np.asarray(h["a_y"], dtype=float)[start:]
+    roll = np.asarray(h["roll"], dtype=float)[start:]
+    ay = ay - ay[0]
+    roll = roll - roll[0]
+    n = delta.size
+    if n < 16 or t.size != np.asarray(h["a_y"]).size:
+        raise SimulationError("the sweep run is too short for a frequency response")
+    f = np.fft.rfftfreq(n, dt)
+    X, Y, R = np.fft.rfft(delta), np.fft.rfft(ay), np.fft.rfft(roll)
+    keep = (f >= band[0] * test.f_start) & (f <= band[1] * test.f_end)
+    nper = min(n, int(round(8.0 / dt)))
+    fc, coh = signal.coherence(delta, ay, fs=1.0 / dt, nperseg=nper, noverlap=nper * 3 // 4)
+    return SweepResponse(f=f[keep], a_y=Y[keep] / X[keep], roll=R[keep] / Y[keep],
+                         coherence=np.interp(f[keep], fc, coh))
+
+
+def identify_roll_mode(h: dict, test: SweepTest, time_step: float) -> tuple[float, float, float]:
+    """Fit ``roll'' = -2 zeta w roll' - w^2 roll + b_a a_y + b_r yaw''`` (least squares over
+    the sweep) and return ``(w / 2 pi in Hz, zeta, b_a / w^2 in rad per m/s^2)``."""
+    start = int(round(test.settle / _check_step(time_step)))
+    cols = [np.asarray(h[k], dtype=float)[start:] for k in ("roll_rate", "roll", "a_y", "yaw_acc")]
+    cols[1] = cols[1] - cols[1][0]
+    cols[2] = cols[2] - cols[2][0]
+    y = np.asarray(h["roll_acc"], dtype=float)[start:]
+    A = np.column_stack(cols)
+    coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+    w2 = -coef[1]
+    if not w2 > 0:
+        raise SimulationError("the identified roll mode has no positive stiffness")
+    w = math.sqrt(w2)
+    return w / (2 * math.pi), float(-coef[0] / (2 * w)), float(coef[2] / w2)
+
+
+def oscillator_peak_ratio(zeta: float) -> float:
+    """Peak of a second-order system's gain over its 0 Hz value, ``1/(2 zeta sqrt(1-zeta^2))``
+    for ``zeta < 1/sqrt(2)``, else 1."""
+    if zeta >= 1.0 / math.sqrt(2.0):
+        return 1.0
+    return 1.0 / (2.0 * zeta * math.sqrt(1.0 - zeta * zeta))
+
+
+def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
+                      roll_gradient: float | None = None, roll_mode: tuple | None = None) -> dict[str, float]:
+    """Bandwidth, null gain and roll peak of a sweep response.
+
+    Parameters
+    ----------
+    resp : SweepResponse
+    steady_gain : float, optional
+        Steady-state ``a_y/delta_sw`` ((m/s^2)/rad) the gain is normalised by (the
+        ramp's ``1 / steer_gradient``); default: the gain at the lowest bin.
+    roll_gradient : float, optional
+        Steady-state roll/a_y (rad per m/s^2) for the raw roll peak; default the
+        lowest bin's.
+    roll_mode : tuple, optional
+        :func:`identify_roll_mode`'s result; gives ``roll_peak_ratio``.
+
+    Returns
+    -------
+    dict
+        ``lateral_accel_bandwidth_hz`` (first -3 dB crossing, NaN if none),
+        ``null_gain_frequency_hz`` (gain minimum above the bandwidth),
+        ``null_gain_depth`` (minimum / steady-state gain), ``roll_peak_ratio``,
+        ``roll_peak_ratio_raw`` (peak of |roll/a_y| below the null gain over its steady
+        state), ``roll_frequency_hz``, ``roll_damping_ratio``, ``min_coherence`` (below
+        the null gain).
+    """
+    f, g = resp.f, resp.gain
+    g0 = float(steady_gain) if steady_gain else float(g[0])
+    gn = g / g0
+    below = np.nonzero(gn < _MINUS_3DB)[0]
+    if below.size and below[0] > 0:
+        i = int(below[0])
+        x0, x1, y0, y1 = f[i - 1], f[i], gn[i - 1], gn[i]
+        bw = float(x0 + (_MINUS_3DB - y0) * (x1 - x0) / (y1 - y0))
+    else:
+        bw = math.nan
+    lo = bw if bw == bw else float(f[0])
+    sel = np.nonzero(f >= lo)[0]
+    j = int(sel[np.argmin(g[sel])])
+    if 0 < j < f.size - 1:  # parabola through log gain
+        y = np.log(g[j - 1:j + 2])
+        den = y[0] - 2 * y[1] + y[2]
+        shift = 0.5 * (y[0] - y[2]) / den if den > 0 else 0.0
+        f_null = float(f[j] + shift * (f[j + 1] - f[j]))
+    else:
+        f_null = float(f[j])
+    rg = resp.roll_gain
+    r0 = abs(roll_gradient) if roll_gradient else float(rg[0])
+    under = f < 0.8 * f_null
+    raw = float(np.max(rg[under]) / r0) if np.any(under) else math.nan
+    out = {
+        "lateral_accel_bandwidth_hz": bw,
+        "null_gain_frequency_hz": f_null,
+        "null_gain_depth": float(g[j] / g0),
+        "roll_peak_ratio_raw": raw,
+        "min_coherence": float(np.min(resp.coherence[under])) if np.any(under) else math.nan,
+    }
+    if roll_mode is not None:
+        fr, zeta, _ = roll_mode
+        out.update(roll_peak_ratio=oscillator_peak_ratio(zeta), roll_frequency_hz=fr, roll_damping_ratio=zeta)
+    else:
+        out["roll_peak_ratio"] = raw
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# step steer (ISO 7401)
+# --------------------------------------------------------------------------------------
+def step_metrics(h: dict, test: StepTest) -> dict[str, float]:
+    """Yaw-rate response of a step steer: ``response_time_s`` (from 50 % of the steering
+    input to 90 % of the steady yaw rate), ``peak_response_time_s`` (50 % input to the
+    yaw-rate peak), ``overshoot`` (peak / steady - 1); steady = mean of the last second."""
+    t = np.asarray(h["t"], dtype=float)
+    r = np.asarray(h["yaw_rate"], dtype=float)
+    t50 = test.settle + 0.5 * test.rise
+    last = t >= t[-1] - 1.0
+    r_ss = float(np.mean(r[last]))
+    if r_ss == 0:
+        raise SimulationError("the step steer gives no steady yaw rate")
+    after = t >= t50
+    rr = r[after] / r_ss
+    tt = t[after]
+    i90 = int(np.argmax(rr >= 0.9))
+    ip = int(np.argmax(rr))
+    return {"response_time_s": float(tt[i90] - t50), "peak_response_time_s": float(tt[ip] - t50),
+            "overshoot": float(rr[ip] - 1.0), "steady_yaw_rate": r_ss}

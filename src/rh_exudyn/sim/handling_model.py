@@ -1,0 +1,557 @@
+"""The Exudyn full-vehicle handling model: the handling side of the simulation layer.
+
+One ``ObjectKinematicTree`` on one ``NodeGenericODE2`` with 14 minimal coordinates and
+no constraints:
+
+=====  ===========================================================================
+q      meaning
+=====  ===========================================================================
+0-2    x, y, z of the ballasted sprung CG (global, m; prismatic joints)
+3-5    yaw, pitch, roll of the body (rad; joints about z, y', x'' in that order, so
+       they are the ISO 8855 vehicle angles; roll positive left side up)
+6-9    swing-arm angle FL, FR, RL, RR (rad, positive in jounce)
+10-13  steer angle of each wheel carrier FL, FR, RL, RR (rad, positive to the left)
+=====  ===========================================================================
+
+Geometry.  Each corner's wheel carrier hangs on a swing arm hinged at the corner's
+instant centre.  The instant centre lies on the line from the contact patch through the
+axle's roll centre (so the roll centre sits at the file's height and lateral load
+transfer and jacking come out of the geometry), at the lateral distance
+``l = t / (2 (1 - gamma))`` from the wheel, which gives the file's roll camber
+``gamma`` (camber to the ground per rad of roll).  The hinge axis is tilted in side view
+by ``atan(eps / (1 - gamma))`` so that roll steers the wheels by the file's roll steer
+``eps`` (out of the turn per rad of roll).  The steer joint of each carrier is a
+torsional spring about a vertical kingpin ahead of the wheel centre: stiffness
+``1 / (2 (tau + kappa))`` and mechanical trail ``lambda / (tau + kappa)`` reproduce the
+file's aligning-torque (``tau``, plus the column's ``kappa`` at the front) and
+lateral-force (``lambda``) compliance steer of the axle for a symmetric load (the
+axle's compliances are per N m / N of the *axle*, so each wheel gets twice them).  The
+front springs are wound up by the road-wheel angle ``delta_sw / r_dir``; the rear ones
+hold zero.
+
+Force laws, each a scalar connector with a compiled symbolic law (the tree's own force
+function cannot be symbolic: symbolic vectors of 8 or more entries crash exudyn 1.13.6):
+
+* suspension: a ``CoordinateSpringDamper`` on each arm angle carrying the ride model's
+  law at the wheel (spring with its kerb preload, bilinear damper curve, jounce bumper,
+  rebound stop; ``rh_exudyn.files.resolve``), referred to the arm through its lever;
+* anti-roll: a plain ``CoordinateSpringDamper`` between the left and right arm angles;
+* steer joints: a ``CoordinateSpringDamper`` per carrier (spring to the commanded
+  angle, small damper);
+* tyres: an ``ObjectConnectorRigidBodySpringDamper`` from the wheel centre to the
+  ground with a closed-form law: unilateral vertical spring and damper on the wheel
+  centre's height, slip angle at the contact point, ``F_y = -C(F_z) alpha - C_g gamma``
+  with ``C(F_z)`` the cornering-stiffness table at the axle's pressure (through (0, 0)
+  below its first load, clamped above its last), aligning moment ``A(F_z) alpha``,
+  optional saturation ``F_y = F_lin mu F_z / sqrt((mu F_z)^2 + F_lin^2)``; forces act at
+  the contact point (overturning moment about the wheel centre included);
+* forward speed: a force ``-g_v M (u - V)`` along the body's x axis at the CG.
+
+The steering-wheel angle is fed per step (at the step's end time) through a named
+symbolic parameter.  Every run builds a fresh ``SystemContainer``, writes no files and
+returns named time histories (SI) at every step.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.files.resolve import ResolvedVehicle
+from rh_exudyn.files.spec import CORNERS, Curve, Vehicle
+
+_esym = exu.symbolic
+_ids = itertools.count()
+
+#: names of the 14 coordinates, in order
+COORDINATES = ("x", "y", "z", "yaw", "pitch", "roll") + tuple(f"arm_{c}" for c in CORNERS) + tuple(
+    f"steer_{c}" for c in CORNERS)
+_CHASSIS = 5  # link index of the body (roll link)
+
+#: smallest steer compliance (rad per N m per wheel) used for a carrier; a file with no
+#: steer compliance gets this (a 1e5 N m/rad steer spring)
+MIN_STEER_COMPLIANCE = 1.0 / (2.0 * 1e5)
+
+
+@dataclass(frozen=True)
+class HandlingModelOptions:
+    """Modelling choices of the handling model (SI).
+
+    ``wheel_centre_height``: wheel-centre height at the kerb design position (m; the
+    vehicle file has no wheel radius: 0.28 m is the loaded radius of a 175/65 R14).
+    ``friction_coefficient``: ``None`` for linear tyres (the default: the analytic
+    metrics are linear), else the saturation law's ``mu``.
+    ``speed_gain``: gain of the speed controller, 1/s (force ``-g_v M (u - V)``).
+    ``steer_damping_ratio``: damping ratio of each carrier's steer mode.
+    ``carrier_radius_of_gyration``: radius of gyration (m) of each wheel carrier about
+    its three axes (wheel, tyre, hub, brake).
+    ``camber_thrust``: include the tyres' camber thrust.
+    """
+
+    wheel_centre_height: float = 0.28
+    friction_coefficient: float | None = None
+    speed_gain: float = 10.0
+    steer_damping_ratio: float = 0.7
+    carrier_radius_of_gyration: float = 0.12
+    camber_thrust: bool = True
+
+
+@dataclass(frozen=True)
+class HandlingSolver:
+    """Generalized-alpha settings of the handling runs (chosen by measured convergence,
+    docs/handling.md)."""
+
+    time_step: float = 0.01
+    newton_relative_tolerance: float = 1e-4
+    newton_absolute_tolerance: float = 1e-2  # N, N m: the residual of a quiet car
+    spectral_radius: float = 0.8
+
+    def to_dict(self) -> dict:
+        return {"integrator": "generalized-alpha", "time_step": self.time_step,
+                "newton_relative_tolerance": self.newton_relative_tolerance,
+                "newton_absolute_tolerance": self.newton_absolute_tolerance,
+                "spectral_radius": self.spectral_radius}
+
+
+@dataclass(frozen=True)
+class CornerGeometry:
+    """Geometry of one corner in the body frame (from the ballasted sprung CG, m)."""
+
+    wheel_centre: tuple[float, float, float]
+    instant_centre: tuple[float, float, float]
+    arm_axis: tuple[float, float, float]  # unit vector of the hinge; rotation + = jounce
+    lever: float  # m of vertical wheel travel per rad of arm angle
+    steer_stiffness: float  # N m/rad
+    steer_damping: float  # N m s/rad
+    trail: float  # m, kingpin ahead of the wheel centre
+
+
+def _r(v: float):
+    return _esym.Real(float(v))
+
+
+def _curve_expr(x, xs, ys):
+    """Symbolic piecewise-linear ``y(x)`` through (xs, ys) with linear extension (balanced
+    ``IfThenElse`` tree)."""
+
+    def tree(lo: int, hi: int):
+        if hi - lo == 1:
+            slope = (ys[hi] - ys[lo]) / (xs[hi] - xs[lo])
+            return _r(ys[lo]) + _r(slope) * (x - _r(xs[lo]))
+        mid = (lo + hi) // 2
+        return _esym.IfThenElse(x < _r(xs[mid]), tree(lo, mid), tree(mid, hi))
+
+    return tree(0, len(xs) - 1)
+
+
+def load_curve(table_row_loads, values) -> tuple[list[float], list[float]]:
+    """Breakpoints of a tyre property over vertical load: through (0, 0), the table's
+    points, then constant (the table is clamped above its last load)."""
+    loads = [float(v) for v in table_row_loads]
+    vals = [float(v) for v in values]
+    xs = ([0.0] if loads[0] > 0 else []) + loads + [loads[-1] + 1e5]
+    ys = ([0.0] if loads[0] > 0 else []) + vals + [vals[-1]]
+    return xs, ys
+
+
+def tyre_load_curves(axle) -> tuple[tuple[list, list], tuple[list, list]]:
+    """(cornering N/rad, aligning N m/rad) breakpoints over load at the axle's pressure."""
+    tyre = axle.tyre
+    cl = tyre.cornering_stiffness.y
+    al = tyre.aligning_stiffness.y
+    return (load_curve(cl, [tyre.cornering(f) for f in cl]),
+            load_curve(al, [tyre.aligning(f) for f in al]))
+
+
+def corner_geometry(vehicle: Vehicle, rv: ResolvedVehicle, i: int,
+                    options: HandlingModelOptions) -> CornerGeometry:
+    """Swing-arm geometry, steer compliance and trail of corner ``i`` (see module doc)."""
+    axle = vehicle.front if i < 2 else vehicle.rear
+    side = 1.0 if i % 2 == 0 else -1.0  # left +1
+    t = axle.track
+    cg = rv.cg
+    hw = options.wheel_centre_height
+    gamma = axle.compliance.roll_camber
+    eps = axle.compliance.roll_steer
+    one_minus = 1.0 - gamma
+    if abs(one_minus) < 1e-3:
+        one_minus = math.copysign(1e-3, one_minus if one_minus != 0 else 1.0)
+    length = t / (2.0 * one_minus)  # lateral distance wheel -> instant centre (negative: outboard)
+    beta = math.atan(eps / one_minus)
+    x_axle = 0.0 if i < 2 else -vehicle.wheelbase
+    y_wheel = side * t / 2.0
+    y_ic = y_wheel - side * length
+    z_ic = axle.roll_centre_height * length / (t / 2.0)
+    wc = (x_axle - cg[0], y_wheel - cg[1], hw - cg[2])
+    ic = (x_axle - cg[0], y_ic - cg[1], z_ic - cg[2])
+    axis = (side * math.cos(beta), 0.0, side * math.sin(beta))
+    # lever: vertical wheel-centre motion per rad, (axis x r)_z with r = wheel - IC
+    ry, rz = wc[1] - ic[1], wc[2] - ic[2]
+    lever = axis[0] * ry - axis[1] * 0.0
+    tau = axle.compliance.aligning_torque_steer + (vehicle.steering.column_compliance if i < 2 else 0.0)
+    lam = axle.compliance.lateral_force_steer
+    per_wheel = max(2.0 * tau, 2.0 * MIN_STEER_COMPLIANCE)
+    k = 1.0 / per_wheel
+    trail = 2.0 * lam * k  # steer per N of wheel force = trail / k = 2 lambda
+    inertia_z = axle.unsprung_mass * options.carrier_radius_of_gyration**2 * 2.0
+    c = 2.0 * options.steer_damping_ratio * math.sqrt(k * (inertia_z + axle.unsprung_mass * trail**2))
+    return CornerGeometry(wheel_centre=wc, instant_centre=ic, arm_axis=axis, lever=float(lever),
+                          steer_stiffness=k, steer_damping=c, trail=trail)
+
+
+def _rot_to(axis) -> np.ndarray:
+    """A rotation matrix whose x column is ``axis`` (a unit vector in the x-z plane)."""
+    ax, _, az = axis
+    # R e_x = axis; y stays y
+    return np.array([[ax, 0.0, -az], [0.0, 1.0, 0.0], [az, 0.0, ax]])
+
+
+# --------------------------------------------------------------------------------------
+# symbolic laws
+# --------------------------------------------------------------------------------------
+def _suspension_law(corner, lever: float):
+    pre, kw = _r(corner.preload), _r(corner.wheel_rate)
+    bc, rc = _r(corner.bump_clearance_design), _r(corner.rebound_clearance_design)
+    lv = _r(lever)
+    zero = _r(0.0)
+    bx, by = corner.bumper_curve.x, corner.bumper_curve.y
+    rx, ry = corner.rebound_curve.x, corner.rebound_curve.y
+    dx, dy = corner.damper_curve.x, corner.damper_curve.y
+
+    def law(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, offset):
+        c = lv * deltaL  # compression of the wheel, m
+        cd = lv * deltaL_t
+        up = pre + kw * c
+        up = up + _esym.IfThenElse(c > bc, _curve_expr(c - bc, bx, by), zero)
+        up = up - _esym.IfThenElse(-c > rc, _curve_expr(-c - rc, rx, ry), zero)
+        up = up - _curve_expr(-cd, dx, dy)  # damper curve over extension velocity
+        return lv * up  # generalized restoring moment on the arm
+
+    return law
+
+
+def _steer_law(k: float, c: float, command):
+    kk, cc = _r(k), _r(c)
+
+    def law(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, offset):
+        return kk * (deltaL - command) + cc * deltaL_t
+
+    return law
+
+
+def _tyre_law(corner, radius0: float, cornering, aligning, camber_stiffness: float, mu: float | None):
+    kt, ct = _r(corner.tyre_rate), _r(corner.tyre_damping)
+    r0 = _r(radius0)
+    zero, one = _r(0.0), _r(1.0)
+    umin = _r(0.5)
+    cg = _r(camber_stiffness)
+    cx, cy = cornering
+    ax_, ay_ = aligning
+
+    def law(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
+            rotJ0, rotJ1, offset):
+        d, v, w = displacement, velocity, angularVelocity
+        s0, c0 = _esym.sin(rotation[0]), _esym.cos(rotation[0])
+        s1, c1 = _esym.sin(rotation[1]), _esym.cos(rotation[1])
+        n0, n1, n2 = s1, -s0 * c1, c0 * c1  # ground normal in the wheel frame
+        h = -(n0 * d[0] + n1 * d[1] + n2 * d[2])  # wheel-centre height
+        hdot = -(n0 * v[0] + n1 * v[1] + n2 * v[2])
+        comp = r0 - h
+        fz0 = kt * comp - ct * hdot
+        fz = _esym.IfThenElse(comp > zero, _esym.max(zero, fz0), zero)
+        # contact-point velocity in the wheel frame: -v + h (w x n)
+        u = -v[0] + h * (w[1] * n2 - w[2] * n1)
+        vl = -v[1] + h * (w[2] * n0 - w[0] * n2)
+        alpha = vl / _esym.max(u, umin)
+        flat = -(_curve_expr(fz, cx, cy) * alpha) - cg * n1
+        if mu is not None:
+            mfz = _r(mu) * fz
+            flat = flat * mfz / _esym.sqrt(mfz * mfz + flat * flat + _r(1e-6))
+        mz = _curve_expr(fz, ax_, ay_) * alpha
+        # force on the wheel: fz n + flat (0, c0, s0); moment of the contact forces about
+        # the wheel centre h flat (e_x - n0 n) / c1, plus the aligning moment about n
+        q = h * flat / c1
+        return [fz * n0, fz * n1 + flat * c0, fz * n2 + flat * s0,
+                q * (one - n0 * n0) + mz * n0, -q * n0 * n1 + mz * n1, -q * n0 * n2 + mz * n2]
+
+    return law
+
+
+def _speed_law(gain_mass: float, speed: float):
+    gm, vv = _r(gain_mass), _r(speed)
+    zero = _r(0.0)
+
+    def law(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
+            rotJ0, rotJ1, offset):
+        u = -velocity[0]
+        return [-gm * (u - vv), zero, zero, zero, zero, zero]
+
+    return law
+
+
+# --------------------------------------------------------------------------------------
+# the model
+# --------------------------------------------------------------------------------------
+class _Model:
+    def __init__(self, vehicle: Vehicle, rv: ResolvedVehicle, speed: float, options: HandlingModelOptions):
+        self.SC = exu.SystemContainer()
+        mbs = self.mbs = self.SC.AddSystem()
+        self._keep = []
+        uid = next(_ids)
+        self.delta = _esym.Real(f"road_wheel_angle_{uid}", 0.0)
+        geo = [corner_geometry(vehicle, rv, i, options) for i in range(4)]
+        self.geometry = geo
+        g = rv.gravity
+
+        ground = mbs.AddObject(eii.ObjectGround())
+        m_ground = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
+        ground_node = mbs.AddNode(eii.NodePointGround())
+        m_gc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
+
+        # initial state: the ride model's static equilibrium, mapped onto the tree
+        q_ride = rv.q_static
+        travel = rv.static_travel
+        q0 = np.zeros(14)
+        q0[2] = rv.cg[2] + q_ride[0]
+        q0[4] = q_ride[2]
+        q0[5] = q_ride[1]
+        for i in range(4):
+            q0[6 + i] = float(travel[i]) / geo[i].lever
+        qd0 = np.zeros(14)
+        qd0[0] = speed
+        self.q0 = q0
+
+        eye = np.eye(3)
+        zero3 = [0.0, 0.0, 0.0]
+        types = [exu.JointType.PrismaticX, exu.JointType.PrismaticY, exu.JointType.PrismaticZ,
+                 exu.JointType.RevoluteZ, exu.JointType.RevoluteY, exu.JointType.RevoluteX]
+        parents = [-1, 0, 1, 2, 3, 4]
+        trans = [eye] * 6
+        offsets = [zero3] * 6
+        inertias = [np.zeros((3, 3))] * 5 + [np.asarray(rv.inertia_tensor, dtype=float)]
+        coms = [zero3] * 6
+        masses = [0.0] * 5 + [rv.sprung_mass]
+        for i in range(4):  # swing arms (massless), parent: body
+            gi = geo[i]
+            types.append(exu.JointType.RevoluteX)
+            parents.append(_CHASSIS)
+            trans.append(_rot_to(gi.arm_axis))
+            offsets.append(list(gi.instant_centre))
+            inertias.append(np.zeros((3, 3)))
+            coms.append(zero3)
+            masses.append(0.0)
+        for i in range(4):  # wheel carriers about vertical kingpins, parent: arm
+            gi = geo[i]
+            axle = vehicle.front if i < 2 else vehicle.rear
+            R = _rot_to(gi.arm_axis)
+            kingpin = np.array(gi.wheel_centre) + np.array([gi.trail, 0.0, 0.0])
+            types.append(exu.JointType.RevoluteZ)
+            parents.append(6 + i)
+            trans.append(R.T)
+            offsets.append(list(R.T @ (kingpin - np.array(gi.instant_centre))))
+            m_u = axle.unsprung_mass
+            j = m_u * options.carrier_radius_of_gyration**2
+            inertias.append(np.diag([j, 2.0 * j, 2.0 * j]))
+            coms.append([-gi.trail, 0.0, 0.0])
+            masses.append(m_u)
+
+        def m3list(ms):
+            out = exu.Matrix3DList()
+            for m in ms:
+                out.Append(np.asarray(m, dtype=float))
+            return out
+
+        def v3list(vs):
+            out = exu.Vector3DList()
+            for v in vs:
+                out.Append([float(a) for a in v])
+            return out
+
+        node = mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * 14, initialCoordinates=list(q0),
+                                               initialCoordinates_t=list(qd0), numberOfODE2Coordinates=14))
+        tree = mbs.AddObject(eii.ObjectKinematicTree(
+            nodeNumber=node, gravity=[0.0, 0.0, -g], jointTypes=types, linkParents=parents,
+            jointTransformations=m3list(trans), jointOffsets=v3list(offsets), linkInertiasCOM=m3list(inertias),
+            linkCOMs=v3list(coms), linkMasses=masses, baseOffset=zero3))
+        self.node, self.tree = node, tree
+
+        def coord_marker(k):
+            return mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=node, coordinate=k))
+
+        arm_markers = []
+        for i, corner in enumerate(rv.corners):
+            gi = geo[i]
+            axle = vehicle.front if i < 2 else vehicle.rear
+            m_arm = coord_marker(6 + i)
+            arm_markers.append(m_arm)
+            o = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[m_gc, m_arm]))
+            self._symbolic(o, _suspension_law(corner, gi.lever), "springForceUserFunction")
+            m_steer = coord_marker(10 + i)
+            command = self.delta if i < 2 else _r(0.0)
+            o = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[m_gc, m_steer]))
+            self._symbolic(o, _steer_law(gi.steer_stiffness, gi.steer_damping, command), "springForceUserFunction")
+            m_wheel = mbs.AddMarker(eii.MarkerKinematicTreeRigid(objectNumber=tree, linkNumber=10 + i,
+                                                                  localPosition=[-gi.trail, 0.0, 0.0]))
+            corn, align = tyre_load_curves(axle)
+            radius0 = options.wheel_centre_height + corner.tyre_deflection_design
+            cam = axle.tyre.camber_stiffness if options.camber_thrust else 0.0
+            o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[m_wheel, m_ground]))
+            self._symbolic(o, _tyre_law(corner, radius0, corn, align, cam, options.friction_coefficient),
+                           "springForceTorqueUserFunction")
+        for left, right in ((0, 1), (2, 3)):
+            lv = geo[left].lever
+            k = rv.corners[left].anti_roll_rate * lv * lv / 2.0
+            if k > 0.0:
+                mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[arm_markers[right], arm_markers[left]],
+                                                         stiffness=k))
+        m_body = mbs.AddMarker(eii.MarkerKinematicTreeRigid(objectNumber=tree, linkNumber=_CHASSIS,
+                                                             localPosition=zero3))
+        total = rv.sprung_mass + sum(c.unsprung_mass for c in rv.corners)
+        o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[m_body, m_ground]))
+        self._symbolic(o, _speed_law(options.speed_gain * total, speed), "springForceTorqueUserFunction")
+
+        kw = dict(storeInternal=True, writeToFile=False)
+        ovt = exu.OutputVariableType
+        self.sensors = {name: mbs.AddSensor(eii.SensorNode(nodeNumber=node, outputVariableType=v, **kw))
+                        for name, v in (("q", ovt.Coordinates), ("qd", ovt.Coordinates_t),
+                                        ("qdd", ovt.Coordinates_tt))}
+        mbs.Assemble()
+
+    def _symbolic(self, item, law, name):
+        fn = CreateSymbolicUserFunction(self.mbs, law, name, item)
+        self._keep.append(fn)
+        self.mbs.SetObjectParameter(item, name, fn)
+
+    def sensor(self, name: str) -> np.ndarray:
+        return np.array(self.mbs.GetSensorStoredData(self.sensors[name]))
+
+    def close(self) -> None:
+        self.mbs.SetPreStepUserFunction(0)
+        self.SC.Reset()
+        self._keep.clear()
+
+
+def _settings(solver: HandlingSolver, steps: int):
+    s = exu.SimulationSettings()
+    s.timeIntegration.numberOfSteps = steps
+    s.timeIntegration.endTime = solver.time_step * steps
+    s.timeIntegration.verboseMode = 0
+    s.timeIntegration.newton.relativeTolerance = solver.newton_relative_tolerance
+    s.timeIntegration.newton.absoluteTolerance = solver.newton_absolute_tolerance
+    s.timeIntegration.generalizedAlpha.spectralRadius = solver.spectral_radius
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = solver.time_step
+    return s
+
+
+def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angle, speed: float, *,
+                      solver: HandlingSolver = HandlingSolver(),
+                      options: HandlingModelOptions = HandlingModelOptions(),
+                      test: str = "handling") -> dict[str, np.ndarray]:
+    """Drive the handling model at constant speed with a prescribed steering-wheel angle.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The vehicle file (geometry, tyres, compliances, steering).
+    rv : ResolvedVehicle
+        ``resolve(vehicle, ballast)``: masses, inertia, corners, static equilibrium.
+    steering_wheel_angle : array_like, shape (n + 1,)
+        Steering-wheel angle (rad, positive left) at ``k * solver.time_step``.
+    speed : float
+        Forward speed held by the controller, m/s (> 0); the run starts at it.
+    solver, options
+        See :class:`HandlingSolver`, :class:`HandlingModelOptions`.
+    test : str
+        Name used in error messages.
+
+    Returns
+    -------
+    dict of str -> ndarray
+        ``t`` (s), ``steering_wheel_angle`` (rad), ``road_wheel_angle_FL/FR/RL/RR`` (rad,
+        positive left, as the carriers are), ``a_y`` (lateral acceleration of the sprung
+        CG in the horizontal heading frame, m/s^2), ``a_x``, ``speed`` (forward, m/s),
+        ``lateral_velocity`` (m/s), ``sideslip`` (rad), ``yaw``, ``yaw_rate``, ``yaw_acc``,
+        ``roll``, ``roll_rate``, ``roll_acc``, ``pitch`` (rad, rad/s, rad/s^2), ``x``,
+        ``y``, ``z`` (m), and ``q``, ``qd``, ``qdd`` (n + 1, 14).
+
+    Raises
+    ------
+    SpecError
+        For a speed that is not > 0 or a steering input that is not a finite 1-D array.
+    SimulationError
+        If the solver fails or a state becomes non-finite.
+    """
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0.0):
+        raise SpecError(f"expected a test speed > 0 m/s, found {speed!r}", key="test_conditions.speed")
+    delta = np.ascontiguousarray(steering_wheel_angle, dtype=float)
+    if delta.ndim != 1 or delta.size < 2 or not np.all(np.isfinite(delta)):
+        raise SpecError(f"expected a finite steering-wheel angle history, found shape {delta.shape}",
+                        key="steering_wheel_angle")
+    steps = delta.size - 1
+    ratio = vehicle.steering.ratio
+    model = _Model(vehicle, rv, float(speed), options)
+    rows = (delta / ratio).tolist()
+    set_delta = model.delta.SetValue
+    inv_dt = 1.0 / solver.time_step
+
+    def pre_step(mbs, t):
+        j = int(t * inv_dt + 0.5)
+        set_delta(rows[j if j < steps else steps])
+        return True
+
+    set_delta(rows[0])
+    model.mbs.SetPreStepUserFunction(pre_step)
+    try:
+        try:
+            ok = model.mbs.SolveDynamic(_settings(solver, steps))
+        except Exception as exc:  # exudyn raises RuntimeError subclasses
+            text = str(exc).strip()
+            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}",
+                                  test) from None
+        if ok is False:
+            raise SimulationError("the solver did not converge", test)
+        q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
+    finally:
+        model.close()
+    if q.shape[0] != steps + 1:
+        raise SimulationError(f"expected {steps + 1} output rows, the solver produced {q.shape[0]}", test)
+    t = q[:, 0]
+    q, qd, qdd = q[:, 1:], qd[:, 1:], qdd[:, 1:]
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd))):
+        bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, qdd])), axis=1)))
+        raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", test)
+    return histories(t, delta, q, qd, qdd)
+
+
+def histories(t, delta, q, qd, qdd) -> dict[str, np.ndarray]:
+    """Named time histories from the tree's coordinates (see :func:`simulate_handling`)."""
+    psi = q[:, 3]
+    cs, sn = np.cos(psi), np.sin(psi)
+    u = cs * qd[:, 0] + sn * qd[:, 1]
+    v = -sn * qd[:, 0] + cs * qd[:, 1]
+    out = {
+        "t": t, "steering_wheel_angle": delta,
+        "a_x": cs * qdd[:, 0] + sn * qdd[:, 1],
+        "a_y": -sn * qdd[:, 0] + cs * qdd[:, 1],
+        "speed": u, "lateral_velocity": v, "sideslip": np.arctan2(v, u),
+        "yaw": psi, "yaw_rate": qd[:, 3], "yaw_acc": qdd[:, 3],
+        "roll": q[:, 5], "roll_rate": qd[:, 5], "roll_acc": qdd[:, 5], "pitch": q[:, 4],
+        "x": q[:, 0], "y": q[:, 1], "z": q[:, 2], "q": q, "qd": qd, "qdd": qdd,
+    }
+    for i, c in enumerate(CORNERS):
+        out[f"road_wheel_angle_{c}"] = q[:, 10 + i]
+    return out
+
+
+def exudyn_version() -> str:
+    """Version of the Exudyn in use."""
+    return getattr(exu, "__version__", None) or exu.GetVersionString()
