@@ -139,6 +139,48 @@ def roll_gradient_with_gravity(sprung_mass: float, roll_arm: float, roll_stiffne
     return math.inf if net <= 0.0 else sprung_mass * roll_arm / net
 
 
+ROLL_GRADIENT_MODELS = ("paper", "compliant")
+FREQUENCY_RESPONSE_MODELS = ("printed", "derived", "bicycle")
+#: defaults chosen by the measured correlation with the multibody simulation
+#: (``rh-exudyn correlate paper_study``; docs/handling.md)
+DEFAULT_ROLL_GRADIENT_MODEL = "compliant"
+DEFAULT_FREQUENCY_RESPONSE_MODEL = "bicycle"
+
+
+def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_axles, tyre_roll_stiffness_axles,
+                            axle_moments, axle_weight_moments=(0.0, 0.0), gravity: float = G) -> float:
+    """Body-to-ground roll gradient with tyre vertical compliance and gravity (rad per m/s^2).
+
+    The body rolls ``phi`` against the ground; each axle's tyres roll ``phi_t,i`` and its
+    suspension ``phi - phi_t,i``.  Per unit ``a_y``:
+
+    * body about the roll axis: ``sum K_i (phi - phi_t,i) = M_s H_r (1 + g phi)``;
+    * tyres of axle i: ``K_t,i phi_t,i = K_i (phi - phi_t,i) + G_i + g W_i phi_t,i``,
+
+    with ``K_i`` the suspension roll stiffness, ``K_t,i = k_t t^2 / 2`` the tyres' roll
+    stiffness, ``G_i`` the axle's geometric and unsprung overturning moment per unit
+    ``a_y`` (``M_s,i h_i + m_u,i h_u``) and ``W_i`` (kg m) the sprung axle mass times its
+    roll-centre height (gravity's moment as the axle rolls on its tyres).  ``inf`` when
+    the system has no positive solution (gravity exceeds the roll stiffness).
+    """
+    kf, kr = roll_stiffness_axles
+    tf, tr = tyre_roll_stiffness_axles
+    gf, gr = axle_moments
+    wf, wr = axle_weight_moments
+    mh = sprung_mass * roll_arm
+    A = np.array([[kf + kr - mh * gravity, -kf, -kr],
+                  [-kf, tf + kf - gravity * wf, 0.0],
+                  [-kr, 0.0, tr + kr - gravity * wr]])
+    rhs = np.array([mh, gf, gr])
+    try:
+        sol = np.linalg.solve(A, rhs)
+    except np.linalg.LinAlgError:
+        return math.inf
+    if not np.all(np.isfinite(sol)) or sol[0] <= 0.0 or np.linalg.det(A) <= 0.0:
+        return math.inf
+    return float(sol[0])
+
+
 # --------------------------------------------------------------------------------------
 # steering sensitivity, eq. (8)
 # --------------------------------------------------------------------------------------
@@ -219,6 +261,25 @@ def eq9_polynomials(total_mass: float, yaw_inertia: float, a: float, wheelbase: 
     return num, den / y
 
 
+def eq9_printed_polynomials(total_mass: float, yaw_inertia: float, a: float, wheelbase: float,
+                            c_front: float, c_rear: float, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (9) exactly as printed in the paper (our symbols; per-tyre stiffnesses C_f, C_r):
+
+    ``[(M + N/V^2) J_z / Y] a'' + [J_z / V] a' + [Q/V^2 - (M + N/V^2) N / Y] a =
+    C_F (L C_R - J_z w^2) / Y delta`` with ``Y = 2(C_f + C_r)``, ``N = 2(a C_f - b C_r)``,
+    ``Q = 2(a^2 C_f + b^2 C_r)``.  The constant coefficient equals the bicycle model's
+    (divided by Y); the other two do not (docs/handling.md).  Parameters as
+    :func:`bicycle_polynomials`.
+    """
+    cf, cr, b, y, _ = _bicycle_groups(total_mass, yaw_inertia, a, wheelbase, c_front, c_rear, speed)
+    n = a * cf - b * cr
+    q = a * a * cf + b * b * cr
+    m_eff = total_mass + n / speed**2
+    den = np.array([m_eff * yaw_inertia / y, yaw_inertia / speed, q / speed**2 - m_eff * n / y])
+    num = cf * np.array([yaw_inertia, 0.0, wheelbase * cr]) / y
+    return num, den
+
+
 @dataclass(frozen=True)
 class FrequencyResponse:
     """A complex frequency response sampled at ``frequency_hz``.
@@ -259,12 +320,14 @@ def lateral_accel_response(total_mass: float, yaw_inertia: float, a: float, whee
     """``a_y / delta`` (m/s^2 per rad of road-wheel angle) of eq. (9) (``model="eq9"``)
     or of the linear bicycle model (``model="bicycle"``); parameters as
     :func:`bicycle_polynomials`."""
-    if model == "eq9":
+    if model in ("eq9", "derived"):
         num, den = eq9_polynomials(total_mass, yaw_inertia, a, wheelbase, c_front, c_rear, speed)
+    elif model == "printed":
+        num, den = eq9_printed_polynomials(total_mass, yaw_inertia, a, wheelbase, c_front, c_rear, speed)
     elif model == "bicycle":
         num, den = bicycle_polynomials(total_mass, yaw_inertia, a, wheelbase, c_front, c_rear, speed)
     else:
-        raise SpecError(f"expected model 'eq9' or 'bicycle', got {model!r}", key="model")
+        raise SpecError(f"expected model 'derived' (or 'eq9'), 'printed' or 'bicycle', got {model!r}", key="model")
     f = np.asarray(frequency_hz, dtype=float)
     return FrequencyResponse(f, _freq_eval(num, den, f), float(num[-1] / den[-1]), label=model)
 
@@ -720,6 +783,11 @@ class HandlingMetrics:
     lateral_accel: FrequencyResponse = field(repr=False)  # eq. (9), m/s^2 per rad road-wheel
     lateral_accel_bicycle: FrequencyResponse = field(repr=False)
     roll: FrequencyResponse = field(repr=False)  # rad per m/s^2
+    roll_gradient_model: str = DEFAULT_ROLL_GRADIENT_MODEL
+    frequency_response_model: str = DEFAULT_FREQUENCY_RESPONSE_MODEL
+    #: every form side by side: roll_gradient_{paper,compliant}_deg_per_g,
+    #: lateral_accel_bandwidth_{printed,derived,bicycle}_hz, null_gain_frequency_{eq9,bicycle}_hz
+    variants: Mapping[str, float] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The JSON record of ``rh-exudyn handling``: metrics and the inputs that
@@ -735,6 +803,9 @@ class HandlingMetrics:
             "lateral_accel_bandwidth_hz": self.lateral_accel_bandwidth_hz,
             "null_gain_frequency_hz": self.null_gain_frequency_hz,
             "roll_peak_ratio": self.roll_peak_ratio,
+            "roll_gradient_model": self.roll_gradient_model,
+            "frequency_response_model": self.frequency_response_model,
+            "variants": dict(self.variants),
             "sprung_mass": inp.sprung_mass,
             "total_mass": inp.total_mass,
             "roll_axis_height_at_cg": inp.roll_axis_height_at_cg,
@@ -773,7 +844,9 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
                      damper_reference_velocity: float = DAMPER_REFERENCE_VELOCITY,
                      unsprung_cg_height: float = UNSPRUNG_CG_HEIGHT,
                      load_sensitivity: bool = True,
-                     frequency_hz=FREQUENCY_GRID_HZ) -> HandlingMetrics:
+                     frequency_hz=FREQUENCY_GRID_HZ,
+                     roll_gradient_model: str = DEFAULT_ROLL_GRADIENT_MODEL,
+                     frequency_response_model: str = DEFAULT_FREQUENCY_RESPONSE_MODEL) -> HandlingMetrics:
     """All handling metrics of ``vehicle`` at ``ballast``.
 
     Parameters
@@ -791,7 +864,22 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     frequency_hz : array_like
         Frequencies (Hz) at which the responses are tabulated (the metrics themselves are
         found by root finding / scalar search, not on this grid).
+    roll_gradient_model : {"compliant", "paper"}
+        ``paper``: eq. (4), ``M g H_r / K_T`` (suspension only);
+        ``compliant``: body against ground with the tyres' vertical compliance and
+        gravity's overturning moment (:func:`roll_gradient_compliant`).
+    frequency_response_model : {"bicycle", "derived", "printed"}
+        Which lateral-acceleration response gives the bandwidth and the null gain:
+        eq. (9) as printed, eq. (9) re-derived from the bicycle model (its null gain is
+        the right-hand side's zero), or the full linear bicycle model (bandwidth and
+        gain minimum).
     """
+    if roll_gradient_model not in ROLL_GRADIENT_MODELS:
+        raise SpecError(f"expected roll_gradient_model in {list(ROLL_GRADIENT_MODELS)}, found "
+                        f"{roll_gradient_model!r}", key="roll_gradient_model")
+    if frequency_response_model not in FREQUENCY_RESPONSE_MODELS:
+        raise SpecError(f"expected frequency_response_model in {list(FREQUENCY_RESPONSE_MODELS)}, found "
+                        f"{frequency_response_model!r}", key="frequency_response_model")
     if rv is None:
         rv = resolve(vehicle, ballast)
     inp = handling_inputs(vehicle, rv, tyres_in_roll_stiffness=tyres_in_roll_stiffness,
@@ -810,9 +898,22 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     rnum, rden = roll_polynomials(inp.roll_inertia_about_roll_axis, inp.roll_damping, inp.roll_stiffness,
                                   inp.sprung_mass, inp.roll_arm)
     ratio, f_peak = peak_ratio(rnum, rden)
+    k_compliant = roll_gradient_compliant(*_compliant_roll_inputs(vehicle, rv, inp, unsprung_cg_height))
+    nump, denp = eq9_printed_polynomials(*bike)
+    f_min_bike = _gain_minimum_hz(numb, denb, 0.5 * f_null, 1.5 * f_null)
+    variants = {
+        "roll_gradient_paper_deg_per_g": per_g_deg(k_roll),
+        "roll_gradient_compliant_deg_per_g": per_g_deg(k_compliant),
+        "lateral_accel_bandwidth_printed_hz": bandwidth_hz(nump, denp),
+        "lateral_accel_bandwidth_derived_hz": bandwidth_hz(num9, den9),
+        "lateral_accel_bandwidth_bicycle_hz": bandwidth_hz(numb, denb),
+        "null_gain_frequency_eq9_hz": f_null,
+        "null_gain_frequency_bicycle_hz": f_min_bike,
+    }
+    fr_model = frequency_response_model
     return HandlingMetrics(
         ballast=inp.ballast,
-        roll_gradient_deg_per_g=per_g_deg(k_roll),
+        roll_gradient_deg_per_g=variants[f"roll_gradient_{roll_gradient_model}_deg_per_g"],
         roll_gradient_gravity_deg_per_g=per_g_deg(k_roll_g),
         understeer_gradient_deg_per_g=per_g_deg(K),
         understeer_budget_deg_per_g={k: per_g_deg(v) for k, v in bud.terms.items()},
@@ -820,16 +921,35 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
             steering_sensitivity_constant_radius(K, inp.steering_ratio)),
         steering_sensitivity_constant_speed_g_per_100deg=_g_per_100deg(
             steering_sensitivity_constant_speed(K, inp.steering_ratio, inp.wheelbase, inp.test_speed)),
-        lateral_accel_bandwidth_hz=bandwidth_hz(num9, den9),
-        null_gain_frequency_hz=f_null,
-        bicycle_bandwidth_hz=bandwidth_hz(numb, denb),
-        bicycle_gain_minimum_hz=_gain_minimum_hz(numb, denb, 0.5 * f_null, 1.5 * f_null),
+        lateral_accel_bandwidth_hz=variants[f"lateral_accel_bandwidth_{fr_model}_hz"],
+        null_gain_frequency_hz=f_min_bike if fr_model == "bicycle" else f_null,
+        bicycle_bandwidth_hz=variants["lateral_accel_bandwidth_bicycle_hz"],
+        bicycle_gain_minimum_hz=f_min_bike,
         roll_peak_ratio=ratio,
         roll_peak_frequency_hz=f_peak,
         inputs=inp,
         budget=bud,
-        lateral_accel=lateral_accel_response(*bike, model="eq9", frequency_hz=frequency_hz),
+        lateral_accel=lateral_accel_response(*bike, model="eq9" if fr_model == "bicycle" else fr_model,
+                                             frequency_hz=frequency_hz),
         lateral_accel_bicycle=lateral_accel_response(*bike, model="bicycle", frequency_hz=frequency_hz),
         roll=roll_response(inp.roll_inertia_about_roll_axis, inp.roll_damping, inp.roll_stiffness,
                            inp.sprung_mass, inp.roll_arm, frequency_hz=frequency_hz),
+        roll_gradient_model=roll_gradient_model,
+        frequency_response_model=fr_model,
+        variants=variants,
     )
+
+
+def _compliant_roll_inputs(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInputs, unsprung_cg_height: float):
+    """Arguments of :func:`roll_gradient_compliant` for one ballast (per axle front, rear)."""
+    L, a_s = inp.wheelbase, inp.sprung_cg_to_front_axle
+    share = {"front": (L - a_s) / L, "rear": a_s / L}
+    tyre_k, moments, weights = [], [], []
+    for k, axle in ((0, vehicle.front), (2, vehicle.rear)):
+        t = axle.track
+        tyre_k.append(0.5 * (rv.corners[k].tyre_rate + rv.corners[k + 1].tyre_rate) * t * t / 2.0)
+        ms_h = inp.sprung_mass * share[axle.name] * axle.roll_centre_height
+        moments.append(ms_h + 2.0 * axle.unsprung_mass * unsprung_cg_height)
+        weights.append(ms_h)
+    return (inp.sprung_mass, inp.roll_arm, (inp.roll_stiffness_front, inp.roll_stiffness_rear), tuple(tyre_k),
+            tuple(moments), tuple(weights))

@@ -41,8 +41,8 @@ function cannot be symbolic: symbolic vectors of 8 or more entries crash exudyn 
 * tyres: an ``ObjectConnectorRigidBodySpringDamper`` from the wheel centre to the
   ground with a closed-form law: unilateral vertical spring and damper on the wheel
   centre's height, slip angle at the contact point, ``F_y = -C(F_z) alpha - C_g gamma``
-  with ``C(F_z)`` the cornering-stiffness table at the axle's pressure (through (0, 0)
-  below its first load, clamped above its last), aligning moment ``A(F_z) alpha``,
+  with ``C(F_z)`` the cornering-stiffness table at the axle's pressure (clamped like
+  the table, falling to zero below a tenth of its first load), aligning moment ``A(F_z) alpha``,
   optional saturation ``F_y = F_lin mu F_z / sqrt((mu F_z)^2 + F_lin^2)``; forces act at
   the contact point (overturning moment about the wheel centre included);
 * forward speed: a force ``-g_v M (u - V)`` along the body's x axis at the CG.
@@ -153,12 +153,15 @@ def _curve_expr(x, xs, ys):
 
 
 def load_curve(table_row_loads, values) -> tuple[list[float], list[float]]:
-    """Breakpoints of a tyre property over vertical load: through (0, 0), the table's
-    points, then constant (the table is clamped above its last load)."""
+    """Breakpoints of a tyre property over vertical load: the table's points, clamped
+    beyond both ends as the table is, except that below a tenth of its first load the
+    property falls linearly to zero (an unloaded tyre makes no force)."""
     loads = [float(v) for v in table_row_loads]
     vals = [float(v) for v in values]
-    xs = ([0.0] if loads[0] > 0 else []) + loads + [loads[-1] + 1e5]
-    ys = ([0.0] if loads[0] > 0 else []) + vals + [vals[-1]]
+    xs = [0.0, 0.1 * loads[0]] + loads + [loads[-1] + 1e5]
+    ys = [0.0, vals[0]] + vals + [vals[-1]]
+    if loads[0] <= 0.0:
+        xs, ys = loads + [loads[-1] + 1e5], vals + [vals[-1]]
     return xs, ys
 
 
