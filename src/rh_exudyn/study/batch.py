@@ -58,6 +58,7 @@ class Context:
     events: tuple  # spec.Scenario
     grading: object  # ride.Grading
     targets: object  # scoring.Targets
+    handling: str = "analytic"  # analytic | simulated (study key ``handling``)
 
 
 def columns(factor_names, noise_name: str, response_names) -> list[str]:
@@ -79,7 +80,8 @@ def run_task(ctx: Context, task: Task) -> dict:
            "natural": [f.display(f.natural(c)) for f, c in zip(ctx.factors, task.coded)]}
     try:
         vehicle = apply(ctx.vehicle, ctx.factors, task.coded)
-        ev = evaluate_ballast(vehicle, task.noise_level, list(ctx.events), ctx.grading, ctx.targets)
+        ev = evaluate_ballast(vehicle, task.noise_level, list(ctx.events), ctx.grading, ctx.targets,
+                              handling_mode=ctx.handling)
         row.update(responses=ev.responses(), status=STATUS_OK, error="")
     except (SpecError, SimulationError) as exc:
         row.update(responses={}, status=STATUS_FAILED, error=str(exc))

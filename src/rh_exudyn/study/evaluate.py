@@ -83,8 +83,13 @@ def response_names(targets: Targets) -> list[str]:
 
 
 def evaluate_ballast(vehicle: Vehicle, ballast: str, events: list[Scenario], grading: ride.Grading,
-                     targets: Targets) -> BallastEvaluation:
-    """Ride events + handling + scoring of ``vehicle`` at ``ballast``."""
+                     targets: Targets, handling_mode: str = "analytic") -> BallastEvaluation:
+    """Ride events + handling + scoring of ``vehicle`` at ``ballast``.
+
+    ``handling_mode`` ``"analytic"`` scores the analytic metrics (forms from the targets
+    file); ``"simulated"`` runs the virtual tests (``rh_exudyn.study.correlate``) and
+    scores their metrics; the analytic record is kept beside them and the tests' wall
+    time is recorded as ``handling["simulation_wall_time"]`` (s)."""
     start = time.perf_counter()
     rv = resolve(vehicle, ballast)
     grades, features = {}, {}
@@ -99,14 +104,25 @@ def evaluate_ballast(vehicle: Vehicle, ballast: str, events: list[Scenario], gra
     missing = [m for m in ride.RIDE_METRICS if m not in grades]
     if missing:
         raise SpecError(f"the events give no grade for {missing}", key="events")
-    hm = handling.handling_metrics(vehicle, ballast, rv=rv)
+    hm = handling.handling_metrics(vehicle, ballast, rv=rv, roll_gradient_model=targets.roll_gradient_model,
+                                   frequency_response_model=targets.frequency_response_model)
     metrics = hm.metrics()
+    record = hm.to_dict()
+    if handling_mode == "simulated":
+        from rh_exudyn.study.correlate import simulate_handling_metrics
+
+        sim = simulate_handling_metrics(vehicle, ballast, rv=rv, analytic=hm)
+        metrics = {k: sim.metrics[k] for k in metrics}
+        record.update({f"simulated_{k}": v for k, v in sim.metrics.items()},
+                      simulation_wall_time=sum(sim.wall_time.values()))
+    elif handling_mode != "analytic":
+        raise SpecError(f"expected handling 'analytic' or 'simulated', found {handling_mode!r}", key="handling")
     scores = handling_scores(metrics, targets)
     f_r = targets.f_ride(grades)
     f_h = targets.f_handling(metrics)
     return BallastEvaluation(ballast=ballast, grades=grades, features=features, metrics=metrics, scores=scores,
                              f_ride=f_r, f_handling=f_h, f_optimisation=targets.f_optimisation(f_r, f_h),
-                             handling=hm.to_dict(), wall_time=time.perf_counter() - start)
+                             handling=record, wall_time=time.perf_counter() - start)
 
 
 def evaluate(vehicle: Vehicle, events: list[Scenario], grading: ride.Grading, targets: Targets,

@@ -152,7 +152,7 @@ def axial_rows(study: Study) -> np.ndarray:
 
 def _batch_context(sctx: StudyContext) -> Context:
     return Context(vehicle=sctx.vehicle, factors=sctx.study.factors, events=tuple(sctx.events),
-                   grading=sctx.grading, targets=sctx.targets)
+                   grading=sctx.grading, targets=sctx.targets, handling=sctx.study.handling)
 
 
 def execute(study: Study, out, *, workers=None, executor="process", scheduler=None, resume=False, quiet=False,
@@ -181,7 +181,8 @@ def confirm(sctx: StudyContext, coded: dict[str, float]) -> dict[str, float]:
     study = sctx.study
     levels = np.array([coded.get(f.name, 0.0) for f in study.factors])
     vehicle = apply(sctx.vehicle, study.factors, levels)
-    return {level: evaluate_ballast(vehicle, level, sctx.events, sctx.grading, sctx.targets).responses()[
+    return {level: evaluate_ballast(vehicle, level, sctx.events, sctx.grading, sctx.targets,
+                                    handling_mode=study.handling).responses()[
         study.response] for level in study.noise_levels}
 
 

@@ -1,0 +1,360 @@
+"""Simulated handling metrics and their correlation with the analytic ones.
+
+This module owns the orchestration of the virtual handling tests (the Exudyn handling
+model of ``rh_exudyn.sim.handling_model`` driven by the procedures of
+``rh_exudyn.metrics.virtual_tests``) and the correlation study of the paper's Table 1
+over a study's design space: the baseline, the 2k axial points and N Latin-hypercube
+points of the study's factors, at every noise level, analytic against simulated
+(eq. 11), in a process pool like :func:`rh_exudyn.study.batch.run_batch`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+from scipy.stats import qmc
+
+from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.files.resolve import ResolvedVehicle, resolve
+from rh_exudyn.files.spec import Vehicle
+from rh_exudyn.metrics import handling, virtual_tests as vt
+from rh_exudyn.metrics.scoring import correlation_level
+from rh_exudyn.sim import handling_model as hm
+from rh_exudyn.study.factors import apply
+from rh_exudyn.units import DEG, G
+
+#: the seven compared metrics, in the order of the paper's Table 1 (+ constant speed)
+METRICS = (
+    "roll_gradient_deg_per_g",
+    "understeer_gradient_deg_per_g",
+    "steering_sensitivity_g_per_100deg",
+    "steering_sensitivity_constant_speed_g_per_100deg",
+    "lateral_accel_bandwidth_hz",
+    "null_gain_frequency_hz",
+    "roll_peak_ratio",
+)
+
+#: analytic alternatives recorded beside the defaults (``variants`` of HandlingMetrics)
+ALTERNATIVES = {
+    "roll_gradient_deg_per_g": ("roll_gradient_paper_deg_per_g", "roll_gradient_compliant_deg_per_g"),
+    "lateral_accel_bandwidth_hz": ("lateral_accel_bandwidth_printed_hz", "lateral_accel_bandwidth_derived_hz",
+                                   "lateral_accel_bandwidth_bicycle_hz"),
+    "null_gain_frequency_hz": ("null_gain_frequency_eq9_hz", "null_gain_frequency_bicycle_hz"),
+}
+
+
+@dataclass(frozen=True)
+class VirtualTestSettings:
+    """How the virtual tests are run (SI).
+
+    ``ramp_rate``: steering-wheel rate of the ISO 4138 ramp (rad/s); ``ramp_end``: the
+    lateral acceleration the ramp is sized to reach (m/s^2); ``fit_range``: where the
+    gradients are fitted (m/s^2); ``max_steering_wheel_angle``: the ramp never turns the
+    wheel further (rad); ``sweep_lateral_acceleration``: steady-state a_y amplitude of
+    the ISO 7401 sweep (m/s^2, linear range); ``sweep``: its frequencies and lengths
+    (the amplitude is set from the ramp's gain).
+    """
+
+    solver: hm.HandlingSolver = hm.HandlingSolver()
+    options: hm.HandlingModelOptions = hm.HandlingModelOptions()
+    ramp_rate: float = 4.0 * DEG
+    ramp_end: float = 0.5 * G
+    fit_range: tuple[float, float] = (0.05 * G, 0.4 * G)
+    max_steering_wheel_angle: float = 360.0 * DEG
+    sweep_lateral_acceleration: float = 0.15 * G
+    sweep: vt.SweepTest = vt.SweepTest()
+
+
+@dataclass
+class SimulatedHandling:
+    """The virtual tests of one vehicle at one ballast."""
+
+    ballast: str
+    metrics: dict[str, float]
+    steady: vt.SteadyState
+    response: vt.SweepResponse
+    ramp: dict = field(repr=False)
+    sweep: dict = field(repr=False)
+    settings: VirtualTestSettings = field(repr=False, default_factory=VirtualTestSettings)
+    wall_time: dict = field(default_factory=dict)
+
+    def steady_state_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``steady_state.csv`` (SI; roll positive left side up)."""
+        h = self.ramp
+        return {k: np.asarray(h[k]) for k in ("t", "steering_wheel_angle", "a_y", "roll", "yaw_rate", "speed")}
+
+    def frequency_response_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``frequency_response.csv``: f (Hz), gain |a_y/delta_sw| ((m/s^2)/rad),
+        phase (rad), roll_gain |roll/a_y| (rad per m/s^2), coherence."""
+        r = self.response
+        return {"f": r.f, "gain": r.gain, "phase": np.radians(r.phase_deg), "roll_gain": r.roll_gain,
+                "coherence": r.coherence}
+
+
+def _check_speed(vehicle: Vehicle) -> float:
+    v = vehicle.test_conditions.speed
+    if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+        raise SpecError(f"expected a test speed > 0 km/h, found {v * 3.6 if isinstance(v, (int, float)) else v!r}",
+                        file=vehicle.source or None, key="test_conditions.speed")
+    return float(v)
+
+
+def _critical_speed_check(an: handling.HandlingMetrics, speed: float) -> None:
+    K = an.understeer_gradient_deg_per_g * DEG / G
+    L = an.inputs.wheelbase
+    if K < 0 and speed >= math.sqrt(L / -K):
+        raise SimulationError(f"the car oversteers (K = {an.understeer_gradient_deg_per_g:.2f} deg/g) and the test "
+                              f"speed {speed * 3.6:.0f} km/h is above its critical speed "
+                              f"{math.sqrt(L / -K) * 3.6:.0f} km/h: it is unstable, no steady state exists")
+
+
+def simulate_handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | None = None,
+                              settings: VirtualTestSettings = VirtualTestSettings(),
+                              analytic: handling.HandlingMetrics | None = None) -> SimulatedHandling:
+    """Run the ISO 4138 ramp and the ISO 7401 sweep on the handling model.
+
+    The ramp is sized from the analytic constant-speed steering sensitivity (to reach
+    ``settings.ramp_end`` with a 30 % margin, never beyond
+    ``max_steering_wheel_angle``); the sweep's amplitude from the ramp's measured gain.
+
+    Raises
+    ------
+    SpecError
+        For a test speed that is not > 0.
+    SimulationError
+        If the car is unstable at the test speed, cannot reach the ramp's lateral
+        acceleration, or the solver fails.
+    """
+    speed = _check_speed(vehicle)
+    if rv is None:
+        rv = resolve(vehicle, ballast)
+    if analytic is None:
+        analytic = handling.handling_metrics(vehicle, ballast, rv=rv)
+    _critical_speed_check(analytic, speed)
+    dt = settings.solver.time_step
+    gain = analytic.steering_sensitivity_constant_speed_g_per_100deg * G / (100.0 * DEG)
+    duration = vt.ramp_duration(settings.ramp_rate, settings.ramp_end, gain)
+    duration = min(duration, settings.max_steering_wheel_angle / settings.ramp_rate)
+    ramp_test = vt.RampTest(rate=settings.ramp_rate, fit_range=settings.fit_range, duration=duration)
+    t0 = time.perf_counter()
+    ramp = hm.simulate_handling(vehicle, rv, vt.ramp_input(ramp_test, dt), speed, solver=settings.solver,
+                                options=settings.options, test="ISO 4138 ramp")
+    t1 = time.perf_counter()
+    steady = vt.steady_state_metrics(ramp, vehicle.steering.ratio, vehicle.wheelbase, settings.fit_range)
+    sweep_test = vt.SweepTest(**{**settings.sweep.__dict__,
+                                 "amplitude": settings.sweep_lateral_acceleration * steady.steer_gradient})
+    sweep = hm.simulate_handling(vehicle, rv, vt.sweep_input(sweep_test, dt), speed, solver=settings.solver,
+                                 options=settings.options, test="ISO 7401 sweep")
+    t2 = time.perf_counter()
+    resp = vt.frequency_response(sweep, sweep_test, dt)
+    fm = vt.frequency_metrics(resp, 1.0 / steady.steer_gradient, steady.roll_gradient,
+                              vt.identify_roll_mode(sweep, sweep_test, dt))
+    metrics = steady.metrics()
+    metrics.update(fm)
+    return SimulatedHandling(ballast=ballast, metrics=metrics, steady=steady, response=resp, ramp=ramp, sweep=sweep,
+                             settings=settings, wall_time={"ramp": t1 - t0, "sweep": t2 - t1})
+
+
+def correlation_levels(analytic: dict, simulated: dict, keys=METRICS) -> dict[str, float]:
+    """Eq. (11) per metric, simulated as the reference (NaN where either value is missing)."""
+    out = {}
+    for k in keys:
+        a, s = analytic.get(k, math.nan), simulated.get(k, math.nan)
+        out[k] = correlation_level(s, a) if (a == a and s == s and math.isfinite(a) and math.isfinite(s)) \
+            else math.nan
+    return out
+
+
+def handling_record(vehicle: Vehicle, ballast: str, *, settings: VirtualTestSettings = VirtualTestSettings(),
+                    roll_gradient_model: str = handling.DEFAULT_ROLL_GRADIENT_MODEL,
+                    frequency_response_model: str = handling.DEFAULT_FREQUENCY_RESPONSE_MODEL):
+    """Analytic and simulated metrics of one ballast: ``(record, analytic, simulated)``;
+    ``record`` is the JSON of ``rh-exudyn handling --simulate``."""
+    rv = resolve(vehicle, ballast)
+    an = handling.handling_metrics(vehicle, ballast, rv=rv, roll_gradient_model=roll_gradient_model,
+                                   frequency_response_model=frequency_response_model)
+    sim = simulate_handling_metrics(vehicle, ballast, rv=rv, settings=settings, analytic=an)
+    ad = an.to_dict()
+    analytic = {k: ad[k] for k in METRICS}
+    simulated = {k: sim.metrics[k] for k in METRICS}
+    record = {
+        "ballast": ballast,
+        "wheelbase": vehicle.wheelbase,
+        "steering_ratio": vehicle.steering.ratio,
+        "test_speed": vehicle.test_conditions.speed,
+        "solver": {**settings.solver.to_dict(), "exudyn": hm.exudyn_version()},
+        "simulated": simulated,
+        "analytic": analytic,
+        "correlation_level": correlation_levels(analytic, simulated),
+        "analytic_models": {"roll_gradient_model": an.roll_gradient_model,
+                            "frequency_response_model": an.frequency_response_model},
+        "simulated_extra": {k: v for k, v in sim.metrics.items() if k not in METRICS},
+        "fit_range_g": [settings.fit_range[0] / G, settings.fit_range[1] / G],
+        "wall_time": sim.wall_time,
+    }
+    return record, an, sim
+
+
+# --------------------------------------------------------------------------------------
+# the correlation study
+# --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Point:
+    """One design point of the correlation study."""
+
+    point: int
+    kind: str  # baseline | axial | lhs
+    coded: tuple[float, ...]
+    ballast: str
+
+
+def design_points(n_factors: int, n_points: int, seed: int) -> list[tuple[str, tuple[float, ...]]]:
+    """Baseline, the 2k axial points and ``n_points`` Latin-hypercube points (seeded) in
+    coded units [-1, 1]."""
+    if not (isinstance(n_points, int) and n_points >= 0):
+        raise SpecError(f"expected a number of points >= 0, found {n_points!r}", key="--points")
+    out = [("baseline", (0.0,) * n_factors)]
+    for i in range(n_factors):
+        for v in (-1.0, 1.0):
+            c = [0.0] * n_factors
+            c[i] = v
+            out.append(("axial", tuple(c)))
+    if n_points:
+        u = qmc.LatinHypercube(d=n_factors, seed=seed).random(n_points)
+        out += [("lhs", tuple(float(x) for x in 2.0 * row - 1.0)) for row in u]
+    return out
+
+
+@dataclass(frozen=True)
+class CorrelationContext:
+    """What every correlation run needs (pickled once per worker)."""
+
+    vehicle: Vehicle
+    factors: tuple
+    settings: VirtualTestSettings
+    roll_gradient_model: str
+    frequency_response_model: str
+
+
+def run_point(ctx: CorrelationContext, p: Point) -> dict:
+    """Analytic and simulated metrics at one point; never raises for a bad run."""
+    start = time.perf_counter()
+    row = {"point": p.point, "kind": p.kind, "ballast": p.ballast, "coded": list(p.coded)}
+    try:
+        vehicle = apply(ctx.vehicle, ctx.factors, p.coded)
+        rec, an, sim = handling_record(vehicle, p.ballast, settings=ctx.settings,
+                                       roll_gradient_model=ctx.roll_gradient_model,
+                                       frequency_response_model=ctx.frequency_response_model)
+        row.update(analytic=rec["analytic"], simulated=rec["simulated"], variants=dict(an.variants),
+                   extra=rec["simulated_extra"], status="ok", error="")
+    except (SpecError, SimulationError) as exc:
+        row.update(status="failed", error=str(exc))
+    except Exception as exc:  # a bug must not kill the study; the row says what
+        row.update(status="failed", error="internal error: " + traceback.format_exception_only(type(exc), exc)[-1]
+                   .strip())
+    row["wall_time"] = time.perf_counter() - start
+    return row
+
+
+_CTX: CorrelationContext | None = None
+
+
+def _init(ctx):
+    global _CTX
+    _CTX = ctx
+
+
+def _run(p):
+    return run_point(_CTX, p)
+
+
+def run_points(ctx: CorrelationContext, points: list[Point], workers: int | None = None, progress=None) -> list[dict]:
+    """Run every point (process pool of ``workers``; serial for 1); rows in point order."""
+    workers = workers or os.cpu_count() or 1
+    rows = []
+    if workers == 1:
+        for p in points:
+            rows.append(run_point(ctx, p))
+            if progress:
+                progress(1)
+    else:
+        with ProcessPoolExecutor(max_workers=workers, initializer=_init, initargs=(ctx,)) as pool:
+            futs = [pool.submit(_run, p) for p in points]
+            for f in as_completed(futs):
+                rows.append(f.result())
+                if progress:
+                    progress(1)
+    rows.sort(key=lambda r: (r["point"], r["ballast"]))
+    return rows
+
+
+def _stats(a: np.ndarray, s: np.ndarray) -> dict:
+    ok = np.isfinite(a) & np.isfinite(s)
+    a, s = a[ok], s[ok]
+    if a.size == 0:
+        return {"mean_correlation": math.nan, "min_correlation": math.nan, "pearson_r": math.nan,
+                "spearman_rho": math.nan, "mean_error": math.nan, "n": 0}
+    lv = np.array([correlation_level(x, y) for x, y in zip(s, a)])
+    const = a.size < 3 or np.ptp(a) == 0 or np.ptp(s) == 0
+    return {
+        "mean_correlation": float(lv.mean()),
+        "min_correlation": float(lv.min()),
+        "pearson_r": math.nan if const else float(stats.pearsonr(a, s)[0]),
+        "spearman_rho": math.nan if const else float(stats.spearmanr(a, s)[0]),
+        "mean_error": float(np.mean(a - s)),
+        "n": int(a.size),
+    }
+
+
+def summarise(rows: list[dict]) -> dict:
+    """Per metric over every successful row: mean and min correlation level, Pearson r,
+    Spearman rho and the mean error (analytic - simulated, metric units); the analytic
+    alternatives likewise."""
+    good = [r for r in rows if r["status"] == "ok"]
+    out = {"metrics": {}, "alternatives": {}, "points": len({r["point"] for r in rows}), "runs": len(rows),
+           "failures": len(rows) - len(good)}
+    for k in METRICS:
+        a = np.array([r["analytic"][k] if r["analytic"][k] is not None else math.nan for r in good], dtype=float)
+        s = np.array([r["simulated"][k] if r["simulated"][k] is not None else math.nan for r in good], dtype=float)
+        out["metrics"][k] = _stats(a, s)
+        for alt in ALTERNATIVES.get(k, ()):
+            av = np.array([r["variants"][alt] for r in good], dtype=float)
+            out["alternatives"][alt] = _stats(av, s)
+    return out
+
+
+def correlate_study(study, n_points: int, *, workers: int | None = None, progress=None,
+                    settings: VirtualTestSettings = VirtualTestSettings(),
+                    roll_gradient_model: str | None = None, frequency_response_model: str | None = None):
+    """The correlation study of ``study`` (a :class:`~rh_exudyn.study.pipeline.Study`):
+    returns ``(rows, summary)``.  Analytic forms from the study's targets file unless
+    given."""
+    from rh_exudyn.files.io import load_vehicle
+    from rh_exudyn.metrics.scoring import load_targets
+
+    vehicle = load_vehicle(study.vehicle_path)
+    targets = load_targets(study.targets_path)
+    rg = roll_gradient_model or getattr(targets, "roll_gradient_model", None) or handling.DEFAULT_ROLL_GRADIENT_MODEL
+    fr = (frequency_response_model or getattr(targets, "frequency_response_model", None)
+          or handling.DEFAULT_FREQUENCY_RESPONSE_MODEL)
+    for lvl in study.noise_levels:
+        vehicle.ballast(lvl)
+    ctx = CorrelationContext(vehicle=vehicle, factors=tuple(study.factors), settings=settings,
+                             roll_gradient_model=rg, frequency_response_model=fr)
+    pts = []
+    for i, (kind, coded) in enumerate(design_points(len(study.factors), n_points, study.seed)):
+        for lvl in study.noise_levels:
+            pts.append(Point(point=i, kind=kind, coded=coded, ballast=lvl))
+    rows = run_points(ctx, pts, workers=workers, progress=progress)
+    summary = summarise(rows)
+    summary.update(study=study.name, seed=study.seed, factors=[f.name for f in study.factors],
+                   noise_levels=list(study.noise_levels), roll_gradient_model=rg, frequency_response_model=fr,
+                   solver=settings.solver.to_dict())
+    return rows, summary
