@@ -50,6 +50,7 @@ JSON_KEYS = {
     "roll_arm", "roll_stiffness_front", "roll_stiffness_rear", "roll_damping",
     "roll_inertia_about_roll_axis", "yaw_inertia", "cg_to_front_axle", "wheelbase",
     "cornering_stiffness_front", "cornering_stiffness_rear", "steering_ratio", "test_speed",
+    "roll_gradient_model", "frequency_response_model", "variants",
 }
 
 
@@ -99,14 +100,17 @@ def hand_vehicle(front=None, rear=None, column=0.0):
 
 @pytest.fixture(scope="module")
 def bundled():
+    """The bundled car with the paper's eq. (4) and eq. (9) as re-derived (the closed forms
+    these tests recompute); the default forms are tested separately."""
     vehicle = load_vehicle(BUNDLED)
-    return vehicle, {b: hd.handling_metrics(vehicle, b) for b in ("kerb_2front", "gvm")}
+    return vehicle, {b: hd.handling_metrics(vehicle, b, roll_gradient_model="paper", frequency_response_model="derived")
+                     for b in ("kerb_2front", "gvm")}
 
 
 # --------------------------------------------------------------- resolved inputs, eq. 4
 def test_roll_inputs_and_gradient_closed_form():
     v = hand_vehicle()
-    m = hd.handling_metrics(v, "empty")
+    m = hd.handling_metrics(v, "empty", roll_gradient_model="paper")
     inp = m.inputs
     # hand arithmetic: K_axle = (k_wheel + 2 K_tb / t^2) t^2 / 2 = k_wheel t^2/2 + K_tb
     kf = 25000.0 * 1.5**2 / 2 + 10000.0
@@ -119,6 +123,9 @@ def test_roll_inputs_and_gradient_closed_form():
     np.testing.assert_allclose(m.roll_gradient_deg_per_g, 1100.0 * G * h_r / (kf + kr) / DEG, rtol=1e-12)
     np.testing.assert_allclose(m.roll_gradient_gravity_deg_per_g,
                                1100.0 * G * h_r / (kf + kr - 1100.0 * G * h_r) / DEG, rtol=1e-12)
+    # the compliant form with rigid tyres and no axle moments is the gravity form
+    rigid = hd.roll_gradient_compliant(1100.0, h_r, (kf, kr), (1e15, 1e15), (0.0, 0.0))
+    np.testing.assert_allclose(rigid, 1100.0 * h_r / (kf + kr - 1100.0 * G * h_r), rtol=1e-9)
     # J_x about the roll axis: parallel-axis term; C_T = c t^2/2 per axle (linear dampers)
     np.testing.assert_allclose(inp.roll_inertia_about_roll_axis, 400.0 + 1100.0 * h_r**2, rtol=1e-12)
     # rtol 1e-9: trapezoidal energy integral of a linear damper (exact up to round-off)

@@ -940,6 +940,22 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     )
 
 
+def compliant_roll_arm(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInputs) -> float:
+    """Roll arm (m) at the ballast's static position when each roll centre migrates like
+    the swing arm that gives the axle's roll camber ``gamma``: an axle whose body drops
+    ``d`` (static sag and tyre deflection) lowers its roll centre by ``(1 - gamma) d``
+    while the CG drops with the body (``gamma = 1`` keeps the roll centre on the ground's
+    scale, ``gamma = 0`` moves it with the body)."""
+    corner_z, _ = rv.corner_kinematics(rv.q_static)
+    L, a_s = inp.wheelbase, inp.sprung_cg_to_front_axle
+    rc = []
+    for k, axle in ((0, vehicle.front), (2, vehicle.rear)):
+        drop = -0.5 * float(corner_z[k] + corner_z[k + 1])
+        rc.append(axle.roll_centre_height - (1.0 - axle.compliance.roll_camber) * drop)
+    h_axis = rc[0] + (rc[1] - rc[0]) * a_s / L
+    return inp.sprung_cg_height + float(rv.q_static[0]) - h_axis
+
+
 def _compliant_roll_inputs(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInputs, unsprung_cg_height: float):
     """Arguments of :func:`roll_gradient_compliant` for one ballast (per axle front, rear)."""
     L, a_s = inp.wheelbase, inp.sprung_cg_to_front_axle
@@ -951,5 +967,5 @@ def _compliant_roll_inputs(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingI
         ms_h = inp.sprung_mass * share[axle.name] * axle.roll_centre_height
         moments.append(ms_h + 2.0 * axle.unsprung_mass * unsprung_cg_height)
         weights.append(ms_h)
-    return (inp.sprung_mass, inp.roll_arm, (inp.roll_stiffness_front, inp.roll_stiffness_rear), tuple(tyre_k),
-            tuple(moments), tuple(weights))
+    return (inp.sprung_mass, compliant_roll_arm(vehicle, rv, inp), (inp.roll_stiffness_front, inp.roll_stiffness_rear),
+            tuple(tyre_k), tuple(moments), tuple(weights))

@@ -74,9 +74,9 @@ class SweepTest:
     amplitude: float = 10.0 * DEG
     f_start: float = 0.1
     f_end: float = 4.0
-    duration: float = 60.0
+    duration: float = 30.0
     settle: float = 1.0
-    tail: float = 4.0
+    tail: float = 3.0
     taper: float = 1.0
 
 
@@ -343,7 +343,9 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
     -------
     dict
         ``lateral_accel_bandwidth_hz`` (first -3 dB crossing, NaN if none),
-        ``null_gain_frequency_hz`` (gain minimum above the bandwidth),
+        ``null_gain_frequency_hz`` (gain minimum above the bandwidth: vertex of a
+        least-squares parabola of log gain over log frequency within +-20 % of the lowest
+        bin),
         ``null_gain_depth`` (minimum / steady-state gain), ``roll_peak_ratio``,
         ``roll_peak_ratio_raw`` (peak of |roll/a_y| below the null gain over its steady
         state), ``roll_frequency_hz``, ``roll_damping_ratio``, ``min_coherence`` (below
@@ -362,13 +364,17 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
     lo = bw if bw == bw else float(f[0])
     sel = np.nonzero(f >= lo)[0]
     j = int(sel[np.argmin(g[sel])])
-    if 0 < j < f.size - 1:  # parabola through log gain
-        y = np.log(g[j - 1:j + 2])
-        den = y[0] - 2 * y[1] + y[2]
-        shift = 0.5 * (y[0] - y[2]) / den if den > 0 else 0.0
-        f_null = float(f[j] + shift * (f[j + 1] - f[j]))
-    else:
-        f_null = float(f[j])
+    # the minimum is broad and the bins carry leakage: least-squares parabola of log gain
+    # over log frequency within +-20 % of the lowest bin, its vertex if inside the window
+    win = (f >= 0.8 * f[j]) & (f <= 1.2 * f[j])
+    f_null = float(f[j])
+    if np.count_nonzero(win) >= 5:
+        x = np.log(f[win])
+        c2, c1, _ = np.polyfit(x, np.log(g[win]), 2)
+        if c2 > 0:
+            xv = -c1 / (2.0 * c2)
+            if x.min() <= xv <= x.max():
+                f_null = float(math.exp(xv))
     rg = resp.roll_gain
     r0 = abs(roll_gradient) if roll_gradient else float(rg[0])
     under = f < 0.8 * f_null
