@@ -79,6 +79,8 @@ _CHASSIS = 5  # link index of the body (roll link)
 #: smallest steer compliance (rad per N m per wheel) used for a carrier; a file with no
 #: steer compliance gets this (a 1e5 N m/rad steer spring)
 MIN_STEER_COMPLIANCE = 1.0 / (2.0 * 1e5)
+#: sideslip (rad) beyond which a run is stopped as a spin
+MAX_SIDESLIP = 0.35
 
 
 @dataclass(frozen=True)
@@ -450,6 +452,7 @@ def _settings(solver: HandlingSolver, steps: int):
     s.timeIntegration.newton.relativeTolerance = solver.newton_relative_tolerance
     s.timeIntegration.newton.absoluteTolerance = solver.newton_absolute_tolerance
     s.timeIntegration.generalizedAlpha.spectralRadius = solver.spectral_radius
+    s.timeIntegration.adaptiveStep = False  # a failing step is an error, not a slow crawl
     s.solution.file.write = False
     s.solution.sensors.writePeriod = solver.time_step
     return s
@@ -506,9 +509,20 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
     set_delta = model.delta.SetValue
     inv_dt = 1.0 / solver.time_step
 
+    node, ovt = model.node, exu.OutputVariableType
+    spun = []
+
     def pre_step(mbs, t):
         j = int(t * inv_dt + 0.5)
         set_delta(rows[j if j < steps else steps])
+        if j % 10 == 0:  # stop a spinning car early: sideslip beyond MAX_SIDESLIP
+            qd = mbs.GetNodeOutput(node, ovt.Coordinates_t)
+            q = mbs.GetNodeOutput(node, ovt.Coordinates)
+            c, s_ = math.cos(q[3]), math.sin(q[3])
+            u, v = c * qd[0] + s_ * qd[1], -s_ * qd[0] + c * qd[1]
+            if abs(math.atan2(v, u)) > MAX_SIDESLIP:
+                spun.append(t)
+                return False
         return True
 
     set_delta(rows[0])
@@ -520,6 +534,10 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
             text = str(exc).strip()
             raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}",
                                   test) from None
+        if spun:
+            raise SimulationError(f"the car spins (sideslip beyond {MAX_SIDESLIP:g} rad at t = {spun[0]:.1f} s): "
+                                  f"it is unstable at {speed * 3.6:.0f} km/h, above its critical speed, or the "
+                                  f"steering input exceeds its grip", test)
         if ok is False:
             raise SimulationError("the solver did not converge", test)
         q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
