@@ -258,3 +258,75 @@ def test_cli_simulate_json_and_csv(tmp_path, capsys):
         assert all(v is not None for v in d[block].values())
     assert (out / "steady_state.csv").read_text().splitlines()[0] == "t,steering_wheel_angle,a_y,roll,yaw_rate,speed"
     assert (out / "frequency_response.csv").read_text().splitlines()[0] == "f,gain,phase,roll_gain,coherence"
+
+
+# ------------------------------------------------------------------ model selection in the files
+TARGETS = """\
+schema: rh-exudyn/targets
+version: 1
+name: t
+weights: {ride: 1, handling: 1}
+handling:
+  roll_gradient_deg_per_g: {shape: lower, target: 5.0, ceiling: 7.0}
+  understeer_gradient_deg_per_g: {shape: nominal, target: 2.5, tolerance: 2.0}
+  steering_sensitivity_g_per_100deg: {shape: nominal, target: 1.5, tolerance: 1.0}
+  roll_peak_ratio: {shape: lower, target: 1.5, ceiling: 2.5}
+  lateral_accel_bandwidth_hz: {shape: higher, target: 1.2, floor: 0.5}
+ride_weights: {harshness: 1}
+"""
+
+
+def test_targets_select_the_analytic_forms(tmp_path):
+    from rh_exudyn.metrics.scoring import load_targets
+
+    path = tmp_path / "t.yaml"
+    path.write_text(TARGETS)
+    t = load_targets(path)
+    assert (t.roll_gradient_model, t.frequency_response_model) == (hd.DEFAULT_ROLL_GRADIENT_MODEL,
+                                                                   hd.DEFAULT_FREQUENCY_RESPONSE_MODEL)
+    path.write_text(TARGETS + "roll_gradient_model: paper\nfrequency_response_model: printed\n")
+    t = load_targets(path)
+    assert (t.roll_gradient_model, t.frequency_response_model) == ("paper", "printed")
+    path.write_text(TARGETS + "frequency_response_model: exact\n")
+    with pytest.raises(SpecError, match=r"frequency_response_model: expected one of"):
+        load_targets(path)
+
+
+def test_selected_forms_are_the_variants():
+    veh = load_vehicle("compact_hatchback")
+    for rg in hd.ROLL_GRADIENT_MODELS:
+        for fr in hd.FREQUENCY_RESPONSE_MODELS:
+            m = hd.handling_metrics(veh, "gvm", roll_gradient_model=rg, frequency_response_model=fr)
+            assert m.roll_gradient_deg_per_g == m.variants[f"roll_gradient_{rg}_deg_per_g"]
+            assert m.lateral_accel_bandwidth_hz == m.variants[f"lateral_accel_bandwidth_{fr}_hz"]
+            null = "bicycle" if fr == "bicycle" else "eq9"
+            assert m.null_gain_frequency_hz == m.variants[f"null_gain_frequency_{null}_hz"]
+
+
+def test_printed_eq9_coefficients():
+    # the paper's printed left-hand side, written out here term by term (b -> a, c -> b)
+    M, Jz, a, L, cf, cr, V = 1250.0, 1750.0, 1.0, 2.42, 40000.0, 38000.0, 27.0
+    b = L - a
+    meff = M + 2 / V**2 * (cf * a - cr * b)
+    y = 2 * (cf + cr)
+    num, den = hd.eq9_printed_polynomials(M, Jz, a, L, cf, cr, V)
+    expected = [meff * Jz / y, Jz / V, 2 / V**2 * (a * a * cf + b * b * cr) - meff * 2 * (a * cf - b * cr) / y]
+    np.testing.assert_allclose(den, expected, rtol=1e-13)
+    # the right-hand side 2 C_f (a - (2 (a C_f - b C_r) + J_z w^2) / (2 (C_f + C_r))) at s = 0
+    assert np.polyval(num, 0.0) == pytest.approx(2 * cf * (a - 2 * (a * cf - b * cr) / y), rel=1e-13)
+
+
+def test_study_handling_key(tmp_path):
+    from rh_exudyn.files.bundled import locate
+    from rh_exudyn.study.pipeline import load_study
+
+    assert load_study("paper_study").handling == "analytic"
+    src = open(locate("paper_study", "study")).read()
+    base = str(locate("paper_study", "study").parent)
+    text = src.replace("../", base + "/../").replace("response: f_optimisation", "response: f_optimisation\nhandling: simulated")
+    path = tmp_path / "s.yaml"
+    path.write_text(text)
+    assert load_study(path).handling == "simulated"
+    path.write_text(text.replace("handling: simulated", "handling: both"))
+    with pytest.raises(SpecError, match=r"handling: expected one of"):
+        load_study(path)
