@@ -272,7 +272,7 @@ handling:
   steering_sensitivity_g_per_100deg: {shape: nominal, target: 1.5, tolerance: 1.0}
   roll_peak_ratio: {shape: lower, target: 1.5, ceiling: 2.5}
   lateral_accel_bandwidth_hz: {shape: higher, target: 1.2, floor: 0.5}
-ride_weights: {harshness: 1}
+ride_weights: {harshness: 1, absorption: 1, jounce_bumper: 1, ride_balance: 1}
 """
 
 

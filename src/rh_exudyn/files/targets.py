@@ -144,9 +144,11 @@ TARGETS = Obj({
                           "grades", keys=RIDE_METRICS, key_what="a ride grade name", build=_ride_weights,
                           unknown=f"unknown ride grade; expected one of {list(RIDE_METRICS)}"),
     "roll_gradient_model": Text("roll gradient model of the handling metrics: paper (rigid, eq. 4) or "
-                                "compliant", default="paper", choices=ROLL_GRADIENT_MODELS),
-    "frequency_response_model": Text("frequency-response figures: printed (the paper's), derived or bicycle",
-                                     default="derived", choices=FREQUENCY_RESPONSE_MODELS),
+                                "compliant (default: tyre compliance and gravity, chosen by the correlation "
+                                "with the multibody model)", default="compliant", choices=ROLL_GRADIENT_MODELS),
+    "frequency_response_model": Text("frequency-response figures: printed (the paper's), derived or bicycle "
+                                     "(default, chosen by the correlation with the multibody model)",
+                                     default="bicycle", choices=FREQUENCY_RESPONSE_MODELS),
 }, "handling targets and scoring for rh-exudyn", title="rh-exudyn targets",
     build=lambda v, at: TargetsValues(
         name=v["name"], handling=v["handling"], ride_weights=v["ride_weights"], p_ride=v["weights"]["ride"],

@@ -271,9 +271,9 @@ class Targets:
     description: str = ""
     source: str = ""
     #: roll gradient model of the handling metrics (``paper`` or ``compliant``)
-    roll_gradient_model: str = "paper"
+    roll_gradient_model: str = "compliant"
     #: frequency-response figures (``printed``, ``derived`` or ``bicycle``)
-    frequency_response_model: str = "derived"
+    frequency_response_model: str = "bicycle"
 
     @property
     def handling_weights(self) -> dict[str, float]:
