@@ -298,8 +298,10 @@ def test_selected_forms_are_the_variants():
         for fr in hd.FREQUENCY_RESPONSE_MODELS:
             m = hd.handling_metrics(veh, "gvm", roll_gradient_model=rg, frequency_response_model=fr)
             assert m.roll_gradient_deg_per_g == m.variants[f"roll_gradient_{rg}_deg_per_g"]
+            peak = "gravity" if rg == "compliant" else "eq10"
+            assert m.roll_peak_ratio == m.variants[f"roll_peak_ratio_{peak}"]
             assert m.lateral_accel_bandwidth_hz == m.variants[f"lateral_accel_bandwidth_{fr}_hz"]
-            null = "bicycle" if fr == "bicycle" else "eq9"
+            null = fr if fr in ("bicycle", "yaw_roll") else "eq9"
             assert m.null_gain_frequency_hz == m.variants[f"null_gain_frequency_{null}_hz"]
 
 
@@ -330,3 +332,24 @@ def test_study_handling_key(tmp_path):
     path.write_text(text.replace("handling: simulated", "handling: both"))
     with pytest.raises(SpecError, match=r"handling: expected one of"):
         load_study(path)
+
+
+def test_yaw_roll_model_reduces_to_the_bicycle_model():
+    # without roll arm and roll steer the yaw-roll model is the bicycle model exactly
+    p = dict(total_mass=1250.0, yaw_inertia=1750.0, a=1.0, wheelbase=2.42, c_front=30000.0, c_rear=38000.0,
+             speed=27.0)
+    f = np.array([0.05, 0.5, 1.0, 2.0, 3.0])
+    yr = hd.yaw_roll_response(**p, sprung_mass=1100.0, roll_arm=0.0, roll_inertia=500.0, roll_damping=4000.0,
+                              roll_stiffness=50000.0, roll_steer_front=0.0, roll_steer_rear=0.0, frequency_hz=f)
+    num, den = hd.bicycle_polynomials(**p)
+    s = 2j * np.pi * f
+    np.testing.assert_allclose(yr, np.polyval(num, s) / np.polyval(den, s), rtol=1e-10)
+    # in steady state, roll steer eps phi adds (eps_f - eps_r) phi' to the understeer gradient
+    h, K = 0.4, 52000.0
+    phi = 1100.0 * h / (K - 1100.0 * G * h)
+    yr0 = hd.yaw_roll_response(**p, sprung_mass=1100.0, roll_arm=h, roll_inertia=500.0, roll_damping=4000.0,
+                               roll_stiffness=K, roll_steer_front=0.05, roll_steer_rear=-0.1,
+                               frequency_hz=np.array([1e-5]))[0]
+    M, a, L, V = 1250.0, 1.0, 2.42, 27.0
+    k_us = M * (L - a) / L / (2 * 30000.0) - M * a / L / (2 * 38000.0) + (0.05 + 0.1) * phi
+    assert abs(yr0) == pytest.approx(1.0 / (L / V**2 + k_us), rel=1e-6)

@@ -222,14 +222,14 @@ def test_ratings_csv_with_byte_order_mark(tmp_path):
 def test_targets_model_choices_and_defaults(tmp_path):
     t = scoring.load_targets("targets")
     # defaults chosen by the correlation with the multibody model (docs/handling.md)
-    assert (t.roll_gradient_model, t.frequency_response_model) == ("compliant", "bicycle")
+    assert (t.roll_gradient_model, t.frequency_response_model) == ("compliant", "yaw_roll")
     data = _source_data("targets")
     data.update(roll_gradient_model="paper", frequency_response_model="derived")
     t2 = scoring.load_targets(_write(tmp_path, "targets", data))
     assert (t2.roll_gradient_model, t2.frequency_response_model) == ("paper", "derived")
     data["frequency_response_model"] = "measured"
     with pytest.raises(SpecError, match=r"frequency_response_model: expected one of \['printed', 'derived', "
-                                        r"'bicycle'\], got 'measured'"):
+                                        r"'bicycle', 'yaw_roll'\], got 'measured'"):
         scoring.load_targets(_write(tmp_path, "targets", data))
 
 

@@ -20,7 +20,7 @@ SHAPES = ("nominal", "higher", "lower")
 AGGREGATIONS = ("weighted_mean", "derringer_suich")
 DEFAULT_BALANCE_CONSTANT = 2.0
 ROLL_GRADIENT_MODELS = ("paper", "compliant")
-FREQUENCY_RESPONSE_MODELS = ("printed", "derived", "bicycle")
+FREQUENCY_RESPONSE_MODELS = ("printed", "derived", "bicycle", "yaw_roll")
 
 
 @dataclass(frozen=True)
@@ -146,9 +146,9 @@ TARGETS = Obj({
     "roll_gradient_model": Text("roll gradient model of the handling metrics: paper (rigid, eq. 4) or "
                                 "compliant (default: tyre compliance and gravity, chosen by the correlation "
                                 "with the multibody model)", default="compliant", choices=ROLL_GRADIENT_MODELS),
-    "frequency_response_model": Text("frequency-response figures: printed (the paper's), derived or bicycle "
-                                     "(default, chosen by the correlation with the multibody model)",
-                                     default="bicycle", choices=FREQUENCY_RESPONSE_MODELS),
+    "frequency_response_model": Text("frequency-response figures: printed (the paper's), derived, bicycle or "
+                                     "yaw_roll (default, chosen by the correlation with the multibody model)",
+                                     default="yaw_roll", choices=FREQUENCY_RESPONSE_MODELS),
 }, "handling targets and scoring for rh-exudyn", title="rh-exudyn targets",
     build=lambda v, at: TargetsValues(
         name=v["name"], handling=v["handling"], ride_weights=v["ride_weights"], p_ride=v["weights"]["ride"],

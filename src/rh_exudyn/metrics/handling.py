@@ -140,11 +140,11 @@ def roll_gradient_with_gravity(sprung_mass: float, roll_arm: float, roll_stiffne
 
 
 ROLL_GRADIENT_MODELS = ("paper", "compliant")
-FREQUENCY_RESPONSE_MODELS = ("printed", "derived", "bicycle")
+FREQUENCY_RESPONSE_MODELS = ("printed", "derived", "bicycle", "yaw_roll")
 #: defaults chosen by the measured correlation with the multibody simulation
 #: (``rh-exudyn correlate paper_study``; docs/handling.md)
 DEFAULT_ROLL_GRADIENT_MODEL = "compliant"
-DEFAULT_FREQUENCY_RESPONSE_MODEL = "bicycle"
+DEFAULT_FREQUENCY_RESPONSE_MODEL = "yaw_roll"
 
 
 def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_axles, tyre_roll_stiffness_axles,
@@ -278,6 +278,70 @@ def eq9_printed_polynomials(total_mass: float, yaw_inertia: float, a: float, whe
     den = np.array([m_eff * yaw_inertia / y, yaw_inertia / speed, q / speed**2 - m_eff * n / y])
     num = cf * np.array([yaw_inertia, 0.0, wheelbase * cr]) / y
     return num, den
+
+
+def yaw_roll_response(total_mass: float, yaw_inertia: float, a: float, wheelbase: float, c_front: float,
+                      c_rear: float, speed: float, sprung_mass: float, roll_arm: float, roll_inertia: float,
+                      roll_damping: float, roll_stiffness: float, roll_steer_front: float, roll_steer_rear: float,
+                      frequency_hz, gravity: float = G) -> np.ndarray:
+    """``a_y / delta`` (m/s^2 per rad of road-wheel angle, complex) of the linear yaw-roll
+    model, ``a_y`` at the sprung CG.
+
+    States v, r (of the reference point on the roll axis below the sprung CG) and roll phi:
+
+    * ``M (v' + V r) - M_s h phi'' = F_f + F_r``, ``J_z r' = a F_f - b F_r``;
+    * ``J_x phi'' + C_T phi' + (K_T - M_s g h) phi = M_s h (v' + V r)`` (eq. 10 with
+      gravity's overturning moment);
+    * ``F_f = C_F (delta - eps_f phi - (v + a r)/V)``, ``F_r = C_R (-eps_r phi - (v - b r)/V)``
+      (roll steer ``eps`` positive out of the turn, explicit and dynamic);
+    * ``a_y = v' + V r - h phi''``: the sprung CG's lateral acceleration, what a test
+      measures and the roll motion adds to.
+
+    ``c_front``/``c_rear`` are per-tyre stiffnesses *without* the roll steer (the other
+    compliances stay quasi-static in them).
+    """
+    w = 2.0 * np.pi * np.asarray(frequency_hz, dtype=float)
+    s = 1j * w
+    cf, cr = 2.0 * c_front, 2.0 * c_rear
+    b = wheelbase - a
+    V, h = speed, roll_arm
+    out = np.empty(w.shape, dtype=complex)
+    for k, sk in enumerate(np.atleast_1d(s)):
+        # unknowns [v, r, phi] for delta = 1
+        A = np.array([
+            [total_mass * sk + (cf + cr) / V, total_mass * V + (a * cf - b * cr) / V,
+             -sprung_mass * h * sk * sk + cf * roll_steer_front + cr * roll_steer_rear],
+            [(a * cf - b * cr) / V, yaw_inertia * sk + (a * a * cf + b * b * cr) / V,
+             a * cf * roll_steer_front - b * cr * roll_steer_rear],
+            [-sprung_mass * h * sk, -sprung_mass * h * V,
+             roll_inertia * sk * sk + roll_damping * sk + roll_stiffness - sprung_mass * gravity * h]])
+        rhs = np.array([cf, a * cf, 0.0], dtype=complex)
+        v, r, phi = np.linalg.solve(A, rhs)
+        out[k] = sk * v + V * r - h * sk * sk * phi
+    return out
+
+
+def _curve_bandwidth(fn, f_max: float = 20.0) -> float:
+    """Lowest frequency (Hz) where ``|fn(f)| / |fn(0)|`` falls to -3 dB (NaN if never)."""
+    h0 = abs(fn(np.array([1e-4]))[0])
+    grid = np.logspace(-2, math.log10(f_max), 400)
+    g = np.abs(fn(grid)) / h0
+    below = np.nonzero(g < _MINUS_3DB)[0]
+    if below.size == 0 or below[0] == 0:
+        return math.nan
+    i = int(below[0])
+    return float(optimize.brentq(lambda f: abs(fn(np.array([f]))[0]) / h0 - _MINUS_3DB, grid[i - 1], grid[i],
+                                 xtol=1e-10))
+
+
+def _curve_minimum(fn, f_lo: float, f_hi: float) -> float:
+    grid = np.linspace(f_lo, f_hi, 201)
+    g = np.abs(fn(grid))
+    i = int(np.argmin(g))
+    lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+    res = optimize.minimize_scalar(lambda f: abs(fn(np.array([f]))[0]), bounds=(lo, hi), method="bounded",
+                                   options={"xatol": 1e-8})
+    return float(res.x)
 
 
 @dataclass(frozen=True)
@@ -868,11 +932,14 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
         ``paper``: eq. (4), ``M g H_r / K_T`` (suspension only);
         ``compliant``: body against ground with the tyres' vertical compliance and
         gravity's overturning moment (:func:`roll_gradient_compliant`).
-    frequency_response_model : {"bicycle", "derived", "printed"}
+        With ``compliant`` the roll peak ratio of eq. (10) also counts gravity's
+        overturning moment (``K_T - M_s g H_r``).
+    frequency_response_model : {"yaw_roll", "bicycle", "derived", "printed"}
         Which lateral-acceleration response gives the bandwidth and the null gain:
         eq. (9) as printed, eq. (9) re-derived from the bicycle model (its null gain is
-        the right-hand side's zero), or the full linear bicycle model (bandwidth and
-        gain minimum).
+        the right-hand side's zero), the full linear bicycle model, or the linear
+        yaw-roll model (:func:`yaw_roll_response`: roll steer dynamic, ``a_y`` at the
+        sprung CG), the last two by their -3 dB bandwidth and gain minimum.
     """
     if roll_gradient_model not in ROLL_GRADIENT_MODELS:
         raise SpecError(f"expected roll_gradient_model in {list(ROLL_GRADIENT_MODELS)}, found "
@@ -910,6 +977,34 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
         "null_gain_frequency_eq9_hz": f_null,
         "null_gain_frequency_bicycle_hz": f_min_bike,
     }
+    # yaw-roll model: roll steer taken out of the effective stiffnesses and made dynamic
+    phi_b = bud.roll_gradient
+    eps_f, eps_r = vehicle.front.compliance.roll_steer, vehicle.rear.compliance.roll_steer
+    m_f, m_r = inp.total_mass * inp.cg_to_rear_axle / inp.wheelbase, inp.total_mass * inp.cg_to_front_axle / inp.wheelbase
+    k_f_nr = m_f / (2.0 * bud.effective_cornering_front) - eps_f * phi_b
+    k_r_nr = m_r / (2.0 * bud.effective_cornering_rear) - eps_r * phi_b
+    if k_f_nr > 0 and k_r_nr > 0:
+        yr_args = (inp.total_mass, inp.yaw_inertia, inp.cg_to_front_axle, inp.wheelbase, m_f / (2.0 * k_f_nr),
+                   m_r / (2.0 * k_r_nr), inp.test_speed, inp.sprung_mass, inp.roll_arm,
+                   inp.roll_inertia_about_roll_axis, inp.roll_damping, inp.roll_stiffness, eps_f, eps_r)
+
+        def yr(f):
+            return yaw_roll_response(*yr_args, frequency_hz=f)
+
+        variants["lateral_accel_bandwidth_yaw_roll_hz"] = _curve_bandwidth(yr)
+        variants["null_gain_frequency_yaw_roll_hz"] = _curve_minimum(yr, 0.5 * f_null, 1.6 * f_null)
+    else:
+        variants["lateral_accel_bandwidth_yaw_roll_hz"] = math.nan
+        variants["null_gain_frequency_yaw_roll_hz"] = math.nan
+    net = inp.roll_stiffness - inp.sprung_mass * G * inp.roll_arm
+    if net > 0:
+        gnum, gden = roll_polynomials(inp.roll_inertia_about_roll_axis, inp.roll_damping, net, inp.sprung_mass,
+                                      inp.roll_arm)
+        variants["roll_peak_ratio_gravity"] = peak_ratio(gnum, gden)[0]
+        variants["roll_peak_ratio_eq10"] = ratio
+    else:
+        variants["roll_peak_ratio_gravity"] = math.nan
+        variants["roll_peak_ratio_eq10"] = ratio
     fr_model = frequency_response_model
     return HandlingMetrics(
         ballast=inp.ballast,
@@ -922,14 +1017,14 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
         steering_sensitivity_constant_speed_g_per_100deg=_g_per_100deg(
             steering_sensitivity_constant_speed(K, inp.steering_ratio, inp.wheelbase, inp.test_speed)),
         lateral_accel_bandwidth_hz=variants[f"lateral_accel_bandwidth_{fr_model}_hz"],
-        null_gain_frequency_hz=f_min_bike if fr_model == "bicycle" else f_null,
+        null_gain_frequency_hz=variants["null_gain_frequency_" + _NULL_FORM[fr_model] + "_hz"],
         bicycle_bandwidth_hz=variants["lateral_accel_bandwidth_bicycle_hz"],
         bicycle_gain_minimum_hz=f_min_bike,
-        roll_peak_ratio=ratio,
+        roll_peak_ratio=variants["roll_peak_ratio_gravity"] if roll_gradient_model == "compliant" else ratio,
         roll_peak_frequency_hz=f_peak,
         inputs=inp,
         budget=bud,
-        lateral_accel=lateral_accel_response(*bike, model="eq9" if fr_model == "bicycle" else fr_model,
+        lateral_accel=lateral_accel_response(*bike, model=fr_model if fr_model in ("printed", "derived") else "eq9",
                                              frequency_hz=frequency_hz),
         lateral_accel_bicycle=lateral_accel_response(*bike, model="bicycle", frequency_hz=frequency_hz),
         roll=roll_response(inp.roll_inertia_about_roll_axis, inp.roll_damping, inp.roll_stiffness,
@@ -954,6 +1049,9 @@ def compliant_roll_arm(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInput
         rc.append(axle.roll_centre_height - (1.0 - axle.compliance.roll_camber) * drop)
     h_axis = rc[0] + (rc[1] - rc[0]) * a_s / L
     return inp.sprung_cg_height + float(rv.q_static[0]) - h_axis
+
+
+_NULL_FORM = {"printed": "eq9", "derived": "eq9", "bicycle": "bicycle", "yaw_roll": "yaw_roll"}
 
 
 def _compliant_roll_inputs(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInputs, unsprung_cg_height: float):

@@ -272,8 +272,8 @@ class Targets:
     source: str = ""
     #: roll gradient model of the handling metrics (``paper`` or ``compliant``)
     roll_gradient_model: str = "compliant"
-    #: frequency-response figures (``printed``, ``derived`` or ``bicycle``)
-    frequency_response_model: str = "bicycle"
+    #: frequency-response figures (``printed``, ``derived``, ``bicycle`` or ``yaw_roll``)
+    frequency_response_model: str = "yaw_roll"
 
     @property
     def handling_weights(self) -> dict[str, float]:

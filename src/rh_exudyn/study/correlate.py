@@ -45,8 +45,10 @@ METRICS = (
 ALTERNATIVES = {
     "roll_gradient_deg_per_g": ("roll_gradient_paper_deg_per_g", "roll_gradient_compliant_deg_per_g"),
     "lateral_accel_bandwidth_hz": ("lateral_accel_bandwidth_printed_hz", "lateral_accel_bandwidth_derived_hz",
-                                   "lateral_accel_bandwidth_bicycle_hz"),
-    "null_gain_frequency_hz": ("null_gain_frequency_eq9_hz", "null_gain_frequency_bicycle_hz"),
+                                   "lateral_accel_bandwidth_bicycle_hz", "lateral_accel_bandwidth_yaw_roll_hz"),
+    "null_gain_frequency_hz": ("null_gain_frequency_eq9_hz", "null_gain_frequency_bicycle_hz",
+                               "null_gain_frequency_yaw_roll_hz"),
+    "roll_peak_ratio": ("roll_peak_ratio_eq10", "roll_peak_ratio_gravity"),
 }
 
 
