@@ -161,7 +161,7 @@ def test_tyres_in_series_option():
 def test_no_compliance_is_the_bicycle_model_exactly():
     v = hand_vehicle()
     rv = resolve(v, "loaded")
-    m = hd.handling_metrics(v, "loaded", rv=rv)
+    m = hd.handling_metrics(v, "loaded", rv=rv, roll_gradient_model="paper")
     loads = rv.static_tyre_load
     wf, wr = loads[:2].sum(), loads[2:].sum()
     bicycle = wf / (2 * 60000.0) - wr / (2 * 55000.0)  # rad per g, W in N, C per axle
@@ -181,7 +181,7 @@ def test_single_terms_closed_forms():
     eps_f, eps_r = 0.06, -0.05
     v = hand_vehicle(front=dict(compliance=AxleCompliance(roll_steer=eps_f, lateral_force_steer=lam_f)),
                      rear=dict(compliance=AxleCompliance(roll_steer=eps_r, lateral_force_steer=lam_r)))
-    m = hd.handling_metrics(v, "empty")
+    m = hd.handling_metrics(v, "empty", roll_gradient_model="paper")
     inp = m.inputs
     M, L, a = inp.total_mass, inp.wheelbase, inp.cg_to_front_axle
     mf, mr = M * (L - a) / L, M * a / L
@@ -197,7 +197,7 @@ def test_camber_term_closed_form():
     cg_f, cg_r = 900.0, 800.0  # N/rad per tyre
     v = hand_vehicle(front=dict(camber=cg_f, compliance=AxleCompliance(roll_camber=0.8)),
                      rear=dict(camber=cg_r, compliance=AxleCompliance(roll_camber=0.5)))
-    m = hd.handling_metrics(v, "empty")
+    m = hd.handling_metrics(v, "empty", roll_gradient_model="paper")
     inp = m.inputs
     phi = 1100.0 * inp.roll_arm / inp.roll_stiffness
     expected = (2 * cg_f * 0.8 * phi / 120000.0 - 2 * cg_r * 0.5 * phi / 110000.0) * G / DEG
@@ -210,7 +210,7 @@ def test_load_transfer_term_closed_form():
 
     loads = (1000.0, 3000.0, 5000.0, 7000.0)
     v = hand_vehicle(front=dict(corner=c_of_fz, loads=loads), rear=dict(corner=c_of_fz, loads=loads))
-    m = hd.handling_metrics(v, "empty")
+    m = hd.handling_metrics(v, "empty", roll_gradient_model="paper")
     inp, b = m.inputs, m.budget
     # rtol 1e-8: least-squares fit of exact parabola values (conditioning of polyfit)
     assert b.front.cornering_curvature == pytest.approx(-3e-3, rel=1e-8)
@@ -244,7 +244,7 @@ def test_full_budget_against_linear_solve():
                      rear=dict(corner=lambda f: 20000 + 20 * f - 1.5e-3 * f**2, loads=loads,
                                align=lambda f: 0.35 * f, camber=2800.0, compliance=comp_r),
                      column=0.003 * DEG)
-    m = hd.handling_metrics(v, "loaded")
+    m = hd.handling_metrics(v, "loaded", roll_gradient_model="paper")
     inp, b = m.inputs, m.budget
     M, L, a = inp.total_mass, inp.wheelbase, inp.cg_to_front_axle
     phi = inp.sprung_mass * inp.roll_arm / inp.roll_stiffness
@@ -277,7 +277,7 @@ def test_full_budget_against_linear_solve():
 # -------------------------------------------------------------- steering sensitivity
 def test_steering_sensitivity_units():
     v = hand_vehicle()
-    m = hd.handling_metrics(v, "loaded")
+    m = hd.handling_metrics(v, "loaded", roll_gradient_model="paper")
     K = m.understeer_gradient_deg_per_g  # deg/g of road-wheel angle
     # constant radius: a_y / delta_SW = 1 / (K r) g per deg -> x 100 per 100 deg
     assert m.steering_sensitivity_g_per_100deg == pytest.approx(100.0 / (K * 16.0), rel=1e-12)

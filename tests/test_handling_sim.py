@@ -353,3 +353,15 @@ def test_yaw_roll_model_reduces_to_the_bicycle_model():
     M, a, L, V = 1250.0, 1.0, 2.42, 27.0
     k_us = M * (L - a) / L / (2 * 30000.0) - M * a / L / (2 * 38000.0) + (0.05 + 0.1) * phi
     assert abs(yr0) == pytest.approx(1.0 / (L / V**2 + k_us), rel=1e-6)
+
+
+def test_compliant_budget_roll_steer_follows_each_axles_suspension_roll():
+    veh = load_vehicle("compact_hatchback")
+    m = hd.handling_metrics(veh, "kerb_2front")  # compliant (default)
+    rv = resolve(veh, "kerb_2front")
+    phi, ptf, ptr = hd.roll_gradient_compliant(*hd._compliant_roll_inputs(veh, rv, m.inputs, hd.UNSPRUNG_CG_HEIGHT),
+                                               full=True)
+    # the 3x3 balance of roll_gradient_compliant; body roll = suspension roll + tyre roll
+    expected = veh.front.compliance.roll_steer * (phi - ptf) - veh.rear.compliance.roll_steer * (phi - ptr)
+    assert m.understeer_budget_deg_per_g["roll_steer"] == pytest.approx(expected * G / DEG, rel=1e-12)
+    assert m.roll_gradient_deg_per_g == pytest.approx(phi * G / DEG, rel=1e-12)

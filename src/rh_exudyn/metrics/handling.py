@@ -148,7 +148,7 @@ DEFAULT_FREQUENCY_RESPONSE_MODEL = "yaw_roll"
 
 
 def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_axles, tyre_roll_stiffness_axles,
-                            axle_moments, axle_weight_moments=(0.0, 0.0), gravity: float = G) -> float:
+                            axle_moments, axle_weight_moments=(0.0, 0.0), gravity: float = G, full: bool = False):
     """Body-to-ground roll gradient with tyre vertical compliance and gravity (rad per m/s^2).
 
     The body rolls ``phi`` against the ground; each axle's tyres roll ``phi_t,i`` and its
@@ -161,7 +161,8 @@ def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_
     stiffness, ``G_i`` the axle's geometric and unsprung overturning moment per unit
     ``a_y`` (``M_s,i h_i + m_u,i h_u``) and ``W_i`` (kg m) the sprung axle mass times its
     roll-centre height (gravity's moment as the axle rolls on its tyres).  ``inf`` when
-    the system has no positive solution (gravity exceeds the roll stiffness).
+    the system has no positive solution (gravity exceeds the roll stiffness).  With
+    ``full``, ``(phi, phi_t,f, phi_t,r)``.
     """
     kf, kr = roll_stiffness_axles
     tf, tr = tyre_roll_stiffness_axles
@@ -178,6 +179,8 @@ def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_
         return math.inf
     if not np.all(np.isfinite(sol)) or sol[0] <= 0.0 or np.linalg.det(A) <= 0.0:
         return math.inf
+    if full:
+        return tuple(float(x) for x in sol)
     return float(sol[0])
 
 
@@ -746,7 +749,7 @@ def _axle_state(inp, vehicle, axle, a_y, unsprung_cg_height, load_sensitivity) -
 
 def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
                       unsprung_cg_height: float = UNSPRUNG_CG_HEIGHT,
-                      load_sensitivity: bool = True) -> UndersteerBudget:
+                      load_sensitivity: bool = True, roll_axles=None) -> UndersteerBudget:
     """Understeer gradient as a budget (METHOD 4.2), per unit lateral acceleration.
 
     Steady state, linear in ``a_y`` (all quantities per m/s^2):
@@ -770,6 +773,11 @@ def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
         Unsprung CG height (m) for the load transfer.
     load_sensitivity : bool
         If false, the lateral load transfer term is omitted (``C_i`` at the static loads).
+    roll_axles : tuple, optional
+        ``(phi_s,f, phi_s,r, phi_t,f, phi_t,r)``: suspension and tyre roll per axle (rad
+        per m/s^2) of the compliant roll model; roll steer then follows each axle's
+        suspension roll and roll camber ``gamma phi_s + phi_t`` (camber to the ground).
+        Default: eq. (4)'s roll gradient for both, no tyre roll.
     """
     a_y = inputs.test_lateral_acceleration
     fr = _axle_state(inputs, vehicle, vehicle.front, a_y, unsprung_cg_height, load_sensitivity)
@@ -777,12 +785,13 @@ def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
     M, L = inputs.total_mass, inputs.wheelbase
     a, b = inputs.cg_to_front_axle, inputs.cg_to_rear_axle
     phi = roll_gradient(inputs.sprung_mass, inputs.roll_arm, inputs.roll_stiffness)
+    psf, psr, ptf, ptr = (phi, phi, 0.0, 0.0) if roll_axles is None else roll_axles
     cf0, cr0 = 2.0 * fr.cornering_static, 2.0 * rr.cornering_static
     cf, cr = fr.cornering_axle_loaded, rr.cornering_axle_loaded
     af, ar = 2.0 * fr.aligning_static, 2.0 * rr.aligning_static
     cpf, cpr = vehicle.front.compliance, vehicle.rear.compliance
-    gf = 2.0 * fr.camber_stiffness * cpf.roll_camber * phi
-    gr = 2.0 * rr.camber_stiffness * cpr.roll_camber * phi
+    gf = 2.0 * fr.camber_stiffness * (cpf.roll_camber * psf + ptf)
+    gr = 2.0 * rr.camber_stiffness * (cpr.roll_camber * psr + ptr)
     pf, pr = af / cf, ar / cr  # pneumatic trails, m
 
     mf, mr = M * b / L, M * a / L
@@ -794,7 +803,7 @@ def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
     fr_force = M - ff
     alpha_f, alpha_r = (ff + gf) / cf, (fr_force + gr) / cr
     col = vehicle.steering.column_compliance
-    roll_steer = (cpf.roll_steer - cpr.roll_steer) * phi
+    roll_steer = cpf.roll_steer * psf - cpr.roll_steer * psr
     force_steer = cpf.lateral_force_steer * ff - cpr.lateral_force_steer * fr_force
     steer_comp = (cpf.aligning_torque_steer + col) * af * alpha_f - cpr.aligning_torque_steer * ar * alpha_r
     terms = {
@@ -806,8 +815,8 @@ def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
         "lateral_force_steer": force_steer,
         "steering_compliance": steer_comp,
     }
-    s_f = cpf.roll_steer * phi + cpf.lateral_force_steer * ff + (cpf.aligning_torque_steer + col) * af * alpha_f
-    s_r = cpr.roll_steer * phi + cpr.lateral_force_steer * fr_force + cpr.aligning_torque_steer * ar * alpha_r
+    s_f = cpf.roll_steer * psf + cpf.lateral_force_steer * ff + (cpf.aligning_torque_steer + col) * af * alpha_f
+    s_r = cpr.roll_steer * psr + cpr.lateral_force_steer * fr_force + cpr.aligning_torque_steer * ar * alpha_r
     k_front, k_rear = alpha_f + s_f, alpha_r + s_r
     for name, k_axle in (("front", k_front), ("rear", k_rear)):
         if k_axle <= 0.0:
@@ -951,8 +960,13 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
         rv = resolve(vehicle, ballast)
     inp = handling_inputs(vehicle, rv, tyres_in_roll_stiffness=tyres_in_roll_stiffness,
                           damper_reference_velocity=damper_reference_velocity)
+    comp_args = _compliant_roll_inputs(vehicle, rv, inp, unsprung_cg_height)
+    comp = roll_gradient_compliant(*comp_args, full=True)
+    roll_axles = None
+    if roll_gradient_model == "compliant" and comp != math.inf:
+        roll_axles = (comp[0] - comp[1], comp[0] - comp[2], comp[1], comp[2])
     bud = understeer_budget(vehicle, inp, unsprung_cg_height=unsprung_cg_height,
-                            load_sensitivity=load_sensitivity)
+                            load_sensitivity=load_sensitivity, roll_axles=roll_axles)
     K = bud.total
     k_roll = roll_gradient(inp.sprung_mass, inp.roll_arm, inp.roll_stiffness)
     k_roll_g = roll_gradient_with_gravity(inp.sprung_mass, inp.roll_arm, inp.roll_stiffness)
@@ -965,7 +979,7 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     rnum, rden = roll_polynomials(inp.roll_inertia_about_roll_axis, inp.roll_damping, inp.roll_stiffness,
                                   inp.sprung_mass, inp.roll_arm)
     ratio, f_peak = peak_ratio(rnum, rden)
-    k_compliant = roll_gradient_compliant(*_compliant_roll_inputs(vehicle, rv, inp, unsprung_cg_height))
+    k_compliant = comp if comp == math.inf else comp[0]
     nump, denp = eq9_printed_polynomials(*bike)
     f_min_bike = _gain_minimum_hz(numb, denb, 0.5 * f_null, 1.5 * f_null)
     variants = {
@@ -980,9 +994,10 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     # yaw-roll model: roll steer taken out of the effective stiffnesses and made dynamic
     phi_b = bud.roll_gradient
     eps_f, eps_r = vehicle.front.compliance.roll_steer, vehicle.rear.compliance.roll_steer
+    psf, psr = (phi_b, phi_b) if roll_axles is None else roll_axles[:2]
     m_f, m_r = inp.total_mass * inp.cg_to_rear_axle / inp.wheelbase, inp.total_mass * inp.cg_to_front_axle / inp.wheelbase
-    k_f_nr = m_f / (2.0 * bud.effective_cornering_front) - eps_f * phi_b
-    k_r_nr = m_r / (2.0 * bud.effective_cornering_rear) - eps_r * phi_b
+    k_f_nr = m_f / (2.0 * bud.effective_cornering_front) - eps_f * psf
+    k_r_nr = m_r / (2.0 * bud.effective_cornering_rear) - eps_r * psr
     if k_f_nr > 0 and k_r_nr > 0:
         yr_args = (inp.total_mass, inp.yaw_inertia, inp.cg_to_front_axle, inp.wheelbase, m_f / (2.0 * k_f_nr),
                    m_r / (2.0 * k_r_nr), inp.test_speed, inp.sprung_mass, inp.roll_arm,
