@@ -66,7 +66,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.resolve import ResolvedVehicle
-from rh_exudyn.files.spec import CORNERS, Curve, Vehicle
+from rh_exudyn.files.spec import CORNERS, Vehicle
 
 _esym = exu.symbolic
 _ids = itertools.count()
@@ -198,9 +198,8 @@ def corner_geometry(vehicle: Vehicle, rv: ResolvedVehicle, i: int,
     wc = (x_axle - cg[0], y_wheel - cg[1], hw - cg[2])
     ic = (x_axle - cg[0], y_ic - cg[1], z_ic - cg[2])
     axis = (side * math.cos(beta), 0.0, side * math.sin(beta))
-    # lever: vertical wheel-centre motion per rad, (axis x r)_z with r = wheel - IC
-    ry, rz = wc[1] - ic[1], wc[2] - ic[2]
-    lever = axis[0] * ry - axis[1] * 0.0
+    # lever: vertical wheel-centre motion per rad, (axis x r)_z = a_x r_y (a_y = 0), r = wheel - IC
+    lever = axis[0] * (wc[1] - ic[1])
     tau = axle.compliance.aligning_torque_steer + (vehicle.steering.column_compliance if i < 2 else 0.0)
     lam = axle.compliance.lateral_force_steer
     per_wheel = max(2.0 * tau, 2.0 * MIN_STEER_COMPLIANCE)
