@@ -365,3 +365,18 @@ def test_compliant_budget_roll_steer_follows_each_axles_suspension_roll():
     expected = veh.front.compliance.roll_steer * (phi - ptf) - veh.rear.compliance.roll_steer * (phi - ptr)
     assert m.understeer_budget_deg_per_g["roll_steer"] == pytest.approx(expected * G / DEG, rel=1e-12)
     assert m.roll_gradient_deg_per_g == pytest.approx(phi * G / DEG, rel=1e-12)
+
+
+@pytest.mark.slow
+def test_cli_correlate_files_and_json(tmp_path, capsys):
+    out = tmp_path / "c"
+    assert main(["correlate", "paper_study", "--out", str(out), "--points", "2", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["points"] == 1 + 16 + 2
+    for k in corr.METRICS:
+        assert set(d["metrics"][k]) == {"mean_correlation", "min_correlation", "pearson_r", "spearman_rho",
+                                        "mean_error"}
+    lines = (out / "correlation.csv").read_text().splitlines()
+    assert len(lines) == 1 + 2 * d["points"]  # one row per point and ballast
+    assert "Table 1" in (out / "correlation.md").read_text()
+    assert sorted(p.name for p in out.glob("scatter_*.png")) == sorted(f"scatter_{k}.png" for k in corr.METRICS)
