@@ -380,3 +380,18 @@ def test_cli_correlate_files_and_json(tmp_path, capsys):
     assert len(lines) == 1 + 2 * d["points"]  # one row per point and ballast
     assert "Table 1" in (out / "correlation.md").read_text()
     assert sorted(p.name for p in out.glob("scatter_*.png")) == sorted(f"scatter_{k}.png" for k in corr.METRICS)
+
+
+def test_step_metrics_on_a_known_second_order_response():
+    test = vt.StepTest(amplitude=0.3, settle=1.0, rise=0.0001, hold=6.0)
+    dt = 0.001
+    delta = vt.step_input(test, dt)
+    t = np.arange(delta.size) * dt
+    wn, zeta = 2 * np.pi * 1.0, 0.5
+    _, r, _ = signal.lsim(([wn**2], [1.0, 2 * zeta * wn, wn**2]), delta, t)
+    m = vt.step_metrics({"t": t, "yaw_rate": r}, test)
+    # closed forms of a second-order step: overshoot exp(-pi zeta / sqrt(1 - zeta^2)),
+    # peak time pi / (wn sqrt(1 - zeta^2))
+    assert m["overshoot"] == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-3)
+    assert m["peak_response_time_s"] == pytest.approx(math.pi / (wn * math.sqrt(1 - zeta**2)), abs=2e-3)
+    assert 0 < m["response_time_s"] < m["peak_response_time_s"]
