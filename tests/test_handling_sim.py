@@ -395,3 +395,22 @@ def test_step_metrics_on_a_known_second_order_response():
     assert m["overshoot"] == pytest.approx(math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2)), rel=1e-3)
     assert m["peak_response_time_s"] == pytest.approx(math.pi / (wn * math.sqrt(1 - zeta**2)), abs=2e-3)
     assert 0 < m["response_time_s"] < m["peak_response_time_s"]
+
+
+def test_compliant_budget_load_transfer_and_table_secant():
+    veh = load_vehicle("compact_hatchback")
+    m = hd.handling_metrics(veh, "gvm")  # compliant (default)
+    rv = resolve(veh, "gvm")
+    inp, b = m.inputs, m.budget
+    phi, ptf, ptr = hd.roll_gradient_compliant(*hd._compliant_roll_inputs(veh, rv, inp, hd.UNSPRUNG_CG_HEIGHT),
+                                               full=True)
+    ay, L, a_s = inp.test_lateral_acceleration, inp.wheelbase, inp.sprung_cg_to_front_axle
+    for axle, st, k_phi, share, ps in ((veh.front, b.front, inp.roll_stiffness_front, (L - a_s) / L, phi - ptf),
+                                       (veh.rear, b.rear, inp.roll_stiffness_rear, a_s / L, phi - ptr)):
+        # elastic part from the axle's suspension roll (gravity included), geometric, unsprung
+        d = ay * (k_phi * ps + inp.sprung_mass * share * axle.roll_centre_height
+                  + 2 * axle.unsprung_mass * hd.UNSPRUNG_CG_HEIGHT) / axle.track
+        assert st.load_transfer == pytest.approx(d, rel=1e-12)
+        # the loaded axle stiffness is the table at the outer and the inner load
+        assert st.cornering_axle_loaded == pytest.approx(
+            axle.tyre.cornering(st.static_load + d) + axle.tyre.cornering(st.static_load - d), rel=1e-12)

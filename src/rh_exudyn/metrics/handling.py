@@ -718,26 +718,33 @@ def _curvature(axle: Axle) -> float:
 
 
 def _load_transfer(inp: HandlingInputs, vehicle: Vehicle, axle: Axle, a_y: float,
-                   unsprung_cg_height: float) -> float:
+                   unsprung_cg_height: float, suspension_roll: float | None = None) -> float:
     """Lateral load transfer of one axle (N): elastic (roll moment shared in proportion
-    to the roll stiffnesses), geometric (sprung axle load at the roll centre) and
-    unsprung parts."""
+    to the roll stiffnesses, or ``K_phi,i phi_s,i`` for a given suspension roll per unit
+    ``a_y``, which carries gravity's overturning moment), geometric (sprung axle load at
+    the roll centre) and unsprung parts."""
     L = inp.wheelbase
     a_s = inp.sprung_cg_to_front_axle
     share = a_s / L if axle.name == "rear" else (L - a_s) / L
     k_axle = inp.roll_stiffness_front if axle.name == "front" else inp.roll_stiffness_rear
-    elastic = inp.sprung_mass * inp.roll_arm * k_axle / inp.roll_stiffness
+    if suspension_roll is None:
+        elastic = inp.sprung_mass * inp.roll_arm * k_axle / inp.roll_stiffness
+    else:
+        elastic = k_axle * suspension_roll
     geometric = inp.sprung_mass * share * axle.roll_centre_height
     unsprung = 2.0 * axle.unsprung_mass * unsprung_cg_height
     return a_y * (elastic + geometric + unsprung) / axle.track
 
 
-def _axle_state(inp, vehicle, axle, a_y, unsprung_cg_height, load_sensitivity) -> AxleTyreState:
+def _axle_state(inp, vehicle, axle, a_y, unsprung_cg_height, load_sensitivity, suspension_roll=None,
+                table_secant=False) -> AxleTyreState:
     fz = inp.tyre_load_front if axle.name == "front" else inp.tyre_load_rear
-    dfz = _load_transfer(inp, vehicle, axle, a_y, unsprung_cg_height)
+    dfz = _load_transfer(inp, vehicle, axle, a_y, unsprung_cg_height, suspension_roll)
     c0 = axle.tyre.cornering(fz)
     c2 = _curvature(axle) if load_sensitivity else 0.0
     loaded = 2.0 * c0 + c2 * dfz * dfz
+    if load_sensitivity and table_secant:  # the table itself at the two loads (clamped like it)
+        loaded = axle.tyre.cornering(fz + dfz) + axle.tyre.cornering(fz - dfz)
     if loaded <= 0.0:
         raise SpecError(f"the {axle.name} axle's cornering stiffness vanishes with {dfz:.0f} N of lateral load "
                         f"transfer at the test lateral acceleration; check the tyre table's curvature",
@@ -776,12 +783,18 @@ def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
     roll_axles : tuple, optional
         ``(phi_s,f, phi_s,r, phi_t,f, phi_t,r)``: suspension and tyre roll per axle (rad
         per m/s^2) of the compliant roll model; roll steer then follows each axle's
-        suspension roll and roll camber ``gamma phi_s + phi_t`` (camber to the ground).
-        Default: eq. (4)'s roll gradient for both, no tyre roll.
+        suspension roll and roll camber ``gamma phi_s + phi_t`` (camber to the ground), the
+        elastic load transfer is ``K_phi,i phi_s,i`` (gravity's moment included) and the
+        loaded axle stiffness is the table at the two wheel loads, ``C(F + dF) + C(F - dF)``
+        (clamped like the table), instead of the quadratic fit's secant.
+        Default: eq. (4)'s roll gradient for both, no tyre roll, the quadratic secant.
     """
     a_y = inputs.test_lateral_acceleration
-    fr = _axle_state(inputs, vehicle, vehicle.front, a_y, unsprung_cg_height, load_sensitivity)
-    rr = _axle_state(inputs, vehicle, vehicle.rear, a_y, unsprung_cg_height, load_sensitivity)
+    sus = (None, None) if roll_axles is None else roll_axles[:2]
+    fr = _axle_state(inputs, vehicle, vehicle.front, a_y, unsprung_cg_height, load_sensitivity, sus[0],
+                     table_secant=roll_axles is not None)
+    rr = _axle_state(inputs, vehicle, vehicle.rear, a_y, unsprung_cg_height, load_sensitivity, sus[1],
+                     table_secant=roll_axles is not None)
     M, L = inputs.total_mass, inputs.wheelbase
     a, b = inputs.cg_to_front_axle, inputs.cg_to_rear_axle
     phi = roll_gradient(inputs.sprung_mass, inputs.roll_arm, inputs.roll_stiffness)
