@@ -414,3 +414,17 @@ def test_compliant_budget_load_transfer_and_table_secant():
         # the loaded axle stiffness is the table at the outer and the inner load
         assert st.cornering_axle_loaded == pytest.approx(
             axle.tyre.cornering(st.static_load + d) + axle.tyre.cornering(st.static_load - d), rel=1e-12)
+
+
+def test_saturating_tyres_limit_the_lateral_acceleration():
+    # mu = 0.3: the car cannot reach the 0.4 g the gradients are fitted to (and the
+    # saturation law keeps a_y below mu g, with a margin for load transfer and drag)
+    veh = load_vehicle("compact_hatchback")
+    rv = resolve(veh, "kerb_2front")
+    dt = 0.02
+    h = hm.simulate_handling(veh, rv, vt.ramp_input(vt.RampTest(rate=8 * DEG, duration=8.0), dt),
+                             veh.test_conditions.speed, solver=hm.HandlingSolver(time_step=dt),
+                             options=hm.HandlingModelOptions(friction_coefficient=0.3))
+    assert np.max(h["a_y"]) < 0.3 * G
+    with pytest.raises(SimulationError, match="cannot reach"):
+        vt.steady_state_metrics(h, veh.steering.ratio, veh.wheelbase)
