@@ -19,15 +19,15 @@ from rh_exudyn.units import DEG, G
 
 _ROWS = (
     # (label, key of to_dict(), unit, scale, format)
-    ("roll gradient, eq. 4", "roll_gradient_deg_per_g", "deg/g", 1.0, ".3f"),
+    ("roll gradient (selected form)", "roll_gradient_deg_per_g", "deg/g", 1.0, ".3f"),
     ("roll gradient with gravity moment", "roll_gradient_gravity_deg_per_g", "deg/g", 1.0, ".3f"),
     ("understeer gradient, eqs. 5-7", "understeer_gradient_deg_per_g", "deg/g", 1.0, ".3f"),
     ("steering sensitivity, constant radius (eq. 8)", "steering_sensitivity_g_per_100deg", "g/100 deg SWA", 1.0,
      ".3f"),
     ("steering sensitivity, constant speed", "steering_sensitivity_constant_speed_g_per_100deg",
      "g/100 deg SWA", 1.0, ".3f"),
-    ("lateral accel. bandwidth -3 dB, eq. 9", "lateral_accel_bandwidth_hz", "Hz", 1.0, ".3f"),
-    ("null-gain frequency, eq. 9", "null_gain_frequency_hz", "Hz", 1.0, ".3f"),
+    ("lateral accel. bandwidth -3 dB (selected form)", "lateral_accel_bandwidth_hz", "Hz", 1.0, ".3f"),
+    ("null-gain frequency (selected form)", "null_gain_frequency_hz", "Hz", 1.0, ".3f"),
     ("roll peak / steady-state ratio, eq. 10", "roll_peak_ratio", "-", 1.0, ".3f"),
 )
 
@@ -77,7 +77,9 @@ def format_table(results: dict[str, HandlingMetrics], vehicle_name: str) -> str:
     w0 = max(len(r[0]) for r in rows)
     w1 = max(len(r[1]) for r in rows)
     wv = [max(len(n), *(len(r[2][i]) for r in rows[1:])) for i, n in enumerate(names)]
-    lines = [f"vehicle {vehicle_name}: handling metrics (docs/handling.md)"]
+    first = next(iter(records.values()))
+    lines = [f"vehicle {vehicle_name}: handling metrics (docs/handling.md); forms: roll gradient "
+             f"{first['roll_gradient_model']}, frequency response {first['frequency_response_model']}"]
     for k, (lab, unit, vals) in enumerate(rows):
         if k == 0:
             cells = [f"{n:>{wv[i]}}" for i, n in enumerate(names)]
