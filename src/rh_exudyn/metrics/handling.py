@@ -874,6 +874,8 @@ class HandlingMetrics:
     #: every form side by side: roll_gradient_{paper,compliant}_deg_per_g,
     #: lateral_accel_bandwidth_{printed,derived,bicycle}_hz, null_gain_frequency_{eq9,bicycle}_hz
     variants: Mapping[str, float] = field(default_factory=dict)
+    #: the yaw-roll model's a_y/delta (m/s^2 per rad road-wheel), None if it has no solution
+    lateral_accel_yaw_roll: FrequencyResponse | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         """The JSON record of ``rh-exudyn handling``: metrics and the inputs that
@@ -1021,7 +1023,10 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
 
         variants["lateral_accel_bandwidth_yaw_roll_hz"] = _curve_bandwidth(yr)
         variants["null_gain_frequency_yaw_roll_hz"] = _curve_minimum(yr, 0.5 * f_null, 1.6 * f_null)
+        fgrid = np.asarray(frequency_hz, dtype=float)
+        yr_resp = FrequencyResponse(fgrid, yr(fgrid), float(yr(np.array([1e-6]))[0].real), label="yaw_roll")
     else:
+        yr_resp = None
         variants["lateral_accel_bandwidth_yaw_roll_hz"] = math.nan
         variants["null_gain_frequency_yaw_roll_hz"] = math.nan
     net = inp.roll_stiffness - inp.sprung_mass * G * inp.roll_arm
@@ -1060,6 +1065,7 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
         roll_gradient_model=roll_gradient_model,
         frequency_response_model=fr_model,
         variants=variants,
+        lateral_accel_yaw_roll=yr_resp,
     )
 
 

@@ -107,6 +107,9 @@ def write_plots(results: dict[str, HandlingMetrics], out_dir, vehicle_name: str)
         la, lb = m.lateral_accel, m.lateral_accel_bicycle
         ax.plot(la.frequency_hz, la.normalised_gain, label="eq. (9)")
         ax.plot(lb.frequency_hz, lb.normalised_gain, "--", label="linear bicycle model")
+        if m.lateral_accel_yaw_roll is not None:
+            yr = m.lateral_accel_yaw_roll
+            ax.plot(yr.frequency_hz, yr.normalised_gain, "-.", label="yaw-roll model")
         ax.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":", label="-3 dB")
         if m.lateral_accel_bandwidth_hz == m.lateral_accel_bandwidth_hz:
             ax.axvline(m.lateral_accel_bandwidth_hz, color="C2", lw=1.0,
@@ -243,6 +246,9 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         ax1.plot(an.lateral_accel_bicycle.frequency_hz, an.lateral_accel_bicycle.normalised_gain, "--",
                  label="bicycle model")
         ax1.plot(an.lateral_accel.frequency_hz, an.lateral_accel.normalised_gain, ":", label="eq. (9)")
+        if an.lateral_accel_yaw_roll is not None:
+            yr = an.lateral_accel_yaw_roll
+            ax1.plot(yr.frequency_hz, yr.normalised_gain, "-.", label="yaw-roll model")
         ax1.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":")
         ax1.set_xscale("log")
         ax1.set_xlim(0.1, 4.0)
