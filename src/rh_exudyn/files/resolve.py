@@ -280,39 +280,98 @@ def resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
     return ResolvedVehicle(**{**rv.__dict__, "q_static": q0})
 
 
+def _linear_guess(residual, q0: np.ndarray) -> np.ndarray:
+    """One Newton step from ``q0`` with a central-difference Jacobian (nan if singular)."""
+    K = np.zeros((7, 7))
+    h = 1e-6
+    r0 = residual(q0)
+    for j in range(7):
+        dq = np.zeros(7)
+        dq[j] = h
+        K[:, j] = (residual(q0 + dq) - residual(q0 - dq)) / (2 * h)
+    try:
+        step = np.linalg.solve(K, -r0)
+    except np.linalg.LinAlgError:
+        return np.full(7, np.nan)
+    return q0 + step
+
+
+def _solve(residual, guess: np.ndarray):
+    """Root of ``residual`` from ``guess``; returns (q, max |residual|) (residual scaled)."""
+    if not np.all(np.isfinite(guess)):
+        return guess, np.inf
+    with np.errstate(all="ignore"):
+        sol = optimize.root(residual, guess, method="hybr", options={"xtol": 1e-13})
+        res = np.max(np.abs(residual(sol.x)))
+    if not np.all(np.isfinite(sol.x)) or not np.isfinite(res):
+        return sol.x, np.inf
+    return sol.x, res
+
+
+def _road_shift(rv: ResolvedVehicle, road: np.ndarray) -> np.ndarray:
+    """Coordinate shift that carries the car rigidly onto the road plane under its wheels.
+
+    The body heave, roll and pitch follow the least-squares plane through the four road
+    heights (small angles), each wheel follows the road under it: the tyre compressions
+    are those of the flat road and only the warp (the part of the road the plane does not
+    fit) loads the suspension.
+    """
+    xy = rv.positions
+    A = np.column_stack([np.ones(4), xy[:, 1], -xy[:, 0]])  # corner_z ~ z + y roll - x pitch
+    body = np.linalg.lstsq(A, road, rcond=None)[0]
+    return np.concatenate([body, road])
+
+
 def static_equilibrium(rv: ResolvedVehicle, source: str = "", road_z=None) -> np.ndarray:
     """Static equilibrium coordinates (nonlinear laws, bumpers included).
 
     ``road_z`` (4,) are the road heights under the contact patches (m, default a flat
-    road at the design ground level).
+    road at the design ground level).  The flat-road equilibrium is found first (a
+    linear first guess about the design position); on an uneven road the search starts
+    from that equilibrium carried rigidly onto the road plane under the wheels (so a road
+    below or above the design ground, a crossfall or a grade start at the right height),
+    falling back to a continuation in the road height.  A failure on the flat road blames
+    the ballast; a failure only on the road blames the road.
     """
     zeros4 = np.zeros(4)
     zeros7 = np.zeros(7)
     road = zeros4 if road_z is None else np.asarray(road_z, dtype=float)
     scale = rv.sprung_mass * rv.gravity
+    tol = 1e-6 / scale  # force residual 1e-6 N
 
-    def residual(q):
-        return generalized_forces(rv, q, zeros7, road, zeros4) / scale
+    def residual_on(rz):
+        return lambda q: generalized_forces(rv, q, zeros7, rz, zeros4) / scale
 
-    # linear first guess: springs, bars and tyres about the design position
-    K = np.zeros((7, 7))
-    h = 1e-6
-    r0 = residual(zeros7)
-    for j in range(7):
-        dq = np.zeros(7)
-        dq[j] = h
-        K[:, j] = (residual(dq) - residual(-dq)) / (2 * h)
-    guess = np.linalg.solve(K, -r0)
-    sol = optimize.root(residual, guess, method="hybr", options={"xtol": 1e-13})
-    res = np.max(np.abs(residual(sol.x))) * scale
+    flat = residual_on(zeros4)
+    q_flat, res = _solve(flat, _linear_guess(flat, zeros7))
     # judge by the force residual: hybr may stop "not making progress" at an exact root
-    if not np.all(np.isfinite(sol.x)) or res > 1e-6:
-        raise SpecError(f"no static equilibrium found for ballast {rv.ballast!r} (residual {res:.3g} N); "
+    if res > tol:
+        raise SpecError(f"no static equilibrium found for ballast {rv.ballast!r} (residual {res * scale:.3g} N); "
                         f"the suspension cannot carry this load (check springs, bumpers and ballast)",
                         file=source or None, key=f"ballasts.{rv.ballast}")
-    f = corner_forces(rv, sol.x, zeros7, road, zeros4)
+    where = f"ballast {rv.ballast!r}"
+    q = q_flat
+    if np.any(road):
+        where = (f"ballast {rv.ballast!r} on the road under the wheels at the start "
+                 f"(FL, FR, RL, RR heights {', '.join(f'{z * 1e3:.1f}' for z in road)} mm)")
+        on_road = residual_on(road)
+        q, res = _solve(on_road, q_flat + _road_shift(rv, road))
+        if res > tol:
+            # continuation: raise the warp in steps from the rigidly shifted flat equilibrium
+            shift = _road_shift(rv, road)
+            plane = shift[3:]
+            q = q_flat + shift
+            for s in np.linspace(0.0, 1.0, 21)[1:]:
+                q, res = _solve(residual_on(plane + s * (road - plane)), q)
+                if res > tol:
+                    break
+        if res > tol:
+            raise SpecError(f"no static equilibrium found for {where} (residual {res * scale:.3g} N); "
+                            f"the road warps the car more than its suspension can take (check the road start)",
+                            file=source or None, key=f"ballasts.{rv.ballast}")
+    f = corner_forces(rv, q, zeros7, road, zeros4)
     if np.any(f["tyre_compression"] <= 0):
         wheel = CORNERS[int(np.argmin(f["tyre_compression"]))]
-        raise SpecError(f"at static equilibrium the {wheel} tyre leaves the ground for ballast {rv.ballast!r}",
+        raise SpecError(f"at static equilibrium the {wheel} tyre leaves the ground for {where}",
                         file=source or None, key=f"ballasts.{rv.ballast}")
-    return sol.x
+    return q
