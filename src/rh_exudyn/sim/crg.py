@@ -82,6 +82,11 @@ def _open(path: str):
     except (pycrg.OpenCRGError, OSError, ValueError, UnicodeDecodeError) as exc:
         raise SpecError(f"cannot read the OpenCRG file: {_reason(exc)}", file=path) from None
     try:
+        _check_against_header(dataset, header, path)
+    except SpecError:
+        dataset.close()
+        raise
+    try:
         mods = header.modifiers or {}
         if "grid_nan_mode" not in mods:
             dataset.modifier_set_int(pycrg.MOD_GRID_NAN_MODE, pycrg.GRID_NAN_KEEP)
@@ -90,6 +95,53 @@ def _open(path: str):
         dataset.close()
         raise SpecError(f"cannot apply the OpenCRG file's modifiers: {_reason(exc)}", file=path) from None
     return dataset, header
+
+
+#: header keys (``$ROAD_CRG``) checked against the grid the library loaded
+_HEADER_RANGES = (
+    ("reference_line_start_u", "REFERENCE_LINE_START_U", "u", 0),
+    ("reference_line_end_u", "REFERENCE_LINE_END_U", "u", 1),
+    ("long_section_v_right", "LONG_SECTION_V_RIGHT", "v", 0),
+    ("long_section_v_left", "LONG_SECTION_V_LEFT", "v", 1),
+)
+
+
+def _check_against_header(dataset, header, path: str) -> None:
+    """Refuse a file whose loaded grid contradicts its own header.
+
+    The C loader accepts a data section shorter than the header's u range (a truncated
+    file) and derives the v range from ``LONG_SECTION_V_INCREMENT`` times the number of
+    long sections, ignoring ``LONG_SECTION_V_LEFT``; either way it would evaluate a
+    different surface from the one the header describes.  The grid's first and last
+    cross and long sections (before the modifiers) must match every range key the header
+    states, to 1 % of the grid increment.
+
+    Raises
+    ------
+    SpecError
+        (``file`` = ``path``) naming the header key, its value and what the data
+        holds.
+    """
+    road = getattr(header, "road", None) or {}
+    loaded = {"u": tuple(float(a) for a in dataset.u_range()), "v": tuple(float(a) for a in dataset.v_range())}
+    du, dv = (float(a) for a in dataset.increments())
+    inc = {"u": du, "v": dv}
+    for key, name, axis, end in _HEADER_RANGES:
+        stated = road.get(key)
+        if stated is None:
+            continue
+        found = loaded[axis][end]
+        if abs(float(stated) - found) > 0.01 * inc[axis] + 1e-9 * max(1.0, abs(found)):
+            if axis == "u":
+                why = (f"the data section ends at u = {found:g} m (truncated or short data?)" if end
+                       else f"the data section starts at u = {found:g} m")
+            else:
+                nls = getattr(header, "long_section_count", None)
+                count = f"{nls} long sections" if nls else "the long sections"
+                why = (f"{count} at LONG_SECTION_V_INCREMENT = {dv:g} m span v = {loaded['v'][0]:g} .. "
+                       f"{loaded['v'][1]:g} m (the increment contradicts V_RIGHT / V_LEFT)")
+            raise SpecError(f"$ROAD_CRG: expected the grid the header states, found {name} = {float(stated):g} m "
+                            f"but {why}", file=path)
 
 
 def _reason(exc: BaseException) -> str:
