@@ -11,7 +11,8 @@ anti-roll coupling of an axle is a plain ``CoordinateSpringDamper`` between its 
 and right extension markers.  Each tyre is a ``CoordinateSpringDamper`` from the ground
 to the wheel coordinate with a compiled unilateral law (it lifts off and never pulls);
 the road height and rate under each contact patch are fed once per step, at the step's
-end time, through named symbolic parameters.
+end time, through named symbolic parameters (the rate the caller supplies: the runs of
+:mod:`rh_exudyn.sim.simulation` feed the secant over the step).
 
 Every run builds a fresh ``SystemContainer`` (safe in a process pool), writes no
 solution files and stores sensors in memory at every time step.  Link forces in the

@@ -302,7 +302,26 @@ def corner_inputs(vehicle: ResolvedVehicle, scenario: Scenario, profile: road.Ro
     lengths = (vehicle.corners[0].contact_length, vehicle.corners[2].contact_length)
     z, zd = road.corner_inputs(profile, speed=scenario.speed, wheelbase=vehicle.wheelbase, t=t,
                                contact_length=lengths, enveloping=method, rear_profile=rear_profile)
-    return t, z, zd
+    return t, z, step_rates(z, zd, scenario.time_step)
+
+
+def step_rates(z: np.ndarray, zdot: np.ndarray, time_step: float) -> np.ndarray:
+    """Road rate fed for each step: the secant ``(z[k] - z[k-1]) / h`` (m/s).
+
+    The model holds each step's road input at the step's end, so the rate it needs is
+    the mean rate over the step, not the slope under the patch at the end instant:
+    ``V dz/dx`` sampled at an instant sees a sharp edge (a point-contact step) only if
+    the instant falls on the edge's few-mm ramp, so the tyre damping force, and the peak
+    tyre force, changed several-fold with a millimetre shift of the edge.  The secant is
+    the mean of ``V dz/dx`` over the distance travelled in the step: it carries the
+    whole height change of the step whatever the edge's position, and equals
+    ``V dz/dx`` on a constant slope.  Row 0 (the initial state, no step behind it) keeps
+    the slope under the patch, ``zdot[0]``.
+    """
+    rates = np.empty_like(z)
+    rates[0] = zdot[0]
+    rates[1:] = np.diff(z, axis=0) / time_step
+    return rates
 
 
 def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "kerb_2front", *,
