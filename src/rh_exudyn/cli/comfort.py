@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import sys
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from rh_exudyn.metrics.comfort import WEIGHTINGS, ComfortResult, comfort_metrics, settling_time, starts_at_rest
+from rh_exudyn.metrics.comfort import (REST_RTOL, WEIGHTINGS, ComfortResult, comfort_metrics, sample_rate_warning,
+                                       settling_time, starts_at_rest)
+from rh_exudyn.sim.model import column_names
 from rh_exudyn.errors import SpecError
 from rh_exudyn.cli._common import dumps
 
@@ -63,17 +66,47 @@ def run(args) -> int:
     path = Path(args.file)
     settle = _settle(args.settle)
     t, a, column = read_columns(path, args.column)
+    ride_run = is_ride_output(path, t, a, column)
     try:
-        at_rest = starts_at_rest(a, 1.0 / (t[1] - t[0])) if t.size > 1 else True
+        at_rest = ride_run or (starts_at_rest(a, 1.0 / (t[1] - t[0])) if t.size > 1 else True)
+        if settle == "auto" and ride_run:
+            settle = 0.0  # ride's own run: from static equilibrium, assessed whole as ride does
         result = comfort_metrics(t, a, weighting=args.weighting, settle=settle)
     except SpecError as exc:
         key = {"t": TIME_COLUMN, "settle": "--settle"}.get(exc.key, column)
         raise SpecError(exc.detail, file=None if key == "--settle" else str(path), key=key) from None
+    warning = sample_rate_warning(float((t.size - 1) / (t[-1] - t[0])), args.weighting)
+    if warning:
+        print(f"rh-exudyn comfort: warning: {path}: {warning}", file=sys.stderr)
     if args.json:
         print(dumps({**dataclasses.asdict(result), "starts_at_rest": at_rest}))
     else:
-        print(format_table(result, column, at_rest))
+        print(format_table(result, column, at_rest, ride_run))
     return 0
+
+
+def is_ride_output(path: Path, t: np.ndarray, a: np.ndarray, column: str) -> bool:
+    """Whether ``path`` is a ``ride --out`` time series assessed from its first row.
+
+    ``ride`` starts every run from static equilibrium, the state the weighting filter
+    starts from too, and assesses its seat acceleration whole; its ``timeseries.csv``
+    is recognised by its documented header (exactly the columns of
+    :func:`rh_exudyn.sim.model.column_names`, in order), a first row at t = 0 and, in
+    the column assessed, a first value at rest (at most ``REST_RTOL`` of the record's
+    r.m.s.: the equilibrium's zero acceleration).  A file cut from a run (first row
+    later than 0 or not at rest) is judged like any measured record.
+    """
+    if t.size < 2 or t[0] != 0.0:
+        return False
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as handle:
+            header = [h.strip() for h in next(csv.reader(handle), [])]
+    except (OSError, UnicodeDecodeError):
+        return False
+    if header != column_names() or column not in header:
+        return False
+    rms = float(np.sqrt(np.mean(a * a)))
+    return abs(float(a[0])) <= REST_RTOL * rms
 
 
 def _settle(text: str):
@@ -89,12 +122,14 @@ def _settle(text: str):
     return value
 
 
-def format_table(result: ComfortResult, column: str, at_rest: bool | None = None) -> str:
+def format_table(result: ComfortResult, column: str, at_rest: bool | None = None, ride_run: bool = False) -> str:
     """Readable multi-line summary of ``result`` with units."""
     crest = "n/a" if np.isnan(result.crest_factor) else f"{result.crest_factor:.3f}"
     if result.settle > 0:
         why = "" if at_rest is None else (" (the record does not start at rest)" if not at_rest else "")
         dropped = f"; first {result.settle:.3f} s dropped: weighting filter settling{why}"
+    elif ride_run:
+        dropped = "; whole record (a ride run, from static equilibrium)"
     else:
         dropped = "; whole record" + (" (starts at rest)" if at_rest else "")
     rows = [

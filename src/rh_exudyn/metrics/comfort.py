@@ -43,6 +43,8 @@ __all__ = [
     "running_rms",
     "settling_time",
     "starts_at_rest",
+    "sample_rate_warning",
+    "MIN_SAMPLE_RATE_HZ",
     "vdv",
     "weighted_rms",
     "weighting_magnitude",
@@ -119,6 +121,22 @@ SETTLE_LEVEL = 0.01
 #: over a flat lead-in; a measurement switched on with the car standing).
 REST_WINDOW_S = 0.05
 REST_RTOL = 0.01
+#: Top of the frequency range the weightings evaluate (ISO 2631-1: 0.5 to 80 Hz for
+#: health and comfort), Hz.  Below a sample rate of twice it (160 Hz) the record cannot
+#: carry the weighted band and :func:`comfort_metrics` refuses it.
+BAND_TOP_HZ = 80.0
+MIN_SAMPLE_RATE_HZ = 2.0 * BAND_TOP_HZ
+
+
+def sample_rate_warning(fs: float, name: str = "Wk") -> str | None:
+    """A warning when ``fs`` carries the 0.5-80 Hz band but not the weighting's band
+    limit f2 (100 Hz): the content between fs/2 and f2 is missing (a_w low by its share).
+    ``None`` from 2 f2 (200 Hz) up."""
+    f2 = _parameters(name).f2
+    if MIN_SAMPLE_RATE_HZ <= fs < 2.0 * f2:
+        return (f"the sampling rate {fs:g} Hz carries frequencies up to {fs / 2:g} Hz only, below the "
+                f"{name} weighting's band limit {f2:g} Hz (sample at {2 * f2:g} Hz or more for the whole band)")
+    return None
 
 
 @dataclass(frozen=True)
@@ -563,8 +581,8 @@ def check_time_base(t, rtol: float = DT_RTOL) -> float:
     """Check that a time vector is strictly increasing and uniform; return fs.
 
     Every interval dt_i must satisfy |dt_i - dt| <= rtol * dt + 8 eps max|t|, with dt
-    = (t[-1] - t[0]) / (N - 1); the second term is the round-off of the stored time
-    stamps themselves.
+    the median interval; the second term is the round-off of the stored time stamps
+    themselves.  The rate returned is (N - 1) / (t[-1] - t[0]).
 
     Parameters
     ----------
@@ -582,7 +600,7 @@ def check_time_base(t, rtol: float = DT_RTOL) -> float:
     ------
     SpecError
         (key ``"t"``) non-finite, fewer than 2 samples, not strictly increasing, or
-        non-uniform, naming the first offending sample.
+        non-uniform, naming the offending intervals (the first three) and their count.
     """
     t = _check_signal(t, key="t")
     if t.size < 2:
@@ -597,15 +615,19 @@ def check_time_base(t, rtol: float = DT_RTOL) -> float:
             key="t",
         )
     dt = (t[-1] - t[0]) / (t.size - 1)
-    tol = rtol * dt + 8.0 * np.finfo(float).eps * float(np.max(np.abs(t)))
-    dev = np.abs(steps - dt)
+    # judged against the median interval, so the offending intervals are the ones named
+    # (against the mean, one bad interval shifts the mean and every interval looks bad)
+    ref = float(np.median(steps))
+    tol = rtol * ref + 8.0 * np.finfo(float).eps * float(np.max(np.abs(t)))
+    dev = np.abs(steps - ref)
     bad = np.flatnonzero(dev > tol)
     if bad.size:
-        i = int(bad[0])
+        named = ", ".join(f"{int(i)} -> {int(i) + 1} ({float(steps[i]):.9g} s)" for i in bad[:3])
+        more = f" and {bad.size - 3} more" if bad.size > 3 else ""
         raise SpecError(
-            f"time base is not uniform: interval {float(steps[i]):.9g} s between samples {i} "
-            f"and {i + 1} differs from the mean {float(dt):.9g} s by more than {rtol:g} "
-            f"relative ({bad.size} such interval(s)); resample to a constant step",
+            f"time base is not uniform: the sampling interval is {ref:.9g} s (median) but "
+            f"{bad.size} interval(s) differ from it by more than {rtol:g} relative: between samples "
+            f"{named}{more}; resample to a constant step",
             key="t",
         )
     return float(1.0 / dt)
@@ -646,12 +668,20 @@ def comfort_metrics(
     Raises
     ------
     SpecError
-        Unknown weighting; bad time base (key ``"t"``); non-finite values, length
+        Unknown weighting; bad time base or a sampling rate below
+        :data:`MIN_SAMPLE_RATE_HZ` (key ``"t"``); non-finite values, length
         mismatch, or a signal shorter than one running r.m.s. window (key ``"a"``); a
         negative ``settle`` or one that leaves less than one window (key ``"settle"``).
     """
     _parameters(weighting)
     fs = check_time_base(t, rtol=rtol)
+    if fs < MIN_SAMPLE_RATE_HZ:
+        raise SpecError(
+            f"expected a sampling rate of at least {MIN_SAMPLE_RATE_HZ:g} Hz (a Nyquist frequency at the "
+            f"{BAND_TOP_HZ:g} Hz top of the {weighting} band, ISO 2631-1), found {fs:.6g} Hz "
+            f"(time step {1.0 / fs:.6g} s; is the time column in seconds?)",
+            key="t",
+        )
     t = np.asarray(t, dtype=float)
     n_t = t.size
     a = _check_signal(a, key="a")
