@@ -48,3 +48,16 @@ def test_consistent_file_still_loads(tmp_path):
     path = write_crg(tmp_path / "ok.crg", ramp_grid(21, 9), dv=0.25)
     info = surface_info(path)
     assert (info.u_min, info.u_max, info.v_min, info.v_max) == (0.0, 20.0, -1.0, 1.0)
+
+
+def test_unreadable_file_message_is_one_printable_line_with_the_final_reason(tmp_path):
+    """A header line of raw control bytes and no data section: pycrg's message spans
+    lines and quotes the bytes; the error must be one printable ASCII line ending with
+    the library's final reason (before: cut at the first raw line break, bytes raw)."""
+    path = tmp_path / "garbage.crg"
+    path.write_bytes(b"$CT\ncomment\n\x12\x1a\x07\x0d\x0a\x1b[31mred\xb9\xe2\n$\n")
+    with pytest.raises(SpecError) as exc:
+        surface_info(path)
+    text = str(exc.value)
+    assert re.fullmatch(r"[ -~]+", text), text  # printable ASCII only, no line break
+    assert text.endswith("this file contains no data section.")

@@ -55,7 +55,7 @@ def register(subparsers) -> None:
         help="seconds dropped from the start before the assessment (weighting filter settling); "
         "'auto' (default): the filter's settling time to 1 %% (2.59 s for Wk/Wd/We) when the "
         "record does not start at rest (r.m.s. of its first 0.05 s above 1 %% of the whole "
-        "record's), else 0",
+        "record's), else 0; a ride --out timeseries.csv (from static equilibrium) is assessed whole",
     )
     parser.add_argument("--json", action="store_true", help="print the metrics as JSON")
     parser.set_defaults(func=run)

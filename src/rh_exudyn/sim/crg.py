@@ -144,11 +144,30 @@ def _check_against_header(dataset, header, path: str) -> None:
                             f"but {why}", file=path)
 
 
+def _printable(text: str) -> str:
+    """``text`` on one printable ASCII line: every other character escaped (``\\x12``,
+    ``\\u0399``), so raw bytes from a corrupt file cannot garble the terminal."""
+    return "".join(c if " " <= c <= "~" else (f"\\x{ord(c):02x}" if ord(c) < 256 else f"\\u{ord(c):04x}")
+                   for c in text)
+
+
 def _reason(exc: BaseException) -> str:
-    """The first line of an error, without the path pycrg repeats."""
-    text = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-    match = re.fullmatch(r"[^(]*?: '.*?' \((.*)\)", text)
-    return (match.group(1) if match else text)[:300]
+    """The library's reasons on one printable line, without the path pycrg repeats.
+
+    pycrg joins the C loader's messages with ``"; "``, the last being the final reason
+    (what made the load fail); an earlier message quoting a corrupt line is shortened so
+    that the final reason always shows.
+    """
+    text = str(exc).strip() or type(exc).__name__
+    match = re.fullmatch(r"[^(]*?: '.*?' \((.*)\)", text, flags=re.S)
+    parts = [_printable(p.strip()) for p in (match.group(1) if match else text).split("; ") if p.strip()]
+    if not parts:
+        return type(exc).__name__
+    final = parts[-1][:300]
+    head = "; ".join(parts[:-1])
+    if len(head) > 160:
+        head = head[:160] + "..."
+    return f"{head}; {final}" if head else final
 
 
 def surface_info(path: str | os.PathLike) -> SurfaceInfo:
