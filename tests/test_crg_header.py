@@ -51,11 +51,12 @@ def test_consistent_file_still_loads(tmp_path):
 
 
 def test_unreadable_file_message_is_one_printable_line_with_the_final_reason(tmp_path):
-    """A header line of raw control bytes and no data section: pycrg's message spans
-    lines and quotes the bytes; the error must be one printable ASCII line ending with
-    the library's final reason (before: cut at the first raw line break, bytes raw)."""
+    """4 kB of seeded random bytes: pycrg's message quotes a header line it ignores, raw
+    line breaks and control bytes included (4 lines for seed 4), then the final reason;
+    the error must be one printable ASCII line ending with that reason (before: cut at
+    the first raw line break, control bytes printed raw)."""
     path = tmp_path / "garbage.crg"
-    path.write_bytes(b"$CT\ncomment\n\x12\x1a\x07\x0d\x0a\x1b[31mred\xb9\xe2\n$\n")
+    path.write_bytes(np.random.default_rng(4).bytes(4000))
     with pytest.raises(SpecError) as exc:
         surface_info(path)
     text = str(exc.value)
