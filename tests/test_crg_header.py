@@ -62,3 +62,33 @@ def test_unreadable_file_message_is_one_printable_line_with_the_final_reason(tmp
     text = str(exc.value)
     assert re.fullmatch(r"[ -~]+", text), text  # printable ASCII only, no line break
     assert text.endswith("this file contains no data section.")
+
+
+def test_wheel_line_exactly_on_a_long_section_beside_a_nan_column(tmp_path):
+    """Long sections at v = -1 .. 1 m every 0.25 m, the leftmost (v = 1 m) all NaN; a
+    1.5 m track puts the left wheels exactly on the finite section at v = 0.75 m: the
+    line never enters the NaN cells, and its heights are that section's, a i + b j with
+    j = 7 (ramp_grid's closed form), less the height at u = v = 0 (j = 4) that OpenCRG's
+    default modifiers subtract; float32 storage and the 1e-7 nudge: 1e-6 m."""
+    z = ramp_grid(21, 9)
+    z[:, 8] = np.nan
+    path = write_crg(tmp_path / "nancol.crg", z, dv=0.25)
+    front, _ = CrgRoad(str(path)).wheel_profiles(1.5, 1.5)
+    assert np.allclose(front.z_left, 0.001 * front.x + 0.002 * (7 - 4), rtol=0, atol=1e-6)
+    # one centimetre to the left the line runs in the NaN cells: still a hole
+    with pytest.raises(SpecError, match="no height"):
+        CrgRoad(str(path), v_offset=0.01).wheel_profiles(1.5, 1.5)
+
+
+def test_section_ending_before_a_hole_cell(tmp_path):
+    """A NaN node at u = 10 m under the left line: u_end = 9 m (the cross section before
+    the hole's cells) drives no cell holding it; u_end = 9.5 m does (control)."""
+    z = ramp_grid(21, 9)
+    z[10, 7] = np.nan
+    path = write_crg(tmp_path / "hole.crg", z, dv=0.25)
+    front, _ = CrgRoad(str(path), u_end=9.0).wheel_profiles(1.5, 1.5)
+    assert np.allclose(front.z_left, 0.001 * front.x + 0.002 * (7 - 4), rtol=0, atol=1e-6)
+    with pytest.raises(SpecError, match="no height"):
+        CrgRoad(str(path), u_end=9.5).wheel_profiles(1.5, 1.5)
+    front, _ = CrgRoad(str(path), u_start=11.0).wheel_profiles(1.5, 1.5)  # starting after it
+    assert np.all(np.isfinite(front.z_left))

@@ -170,6 +170,41 @@ def _reason(exc: BaseException) -> str:
     return f"{head}; {final}" if head else final
 
 
+def _untouched_cells(cp, z: np.ndarray, u: np.ndarray, v: float, ends: tuple[float, float], du: float,
+                     dv: float, v_min: float) -> np.ndarray:
+    """Re-evaluate NaN heights that come only from cells the wheel line does not drive.
+
+    OpenCRG interpolates bilinearly in the cell it locates, so a point exactly on a grid
+    line reads a neighbouring cell with weight 0 and returns NaN if that cell holds a
+    hole: a wheel line exactly on a long section beside a NaN column, or a section that
+    ends (``u_start`` / ``u_end``) on a cross section just before a hole.  The height
+    there is that of the grid line, a finite limit from the driven side: such points are
+    evaluated again 1e-7 of an increment inside (v to either side of the long section; u
+    inwards at the section's ends), which moves the height by at most 1e-7 of one cell's
+    height difference.  A NaN that remains is a hole in a cell the line drives.
+    """
+    bad = ~np.isfinite(z)
+    if not np.any(bad):
+        return z
+    k = (v - v_min) / dv
+    on_long_section = abs(k - round(k)) < 1e-6
+    uu = u[bad].copy()
+    tol = 1e-9 * max(1.0, abs(ends[0]), abs(ends[1]))
+    at_start, at_end = np.abs(uu - ends[0]) <= tol, np.abs(uu - ends[1]) <= tol
+    if not (on_long_section or np.any(at_start | at_end)):
+        return z
+    uu[at_start] = ends[0] + 1e-7 * du
+    uu[at_end] = ends[1] - 1e-7 * du
+    best = np.full(uu.size, np.nan)
+    for vv in ((v, v + 1e-7 * dv, v - 1e-7 * dv) if on_long_section else (v,)):
+        trial = cp.uv_to_z_many(uu, np.full_like(uu, vv))
+        take = ~np.isfinite(best) & np.isfinite(trial)
+        best[take] = trial[take]
+    out = z.copy()
+    out[np.flatnonzero(bad)] = best
+    return out
+
+
 def surface_info(path: str | os.PathLike) -> SurfaceInfo:
     """u and v ranges of an OpenCRG file (after its modifiers).
 
@@ -331,9 +366,12 @@ class CrgRoad:
             inner = u_grid[(u_grid > u0 + 1e-9 * max(1.0, abs(u0))) & (u_grid < u1 - 1e-9 * max(1.0, abs(u1)))]
             u = np.concatenate([[u0], inner, [u1]])
             cp = dataset.create_contact_point()
+            _, dv = dataset.increments()
             heights = {}
             for corner, v in lines.items():
-                z = cp.uv_to_z_many(u, np.full_like(u, min(max(v, v_min), v_max)))
+                vc = min(max(v, v_min), v_max)
+                z = cp.uv_to_z_many(u, np.full_like(u, vc))
+                z = _untouched_cells(cp, z, u, vc, (u0, u1), float(du), float(dv), float(v_min))
                 bad = np.flatnonzero(~np.isfinite(z))
                 if bad.size:
                     raise SpecError(
