@@ -56,3 +56,27 @@ def test_output_folders_get_normal_permissions(tmp_path):
         assert os.stat(tmp_path / "new").st_mode & 0o777 == 0o755  # was 0o700 with mkdtemp
     finally:
         os.umask(umask)
+
+
+def test_travel_legend_is_outside_the_axes(tmp_path, monkeypatch):
+    """The travel figure's legend sits below the four axes and overlaps none of them
+    (inside the first axes it covered the travel peak)."""
+    from rh_exudyn.files.io import load_scenario, load_vehicle
+    from rh_exudyn.sim import simulation
+
+    ride = simulation.run(load_vehicle("compact_hatchback"), load_scenario("potholes"), duration=0.3)
+    saved = {}
+    real_save = ride_report._save
+
+    def keep(fig, path, rect=None):
+        saved["fig"] = fig
+        return real_save(fig, path, rect=rect)
+
+    monkeypatch.setattr(ride_report, "_save", keep)
+    ride_report.travel_figure(ride, tmp_path / "travel.png")
+    fig = saved["fig"]
+    renderer = fig.canvas.get_renderer()
+    assert len(fig.legends) == 1 and all(ax.get_legend() is None for ax in fig.axes)
+    box = fig.legends[0].get_window_extent(renderer)
+    for ax in fig.axes:
+        assert not box.overlaps(ax.get_window_extent(renderer))

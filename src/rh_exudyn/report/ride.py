@@ -49,8 +49,8 @@ def _title(ride: RideRun) -> str:
             f"step {sc.time_step * 1e3:g} ms, enveloping {sc.enveloping}")
 
 
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
+def _save(fig, path: Path, rect=None) -> Path:
+    fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=_DPI)
     return path
 
@@ -144,12 +144,13 @@ def travel_figure(ride: RideRun, path: Path) -> Path:
         ax.set_title(c, fontsize=9)
         ax.set_ylabel("travel (mm, compression +)")
         ax.grid(alpha=0.3)
-        if k == 0:
-            ax.legend(loc="upper right", fontsize=7)
     for ax in axes[1]:
         ax.set_xlabel("time (s)")
     fig.suptitle(f"Suspension travel from the static position\n{_title(ride)}", fontsize=10)
-    return _save(fig, path)
+    # one legend below the axes: inside them it covered the travel peaks
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    return _save(fig, path, rect=(0.0, 0.05, 1.0, 1.0))
 
 
 def forces_figure(ride: RideRun, path: Path) -> Path:
