@@ -322,6 +322,11 @@ def _road_shift(rv: ResolvedVehicle, road: np.ndarray) -> np.ndarray:
     return np.concatenate([body, road])
 
 
+#: ``key`` of a static-equilibrium error caused by the road under the wheels at the start
+#: (the caller that knows the road file re-raises it with that file)
+ROAD_START_KEY = "road start"
+
+
 def static_equilibrium(rv: ResolvedVehicle, source: str = "", road_z=None) -> np.ndarray:
     """Static equilibrium coordinates (nonlinear laws, bumpers included).
 
@@ -331,7 +336,8 @@ def static_equilibrium(rv: ResolvedVehicle, source: str = "", road_z=None) -> np
     from that equilibrium carried rigidly onto the road plane under the wheels (so a road
     below or above the design ground, a crossfall or a grade start at the right height),
     falling back to a continuation in the road height.  A failure on the flat road blames
-    the ballast; a failure only on the road blames the road.
+    the ballast (key ``ballasts.NAME``); a failure only on the road blames the road (key
+    :data:`ROAD_START_KEY`).
     """
     zeros4 = np.zeros(4)
     zeros7 = np.zeros(7)
@@ -368,10 +374,10 @@ def static_equilibrium(rv: ResolvedVehicle, source: str = "", road_z=None) -> np
         if res > tol:
             raise SpecError(f"no static equilibrium found for {where} (residual {res * scale:.3g} N); "
                             f"the road warps the car more than its suspension can take (check the road start)",
-                            file=source or None, key=f"ballasts.{rv.ballast}")
+                            file=source or None, key=ROAD_START_KEY)
     f = corner_forces(rv, q, zeros7, road, zeros4)
     if np.any(f["tyre_compression"] <= 0):
         wheel = CORNERS[int(np.argmin(f["tyre_compression"]))]
         raise SpecError(f"at static equilibrium the {wheel} tyre leaves the ground for {where}",
-                        file=source or None, key=f"ballasts.{rv.ballast}")
+                        file=source or None, key=ROAD_START_KEY if np.any(road) else f"ballasts.{rv.ballast}")
     return q

@@ -25,7 +25,7 @@ from rh_exudyn.sim import model
 from rh_exudyn.sim import road
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import MIN_STEPS
-from rh_exudyn.files.resolve import ResolvedVehicle, resolve
+from rh_exudyn.files.resolve import ROAD_START_KEY, ResolvedVehicle, resolve
 from rh_exudyn.files.spec import CORNERS, Scenario, Vehicle
 
 #: settling time simulated after the rear axle leaves a measured (CSV) profile, s
@@ -324,6 +324,12 @@ def step_rates(z: np.ndarray, zdot: np.ndarray, time_step: float) -> np.ndarray:
     return rates
 
 
+def _road_file(scenario: Scenario) -> str | None:
+    """The file that holds the road of ``scenario`` (CSV, CRG or the scenario YAML)."""
+    path = (scenario.road_params or {}).get("path") or (scenario.road_params or {}).get("file")
+    return str(path) if path else (scenario.source or None)
+
+
 def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "kerb_2front", *,
         duration: float | None = None, enveloping: str | None = None,
         solver: model.SolverSettings = model.SolverSettings()) -> RideRun:
@@ -351,7 +357,12 @@ def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "
     check_time_step(rv, scenario.time_step, file=from_file, key="time_step" if from_file else "--time-step")
     profile, rear = axle_profiles(rv, scenario)
     _, z, zd = corner_inputs(rv, scenario, profile, rear_profile=rear)
-    history = model.simulate(rv, z, zd, scenario.time_step, scenario.name, solver)
+    try:
+        history = model.simulate(rv, z, zd, scenario.time_step, scenario.name, solver)
+    except SpecError as exc:
+        if exc.key != ROAD_START_KEY:
+            raise
+        raise SpecError(exc.detail, file=_road_file(scenario), key=ROAD_START_KEY) from None
     check_physical(rv, history, scenario.name)
     check_stop_contacts(rv, history, scenario.time_step, scenario.name)
     return RideRun(vehicle=rv, scenario=scenario, history=history, profile=profile, rear_profile=rear)
