@@ -26,6 +26,16 @@ STUDY = DATA / "study.yaml"
 N_RUNS = 16  # 2^3 full factorial crossed with two ballasts
 
 
+def absolute_paths(data: dict) -> dict:
+    """A study dict whose relative paths are made absolute (bundled names stay names)."""
+    def fix(p):
+        return p if "/" not in p and not p.endswith(".yaml") else str((DATA / p).resolve())
+    for key in ("vehicle", "targets", "grading"):
+        data[key] = fix(data[key])
+    data["events"] = [fix(e) for e in data["events"]]
+    return data
+
+
 def read_rows(path):
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
@@ -47,16 +57,16 @@ def test_results_file_contract(serial_rows, tmp_path):
     rows = serial_rows
     assert len(rows) == N_RUNS
     assert sorted(int(r["run_id"]) for r in rows) == list(range(1, N_RUNS + 1))
-    for col in ("run_id", "ballast", "coded_x2", "coded_x4", "coded_x7", "coded_ballast", "natural_x2",
-                "natural_x4", "natural_x7", "f_optimisation", "f_ride", "f_handling", "grade_harshness",
+    for col in ("run_id", "ballast", "coded_x2", "coded_x4", "coded_x7", "coded_ballast", "x2_N_per_mm",
+                "x4_mm", "x7_percent", "f_optimisation", "f_ride", "f_handling", "grade_harshness",
                 "score_roll_gradient_deg_per_g", "roll_gradient_deg_per_g", "status", "error", "wall_time"):
         assert col in rows[0], col
     for r in rows:
         assert r["status"] == "ok" and r["error"] == ""
         assert 0.0 <= float(r["f_optimisation"]) <= 10.0
         # natural values follow the coded ones through the factor's own conversion
-        assert float(r["natural_x2"]) == pytest.approx(20.0 + 2.0 * float(r["coded_x2"]), abs=1e-9)  # N/mm
-        assert float(r["natural_x7"]) == pytest.approx(20.0 * float(r["coded_x7"]), abs=1e-9)  # %
+        assert float(r["x2_N_per_mm"]) == pytest.approx(20.0 + 2.0 * float(r["coded_x2"]), abs=1e-9)  # N/mm
+        assert float(r["x7_percent"]) == pytest.approx(20.0 * float(r["coded_x7"]), abs=1e-9)  # %
         assert r["ballast"] == ("gvm" if float(r["coded_ballast"]) > 0 else "kerb_2front")
     # ballast is the dominant noise: GVM evaluates lower on average (paper Table 4: -0.50)
     f = np.array([float(r["f_optimisation"]) for r in rows])
@@ -134,8 +144,7 @@ def test_resume_after_sigkill_has_every_run_exactly_once(tmp_path, serial_rows):
 def test_resume_refuses_changed_inputs(tmp_path):
     out = tmp_path / "run"
     study = tmp_path / "study.yaml"
-    data = yaml.safe_load(STUDY.read_text())
-    data["events"] = [str((DATA / e).resolve()) for e in data["events"]]  # vehicle etc. are bundled names
+    data = absolute_paths(yaml.safe_load(STUDY.read_text()))
     study.write_text(yaml.safe_dump(data))
     execute(load_study(study), out, executor="serial", quiet=True)
     data["description"] = "edited"

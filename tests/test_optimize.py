@@ -15,6 +15,7 @@ from rh_exudyn.study import optimize
 from rh_exudyn.study import rsm
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
+from rh_exudyn.study.factors import Factor
 
 
 def surface(terms, factors):
@@ -98,16 +99,18 @@ def test_worst_case_interior_crossing():
 
 
 def test_conversions_inactive_factors_and_table6():
-    ranges = {"x1": (0.0, 10.0), "x2": (18.0, 22.0)}
-    # x1 rear bar 0-10 N/mm, x2 front spring 18-22 N/mm (paper Table 2)
-    assert optimize.coded_to_natural({"x1": -1.0, "x2": 0.5}, ranges) == \
-        pytest.approx({"x1": 0.0, "x2": 21.0}, abs=1e-12)
-    assert optimize.natural_to_coded({"x2": 21.0}, ranges) == pytest.approx({"x2": 0.5})
+    # x1 rear bar 0-10 N/mm, x2 front spring 18-22 N/mm (paper Table 2); SI inside, N/mm shown
+    factors = {"x1": Factor("x1", "rear.anti_roll.added_wheel_rate", 0.0, 1e4, unit="N/mm", display_scale=1e3),
+               "x2": Factor("x2", "front.spring.rate", 18e3, 22e3, unit="N/mm", display_scale=1e3)}
+    assert factors["x1"].display(factors["x1"].natural(-1.0)) == pytest.approx(0.0, abs=1e-12)
+    assert factors["x2"].display(factors["x2"].natural(0.5)) == pytest.approx(21.0, abs=1e-12)
+    assert factors["x2"].coded(21e3) == pytest.approx(0.5)
     s = surface({"Intercept": 7.0, "x1": 0.1, "ballast": -0.5, "x1:ballast": 0.05},
                 ["x1", "x2", "ballast"])
     opt = optimize.maximise(s, "ballast")
     assert opt.coded == {"x1": 1.0, "x2": 0.0} and opt.inactive == ("x2",)
-    assert opt.natural(ranges) == pytest.approx({"x1": 10.0, "x2": 20.0})
+    assert {f: factors[f].display(factors[f].natural(c)) for f, c in opt.coded.items()} == \
+        pytest.approx({"x1": 10.0, "x2": 20.0})
     rows = optimize.noise_table(s, {"baseline": {}, "optimum": opt}, "ballast")
     # baseline: 7 -+ 0.5; optimum: 7.1 -+ 0.55 (hand computation)
     assert rows[0]["per_noise"] == pytest.approx({"ballast=-1": 7.5, "ballast=1": 6.5})
@@ -126,14 +129,14 @@ PLANT = {"Intercept": 7.0, "ballast": -0.5, "x1": 0.2, "x2": -0.15, "x3:ballast"
          "x3": 0.0, "x1:x2": -0.08}
 
 
-def write_results(path, bad=None):
+def write_results(path, bad=None, display=("x1_N_per_mm", "x2_N_per_mm")):
     """A results CSV of the crossed 2^(5-1)_V x ballast design with a planted response."""
     names = [f"x{i}" for i in range(1, 6)]
     d = doe.cross(doe.fractional_factorial(names, n_center=2), "ballast")
     y = rsm.model_matrix(d.coded, d.names, list(PLANT)) @ np.array(list(PLANT.values()))
     y = y + np.random.default_rng(11).normal(0, 0.02, d.n_runs)
     header = ["run", "status"] + [f"coded_{n}" for n in d.names] + \
-        ["natural_x1", "natural_x2", "f_optimisation", "ride_score"]
+        list(display) + ["f_optimisation", "ride_score"]
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)
@@ -176,8 +179,16 @@ def test_cli_optimise(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["noise"] == ["ballast"] and out["robust"] == "mean"
     assert out["coded"]["x1"] == 1.0 and out["coded"]["x2"] == -1.0  # planted signs
-    assert out["natural"]["x1"] == pytest.approx(10.0) and out["natural"]["x2"] == \
-        pytest.approx(18.0)  # natural_x1 = 5 + 5 c, natural_x2 = 20 + 2 c
+    # display values planted as x1 = 5 + 5 c, x2 = 20 + 2 c (N/mm): at the optimum +1, -1
+    assert out["display"]["x1"] == pytest.approx(10.0) and out["display"]["x2"] == pytest.approx(18.0)
+    assert out["units"] == {"x1": "N/mm", "x2": "N/mm"}
+    assert out["ranges"] == {"x1": pytest.approx([0.0, 10.0]), "x2": pytest.approx([18.0, 22.0])}
+    # a results file of format 1 (natural_<factor> columns, no unit recorded) is read too
+    legacy = tmp_path / "legacy.csv"
+    write_results(legacy, display=("natural_x1", "natural_x2"))
+    assert main(["optimise", str(legacy), "--json"]) == 0
+    old = json.loads(capsys.readouterr().out)
+    assert old["display"] == out["display"] and old["units"] == {"x1": "", "x2": ""}
     assert set(out["per_noise"]) == {"ballast=-1", "ballast=1"}
     assert out["gain"] == pytest.approx(out["objective"] - out["baseline"]["objective"])
     assert out["baseline"]["objective"] == pytest.approx(7.0, abs=0.02)

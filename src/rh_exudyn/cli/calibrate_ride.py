@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 from rh_exudyn.study.calibrate import calibrate
@@ -26,6 +27,20 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def check_cells(path: str) -> None:
+    """Refuse a ratings row with more cells than the header (one line naming the row)."""
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            rows = csv.reader(fh)
+            head = next(rows, [])
+            for n, row in enumerate(rows, start=2):
+                if len(row) > len(head):
+                    raise SpecError(f"row {n} has {len(row)} cells; expected at most {len(head)}, as in the "
+                                    "header", path)
+    except (OSError, UnicodeDecodeError, csv.Error):
+        return  # the reader reports these with its own message
+
+
 def run(args) -> int:
     if not 0 < args.alpha < 1:
         raise SpecError(f"expected 0 < alpha < 1, got {args.alpha:g}", key="--alpha")
@@ -36,12 +51,20 @@ def run(args) -> int:
         if not feats:
             raise SpecError(f"expected METRIC=F1,F2, got {item!r}", key="--features")
         overrides[metric.strip()] = [f.strip() for f in feats.split(",") if f.strip()]
+    check_cells(args.ratings)
     grading, fits = calibrate(args.ratings, base, features=overrides, alpha=args.alpha)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
-    write_grading(grading, tmp, header=f"Ride grading calibrated by rh-exudyn calibrate-ride from {args.ratings}")
-    load_grading(tmp)  # what we wrote must read back
+    try:
+        write_grading(grading, tmp, header=f"Ride grading calibrated by rh-exudyn calibrate-ride from {args.ratings}")
+        load_grading(tmp)  # what we wrote must read back
+    except SpecError as exc:  # name the file the user asked for, not the temporary one
+        tmp.unlink(missing_ok=True)
+        raise SpecError(f"the calibrated grading does not read back: {exc.detail}", str(out), exc.key) from None
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     tmp.replace(out)
     if args.json:
         print(dumps({f.metric: {"offset": f.offset, "weights": f.weights, "conf_int": f.conf_int,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 
+from rh_exudyn.study.doe import DEFAULT_RESOLUTION, _roman, full_factorial_note
 from rh_exudyn.study.pipeline import crossed_design, design_record, inner_design, load_study
 from rh_exudyn.cli._common import dumps
 
@@ -25,6 +26,14 @@ def run(args) -> int:
     design = crossed_design(study)
     rec = design_record(design)
     rec["inner"] = {k: v for k, v in design_record(inner).items() if k not in ("runs", "std_order")}
+    requested = study.resolution if study.design_type == "fractional_factorial" else None
+    if requested is None and study.design_type == "fractional_factorial" and study.generators is None:
+        requested = DEFAULT_RESOLUTION
+    note = full_factorial_note(inner, requested) if inner.kind == "full_factorial" or not inner.generators else None
+    # a full factorial has no defining relation: its resolution is not a number
+    rec["inner"]["resolution"] = None if note else inner.resolution
+    rec["inner"]["requested_resolution"] = requested
+    rec["inner"]["resolution_note"] = note
     if args.out:
         with open(args.out, "w", newline="") as fh:
             w = csv.writer(fh)
@@ -39,7 +48,12 @@ def run(args) -> int:
     if inner.generators:
         print("generators:       " + ", ".join(f"{g} = {w}" for g, w in inner.generators_named.items()))
         print("defining relation: I = " + " = ".join(inner.word_names(w) for w in inner.defining_relation))
-    print(f"resolution:       {inner.resolution} (verified from the design matrix)")
+    if note:
+        print(f"resolution:       none: {note}")
+    else:
+        asked = f"; {_roman(requested)} asked" if requested and requested != inner.resolution else ""
+        print(f"resolution:       {_roman(inner.resolution)} (shortest word of the defining relation, verified "
+              f"from the design matrix{asked})")
     chains = {k: v for k, v in inner.aliases.items() if v}
     if chains:
         print("alias chains (up to two-factor interactions):")

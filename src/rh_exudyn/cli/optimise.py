@@ -2,10 +2,11 @@
 
 The surface is fitted exactly as ``rh-exudyn rsm`` does; the robust objective over the
 noise factor (default ``ballast`` when it is a factor) is maximised in the coded box
-[-1, 1]^k (paper eq. 14).  Reported: the coded optimum (and its natural values when the
-CSV has ``natural_<factor>`` columns; low/high are the natural values at coded -1/+1),
-the prediction at each noise level, the baseline (all controlled factors at coded 0)
-and the gain.
+[-1, 1]^k (paper eq. 14).  Reported: the coded optimum (and its display values, in the
+unit of each ``<factor>_<unit>`` column, converted by the factor the table rebuilt from
+that column), the prediction at each noise level, the baseline (all controlled factors
+at coded 0) and the gain.  ``--confirm`` simulates the study the manifest beside the
+CSV names, after checking that none of its input files changed since the batch.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ import numpy as np
 from rh_exudyn.study.doe import NOISE_FACTOR
 from rh_exudyn.errors import SpecError
 from rh_exudyn.cli._common import dumps
-from rh_exudyn.cli.rsm import add_fit_arguments, fit, format_surface, read_results, rows_line, surface_json
+from rh_exudyn.cli.rsm import add_fit_arguments, fit, format_surface, rows_line, surface_json
+from rh_exudyn.study import results
 
 ROBUST = ("mean", "worst", "mean-kstd")
 
@@ -53,20 +55,34 @@ def register(subparsers) -> None:
 
 def confirmation(results_path: Path, coded: dict, response: str) -> dict:
     """Confirmation runs of a doe results file: baseline and ``coded`` simulated at every
-    noise level of the study named in the batch's manifest."""
-    import json
+    noise level of the study named in the batch's manifest.
 
+    Refused (SpecError naming the manifest and the key) when the manifest is missing or
+    not JSON, names no study, or when any input file of that study (study, vehicle,
+    targets, grading, events) no longer has the hash the batch recorded: the surface
+    was fitted to another car.
+    """
+    from rh_exudyn.study.batch import input_hashes
     from rh_exudyn.study.pipeline import confirm, load_context, load_study
 
-    man = results_path.parent / "manifest.json"
-    if not man.is_file():
-        raise SpecError("--confirm needs the batch's manifest.json beside the results file", file=str(man))
-    try:
-        study_path = json.loads(man.read_text())["inputs"]["study"]["path"]
-    except (ValueError, KeyError, TypeError):
-        raise SpecError("expected inputs.study.path (the study file) in the manifest", file=str(man),
-                        key="inputs.study.path") from None
-    sctx = load_context(load_study(study_path))
+    man = results_path.parent / results.MANIFEST_FILE
+    old = results.read_manifest(man, "--confirm")
+    entry = (old.get("inputs") or {}).get("study") if isinstance(old.get("inputs"), dict) else None
+    study_path = entry.get("path") if isinstance(entry, dict) else None
+    if not isinstance(study_path, str):
+        raise SpecError("expected the study file's path; --confirm is refused", file=str(man),
+                        key="inputs.study.path")
+    if not Path(study_path).is_file():
+        raise SpecError(f"the study file {study_path!r} the batch ran is gone; --confirm is refused",
+                        file=str(man), key="inputs.study.path")
+    study = load_study(study_path)
+    now = {role: v["sha256"] for role, v in input_hashes(study.inputs()).items()}
+    changed = results.changed_inputs(old, now, str(man))
+    if changed:
+        raise SpecError(f"input file(s) {changed} changed since the batch ran; the surface was fitted to "
+                        "another study, so --confirm is refused (run the batch again)", file=str(man),
+                        key=f"inputs.{changed[0]}.sha256")
+    sctx = load_context(study)
     if response != sctx.study.response:
         sctx.study = dataclasses.replace(sctx.study, response=response)
     base, opt = confirm(sctx, {}), confirm(sctx, coded)
@@ -79,7 +95,9 @@ def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
     from rh_exudyn.study.optimize import format_table6, predict, maximise, noise_table
 
-    table = read_results(Path(args.file), args.response, args.factors)
+    if args.seed < 0:
+        raise SpecError(f"expected an integer >= 0, found {args.seed}", key="--seed")
+    table = results.read_table(Path(args.file), args.response, args.factors)
     surface = fit(table, args.alpha)
     if args.noise is None:
         noise = (NOISE_FACTOR,) if NOISE_FACTOR in table.factors else ()
@@ -97,7 +115,8 @@ def run(args) -> int:
     base = predict(surface, {}, noise, robust=args.robust, k=args.k)
     controlled = [f for f in surface.factors if f not in noise]
     ranges = {f: r for f, r in table.ranges.items() if f in controlled}
-    natural = opt.natural(ranges) if ranges else {}
+    factors = {f: table.display[f] for f in controlled if f in table.display}
+    display = {f: factor.display(factor.natural(opt.coded[f])) for f, factor in factors.items()}
     gain = opt.objective - base.objective
     gain_percent = 100.0 * gain / abs(base.objective) if base.objective != 0 else None
     confirmed = confirmation(Path(args.file), opt.coded, table.response) if args.confirm else None
@@ -108,7 +127,8 @@ def run(args) -> int:
             "k": opt.k,
             "noise": list(noise),
             "coded": opt.coded,
-            "natural": {f: natural.get(f) for f in controlled},
+            "display": {f: display.get(f) for f in controlled},
+            "units": {f: factor.unit for f, factor in factors.items()},
             "ranges": {f: list(r) for f, r in ranges.items()},
             "objective": opt.objective,
             "per_noise": opt.per_noise,
@@ -129,9 +149,9 @@ def run(args) -> int:
     print(f"Optimum ({opt.robust}{f', k = {opt.k:g}' if opt.robust == 'mean-kstd' else ''} "
           f"over noise: {noise_text}; found at a {opt.source})")
     width = max(len("factor"), *(len(f) for f in controlled)) if controlled else 6
-    print(f"{'factor':<{width}}  {'coded':>8}  {'natural':>10}")
+    print(f"{'factor':<{width}}  {'coded':>8}  {'value':>10}  unit")
     for f in controlled:
-        nat = f"{natural[f]:>10.4g}" if f in natural else f"{'-':>10}"
+        nat = f"{display[f]:>10.4g}  {factors[f].unit or '-'}" if f in display else f"{'-':>10}"
         note = "  (in no term: held at 0)" if f in opt.inactive else ""
         print(f"{f:<{width}}  {opt.coded[f]:>+8.4f}  {nat}{note}")
     print()

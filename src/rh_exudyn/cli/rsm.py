@@ -1,9 +1,9 @@
 """``rh-exudyn rsm``: fit a response surface to a results CSV (paper Tables 4 and 5).
 
-Results-CSV convention (see ``docs/doe_rsm.md``): coded factor columns are named
-``coded_<factor>`` (the noise factor ``coded_ballast``), natural values
-``natural_<factor>``, an optional ``status`` column (rows not ``ok`` are excluded) and
-one column per response (default ``f_optimisation``).  ``--factors`` accepts plain
+Results-CSV columns (owned by :mod:`rh_exudyn.study.results`, see ``docs/doe_rsm.md``):
+coded factor columns ``coded_<factor>`` (the noise factor ``coded_ballast``), display
+values ``<factor>_<unit>``, an optional ``status`` column (rows not ``ok`` are excluded)
+and one column per response (default ``f_optimisation``).  ``--factors`` accepts plain
 column names of any CSV (a name ``x`` also finds the column ``coded_x``); names are
 reported without the ``coded_`` prefix.
 """
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rh_exudyn.study.doe import CODED_PREFIX, RESPONSE, STATUS_COLUMN
-from rh_exudyn.study.rsm import ResultsTable, fit, read_results
+from rh_exudyn.study.results import CODED_PREFIX, RESPONSE, STATUS, ResultsTable, read_table
+from rh_exudyn.study.rsm import fit
 from rh_exudyn.cli._common import dumps
 
 
@@ -48,7 +48,7 @@ def add_fit_arguments(parser) -> None:
 
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
-    table = read_results(Path(args.file), args.response, args.factors)
+    table = read_table(Path(args.file), args.response, args.factors)
     surface = fit(table, args.alpha)
     if args.json:
         print(dumps(surface_json(surface, table)))
@@ -95,7 +95,7 @@ def surface_json(surface, table: ResultsTable | None = None) -> dict:
 def rows_line(table: ResultsTable) -> str:
     """One line: file, rows used and excluded."""
     return (f"{table.file}: {table.y.size} of {table.n_total} rows used ({table.n_excluded} "
-            f"excluded: {STATUS_COLUMN} != ok), response {table.response}, factors "
+            f"excluded: {STATUS} != ok), response {table.response}, factors "
             f"{', '.join(table.factors)}")
 
 

@@ -1,30 +1,35 @@
 """Batch execution of a design: serial, a local process pool, or a Dask cluster.
 
 Each run (one design point at one noise level) is evaluated independently and its row is
-appended to ``results.csv`` as soon as it finishes: one ``write`` of one complete line
-on a file opened for appending, then ``fsync``, so a batch killed at any instant leaves
-only whole rows (a torn last line, if the OS ever leaves one, is dropped on resume).
-``--resume`` keeps the rows already written and runs only the missing run ids, so every
-finished run is in the file exactly once.  A failing run (bad factor combination,
-solver failure) is recorded with its status and reason and the batch goes on.
+appended to ``results.csv`` as soon as it finishes (the format and its guarantees belong
+to :mod:`rh_exudyn.study.results`).  A failing run (bad factor combination, solver
+failure) is recorded with its status and reason and the batch goes on; a batch in which
+every run failed raises :class:`~rh_exudyn.errors.SimulationError`.
 
-``manifest.json`` records the package, Exudyn and NumPy versions, seeds, SHA-256 hashes
-of every input file and the design; a resume refuses to continue if the inputs changed.
+The caller holds the folder's lock (:class:`~rh_exudyn.study.results.FolderLock`) for
+the whole batch.  ``resume`` continues exactly the same study or refuses: the manifest
+must exist, parse and record the same inputs (hashes), versions, columns and design, and
+``results.csv`` must read strictly (only a torn last line is cut off).
+
+Interrupts: SIGINT (KeyboardInterrupt), SIGTERM and a failed write stop the pool at
+once (pending runs cancelled, workers terminated) and keep every finished row; pool
+workers ignore SIGINT and die with their parent (``PR_SET_PDEATHSIG`` on Linux, a
+parent watchdog elsewhere), so a SIGKILLed batch leaves no orphaned workers.  A worker
+that dies (killed, out of memory) ends the batch with a SimulationError.
 """
 
 from __future__ import annotations
 
-import csv
-import hashlib
-import io as _io
-import json
-import math
+import dataclasses
 import os
 import platform
+import signal
 import sys
+import threading
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,21 +37,24 @@ import numpy as np
 
 from rh_exudyn import __version__
 from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.study import results as rf
+from rh_exudyn.study.results import STATUS_FAILED, STATUS_OK
 
-STATUS_OK = "ok"
-STATUS_FAILED = "failed"
 EXECUTORS = ("serial", "process", "dask")
 
 
 @dataclass(frozen=True)
 class Task:
-    """One run of a batch: a design row at one noise level."""
+    """One run of a batch: a design row at one noise level.
+
+    ``noise_level`` is the level's name (``"gvm"``), ``coded_noise`` its coded value.
+    """
 
     run_id: int
     std_order: int
     coded: tuple[float, ...]  # control factors, coded
-    noise_level: str  # e.g. the ballast name
-    noise_coded: float
+    noise_level: str
+    coded_noise: float
 
 
 @dataclass(frozen=True)
@@ -61,14 +69,6 @@ class Context:
     handling: str = "analytic"  # analytic | simulated (study key ``handling``)
 
 
-def columns(factor_names, noise_name: str, response_names) -> list[str]:
-    """Header of results.csv."""
-    return (["run_id", "std_order", noise_name]
-            + [f"coded_{n}" for n in factor_names] + [f"coded_{noise_name}"]
-            + [f"natural_{n}" for n in factor_names]
-            + list(response_names) + ["status", "error", "wall_time"])
-
-
 def run_task(ctx: Context, task: Task) -> dict:
     """Evaluate one task; never raises for a bad run (the row says why)."""
     from rh_exudyn.study.evaluate import evaluate_ballast
@@ -76,8 +76,7 @@ def run_task(ctx: Context, task: Task) -> dict:
 
     start = time.perf_counter()
     row = {"run_id": task.run_id, "std_order": task.std_order, "noise_level": task.noise_level,
-           "noise_coded": task.noise_coded, "coded": list(task.coded),
-           "natural": [f.display(f.natural(c)) for f, c in zip(ctx.factors, task.coded)]}
+           "coded_noise": task.coded_noise, "coded": list(task.coded)}
     try:
         vehicle = apply(ctx.vehicle, ctx.factors, task.coded)
         ev = evaluate_ballast(vehicle, task.noise_level, list(ctx.events), ctx.grading, ctx.targets,
@@ -96,8 +95,32 @@ def run_task(ctx: Context, task: Task) -> dict:
 _WORKER_CONTEXT: Context | None = None
 
 
-def _init_worker(ctx: Context) -> None:
+def _die_with_parent(parent: int) -> None:
+    """Make this worker exit when the batch process ``parent`` dies (even by SIGKILL)."""
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+            if os.getppid() != parent:  # the parent died before prctl took effect
+                os._exit(1)
+            return
+        except (OSError, AttributeError):  # pragma: no cover - no usable libc
+            pass
+
+    def watch():  # pragma: no cover - platforms without PR_SET_PDEATHSIG
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
+def _init_worker(ctx: Context, parent: int) -> None:
     global _WORKER_CONTEXT
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the batch process handles Ctrl-C for the pool
+    _die_with_parent(parent)
     _WORKER_CONTEXT = ctx
 
 
@@ -105,106 +128,53 @@ def _run_in_worker(task: Task) -> dict:
     return run_task(_WORKER_CONTEXT, task)
 
 
-class ResultsFile:
-    """Append-only results.csv with whole-line writes and crash-safe resume."""
+# ------------------------------------------------------------------------------ manifest
 
-    def __init__(self, path: Path, header: list[str], noise_name: str, factor_names, response_names):
-        self.path = Path(path)
-        self.header = header
-        self.noise_name = noise_name
-        self.factor_names = list(factor_names)
-        self.response_names = list(response_names)
 
-    def existing(self) -> dict[int, dict]:
-        """Rows already in the file, by run id; drops a torn last line and rewrites the file."""
-        if not self.path.exists():
-            return {}
-        text = self.path.read_text(encoding="utf-8")
-        lines = text.splitlines(keepends=True)
-        if not lines:
-            return {}
-        reader = csv.reader([lines[0]])
-        found = next(reader)
-        if found != self.header:
-            raise SpecError("results.csv was written for another study (its columns differ); "
-                            "use another --out folder or remove the file", str(self.path))
-        rows, good = {}, [lines[0]]
-        for line in lines[1:]:
-            if not line.endswith("\n"):
-                break  # torn last line from a kill: drop it
-            values = next(csv.reader([line]))
-            if len(values) != len(self.header):
-                break
-            rec = dict(zip(self.header, values))
-            rid = int(rec["run_id"])
-            if rid in rows:
-                continue
-            rows[rid] = rec
-            good.append(line)
-        if len(good) != len(lines):
-            tmp = self.path.with_name(self.path.name + ".tmp")
-            tmp.write_text("".join(good), encoding="utf-8")
-            os.replace(tmp, self.path)
-        return rows
+def _input_path(role: str, path: str) -> Path:
+    """The file behind an input role; a bare name is a bundled file."""
+    from rh_exudyn.files.bundled import locate
 
-    def start(self) -> None:
-        if not self.path.exists():
-            self._write(",".join(self.header) + "\n", mode="w")
+    kind = "scenario" if role.startswith("event:") else role
+    try:
+        return locate(path, kind)
+    except SpecError:
+        return Path(path)
 
-    def append(self, row: dict) -> None:
-        values = [row["run_id"], row["std_order"], row["noise_level"]]
-        values += [_fmt(c) for c in row["coded"]] + [_fmt(row["noise_coded"])]
-        values += [_fmt(v) for v in row["natural"]]
-        values += [_fmt(row["responses"].get(n, float("nan"))) for n in self.response_names]
-        values += [row["status"], row["error"].replace("\n", " "), _fmt(row["wall_time"])]
-        buf = _io.StringIO()
-        csv.writer(buf, lineterminator="\n").writerow(values)
-        self._write(buf.getvalue())
 
-    def _write(self, text: str, mode: str = "a") -> None:
-        flags = os.O_WRONLY | os.O_CREAT | (os.O_APPEND if mode == "a" else os.O_TRUNC)
-        fd = os.open(self.path, flags, 0o644)
+def input_hashes(inputs: dict[str, str]) -> dict[str, dict]:
+    """Role -> ``{"path", "sha256"}`` of every input file (bundled names resolved)."""
+    out = {}
+    for role, p in inputs.items():
+        path = _input_path(role, p)
         try:
-            data = text.encode("utf-8")
-            written = os.write(fd, data)
-            if written != len(data):  # pragma: no cover - regular files write whole buffers
-                os.write(fd, data[written:])
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+            out[role] = {"path": os.path.abspath(path), "sha256": rf.file_hash(path)}
+        except OSError as exc:
+            raise SpecError(f"cannot read the input file ({exc.strerror})", file=str(path), key=role) from None
+    return out
 
 
-def _fmt(v) -> str:
-    if isinstance(v, str):
-        return v
-    v = float(v)
-    return "nan" if not math.isfinite(v) else repr(v)
-
-
-def file_hash(path: str | Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 16), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def manifest(inputs: dict[str, str], design: dict, seeds: dict) -> dict:
-    """Provenance record of a batch."""
+def manifest(inputs: dict[str, str], design: dict, seeds: dict, layout: rf.Layout | None = None) -> dict:
+    """Provenance record of a batch (what a resume checks: see results.check_same_study)."""
     import scipy
 
     from rh_exudyn.sim.model import exudyn_version
 
-    return {
-        "package": "rh-exudyn", "version": __version__,
+    out = {
+        "package": "rh-exudyn", "version": __version__, "results_format": rf.RESULTS_FORMAT,
         "python": platform.python_version(), "platform": platform.platform(),
         "exudyn": exudyn_version(),
         "numpy": np.__version__, "scipy": scipy.__version__,
-        "inputs": {name: {"path": os.path.abspath(p), "sha256": file_hash(p)} for name, p in inputs.items()},
+        "inputs": input_hashes(inputs),
         "seeds": seeds, "design": design,
         "command": " ".join(sys.argv),
         "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
+    if layout is not None:
+        out["columns"] = layout.columns
+        out["factors"] = [dataclasses.asdict(f) for f in layout.factors]
+        out["noise"] = layout.noise_name
+    return out
 
 
 def _progress(total: int, quiet: bool):
@@ -217,72 +187,149 @@ def _progress(total: int, quiet: bool):
     return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
 
 
-def run_batch(ctx: Context, tasks: list[Task], out: Path, *, header_info: dict, executor: str = "process",
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM received: stop the batch like Ctrl-C."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def capped_workers(workers: int | None, n_tasks: int) -> int:
+    """Workers actually used: at most the tasks left and the cores (at least 1)."""
+    cores = os.cpu_count() or 1
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise SpecError(f"expected an integer >= 1, found {workers!r}", key="--workers")
+    return max(1, min(workers or cores, cores, n_tasks or 1))
+
+
+def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, executor: str = "process",
               workers: int | None = None, scheduler: str | None = None, resume: bool = False,
               quiet: bool = False, inputs: dict[str, str] | None = None, design_record: dict | None = None,
               seeds: dict | None = None) -> dict:
     """Run ``tasks`` and write ``out/results.csv`` and ``out/manifest.json``.
 
-    ``header_info`` = ``{"factor_names": [...], "noise_name": str, "response_names": [...]}``.
-    Returns a summary: runs, done now, skipped (resumed), failures, wall time.
+    The caller holds ``out``'s :class:`~rh_exudyn.study.results.FolderLock`.
+    Returns a summary: runs, run now, skipped (resumed), failures, workers, wall time.
+
+    Raises
+    ------
+    SpecError
+        Bad executor or workers; an existing results.csv without ``resume``; a resume
+        the folder cannot support (see module docstring); a bad ``--scheduler``.
+    SimulationError
+        Every run of the batch failed, or a pool worker died.
+    KeyboardInterrupt
+        SIGINT or SIGTERM; the finished rows are kept.
     """
     if executor not in EXECUTORS:
         raise SpecError(f"expected an executor in {list(EXECUTORS)}, got {executor!r}", key="--executor")
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    header = columns(header_info["factor_names"], header_info["noise_name"], header_info["response_names"])
-    results = ResultsFile(out / "results.csv", header, header_info["noise_name"], header_info["factor_names"],
-                          header_info["response_names"])
-    man_path = out / "manifest.json"
-    record = manifest(inputs or {}, design_record or {}, seeds or {})
-    if results.path.exists() and not resume:
+    results = out / rf.RESULTS_FILE
+    man_path = out / rf.MANIFEST_FILE
+    columns = layout.columns
+    record = manifest(inputs or {}, design_record or {}, seeds or {}, layout)
+    ids = [t.run_id for t in tasks]
+    if len(set(ids)) != len(ids):  # pragma: no cover - the pipeline numbers runs uniquely
+        raise SpecError("two runs of the batch have the same run id", key="run_id")
+    if results.exists() and not resume:
         raise SpecError("results.csv exists; pass --resume to continue this batch or choose another --out",
-                        str(results.path))
-    if resume and man_path.exists():
-        old = json.loads(man_path.read_text())
-        changed = [k for k, v in record["inputs"].items()
-                   if old.get("inputs", {}).get(k, {}).get("sha256") != v["sha256"]]
-        if changed:
-            raise SpecError(f"cannot resume: input file(s) {changed} changed since the batch started",
-                            str(man_path))
-    done = results.existing() if resume else {}
-    results.start()
-    tmp = man_path.with_name(man_path.name + ".tmp")
-    tmp.write_text(json.dumps(record, indent=2, default=str) + "\n")
-    os.replace(tmp, man_path)
+                        str(results))
+    done: dict[int, dict] = {}
+    if resume:
+        old = rf.read_manifest(man_path, "resuming")
+        rf.check_same_study(old, record, str(man_path))
+        record["created"] = old.get("created", record["created"])
+        record["resumed"] = list(old.get("resumed", [])) + [time.strftime("%Y-%m-%dT%H:%M:%S%z")]
+        if results.exists():
+            fin = rf.read_finished(results, columns, ids)
+            if fin.torn:
+                os.truncate(results, fin.good_bytes)
+            done = fin.rows
+    if not results.exists():
+        rf.append_line(results, ",".join(columns) + "\n", create=True)
+    rf.write_json(man_path, record)
 
     todo = [t for t in tasks if t.run_id not in done]
-    failures = sum(1 for r in done.values() if r["status"] != STATUS_OK)
+    failures = sum(1 for r in done.values() if r[rf.STATUS] != STATUS_OK)
+    first_error = next((r[rf.ERROR] for r in done.values() if r[rf.STATUS] != STATUS_OK), "")
+    n_workers = capped_workers(workers, len(todo))
     bar = _progress(len(tasks), quiet)
     if bar is not None:
         bar.update(len(done))
     start = time.perf_counter()
-    new_failures = 0
+    new = {"rows": 0, "failures": 0}
 
     def record_row(row):
-        nonlocal new_failures
-        results.append(row)
+        nonlocal first_error
+        rf.append_line(results, layout.line(row))
+        new["rows"] += 1
         if row["status"] != STATUS_OK:
-            new_failures += 1
+            new["failures"] += 1
+            first_error = first_error or row["error"]
         if bar is not None:
             bar.update(1)
-            bar.set_postfix(failures=failures + new_failures)
+            bar.set_postfix(failures=failures + new["failures"])
 
-    workers = workers or os.cpu_count() or 1
-    if executor == "serial" or (executor == "process" and workers == 1):
-        for task in todo:
-            record_row(run_task(ctx, task))
-    elif executor == "process":
-        with ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(ctx,)) as pool:
-            futures = [pool.submit(_run_in_worker, t) for t in todo]
-            for fut in as_completed(futures):
-                record_row(fut.result())
-    else:
-        _run_dask(ctx, todo, record_row, workers, scheduler)
-    if bar is not None:
-        bar.close()
-    return {"runs": len(tasks), "run_now": len(todo), "skipped": len(done), "failures": failures + new_failures,
-            "wall_time": time.perf_counter() - start, "results": str(results.path), "manifest": str(man_path)}
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None
+    try:
+        if executor == "serial" or (executor == "process" and n_workers == 1):
+            for task in todo:
+                record_row(run_task(ctx, task))
+        elif executor == "process":
+            _run_pool(ctx, todo, record_row, n_workers)
+        else:
+            _run_dask(ctx, todo, record_row, n_workers, scheduler)
+    except BaseException as exc:
+        if isinstance(exc, (KeyboardInterrupt, OSError)):
+            kept = len(done) + new["rows"]
+            print(f"batch stopped: {kept} of {len(tasks)} runs are in {results}; continue with --resume",
+                  file=sys.stderr)
+        raise
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
+        if bar is not None:
+            bar.close()
+    n_failed = failures + new["failures"]
+    if tasks and n_failed == len(tasks):
+        raise SimulationError(f"every run of the batch failed ({n_failed} of {len(tasks)}; rows in {results}); "
+                              f"the first: {first_error}")
+    return {"runs": len(tasks), "run_now": len(todo), "skipped": len(done), "failures": n_failed,
+            "workers": n_workers, "wall_time": time.perf_counter() - start, "results": str(results),
+            "manifest": str(man_path)}
+
+
+def _run_pool(ctx, todo, record_row, workers):
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(ctx, os.getpid()))
+    try:
+        futures = [pool.submit(_run_in_worker, t) for t in todo]
+        for fut in as_completed(futures):
+            record_row(fut.result())
+    except BrokenProcessPool:
+        _stop_pool(pool)
+        raise SimulationError("a pool worker process died (killed, or out of memory); every finished run is "
+                              "in results.csv: continue with --resume") from None
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel the pending runs and terminate the workers now (their current runs are lost)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(timeout=5)
+        if p.is_alive():  # pragma: no cover - a worker ignoring SIGTERM
+            p.kill()
+            p.join(timeout=5)
 
 
 def _run_dask(ctx, todo, record_row, workers, scheduler):
@@ -293,16 +340,29 @@ def _run_dask(ctx, todo, record_row, workers, scheduler):
                         key="--executor") from None
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, ValueError, TypeError, TimeoutError) as exc:
+            reason = " ".join(str(exc).split())[:200] or type(exc).__name__
+            raise SpecError(f"cannot connect to the dask scheduler {scheduler[:100]!r}: {reason}",
+                            key="--scheduler") from None
     else:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
+    futures = []
     try:
         ctx_future = client.scatter(ctx, broadcast=True)
         futures = [client.submit(run_task, ctx_future, t, pure=False) for t in todo]
         for fut in dask_completed(futures):
-            record_row(fut.result())
+            try:
+                row = fut.result()
+            except Exception as exc:  # KilledWorker and the like: the task never finished
+                raise SimulationError(f"a dask worker failed ({type(exc).__name__}); every finished run is in "
+                                      "results.csv: continue with --resume") from None
+            record_row(row)
     finally:
+        if futures:
+            client.cancel(futures)
         client.close()
         if cluster is not None:
             cluster.close()

@@ -20,11 +20,7 @@ defining relation are written with these letters (``{"G": "ABCD"}``, ``"ABCDG"``
 effect names in alias chains use factor names joined with ``":"`` (``"x1:x2"``), the
 same names as the response-surface terms of :mod:`rh_exudyn.study.rsm`.
 
-Results-CSV column convention (read by ``rh-exudyn rsm`` / ``optimise``): one row per
-run; ``coded_<factor>`` the coded level of each factor (``coded_ballast`` for the noise
-factor), ``natural_<factor>`` optionally the natural value, ``status`` (``ok`` or an
-error word; rows not ``ok`` are excluded) and one column per response, the objective
-being ``f_optimisation``.  :func:`records` writes the design part of such rows.
+The results-CSV columns of a batch belong to :mod:`rh_exudyn.study.results`.
 """
 
 from __future__ import annotations
@@ -41,18 +37,13 @@ from rh_exudyn.errors import SpecError
 
 #: Letters of factors 0, 1, 2, ... (``I`` is skipped: it denotes the identity).
 LETTERS = "ABCDEFGHJKLMNOPQRSTUVWXYZ"
-#: Prefix of coded factor columns in a results CSV (``coded_<factor>``).
-CODED_PREFIX = "coded_"
-#: Prefix of natural-unit factor columns in a results CSV (``natural_<factor>``).
-NATURAL_PREFIX = "natural_"
 #: Name of the noise factor of the study (two levels: kerb + 2 front passengers, GVM).
 NOISE_FACTOR = "ballast"
-#: Default response column: the concurrent ride and handling objective (0-10).
-RESPONSE = "f_optimisation"
-#: Run-status column; rows whose status is not ``ok`` are excluded from fits.
-STATUS_COLUMN = "status"
 #: Default resolution when neither generators nor a resolution are given.
 DEFAULT_RESOLUTION = 5
+#: Largest design built (runs, centre points included; after crossing with the noise
+#: factor): 2^16 runs is already about three hours of the paper's study on 2 cores.
+MAX_RUNS = 2 ** 16
 
 # Minimum-aberration generators of regular 2^(k-p) designs, keyed by (k, p), with the
 # resolution the table states.  Source: Montgomery, D. C. (2012) Design and Analysis of
@@ -228,11 +219,16 @@ def fractional_factorial(
         raise SpecError(f"The 'resolution' of a fractional factorial must be an int >= 3. "
                         f"Got {resolution!r} instead.", key="resolution")
     n_center = _check_count(n_center, "n_center")
+    if n_center > MAX_RUNS:
+        _check_size(n_center, f"{n_center} centre points", "n_center")
     if generators is None:
         wanted = DEFAULT_RESOLUTION if resolution is None else int(resolution)
         gens = _default_generators(k, wanted)
     else:
         gens = _parse_generators(generators, names)
+    n_base = k - len(gens)
+    _check_size(2 ** n_base + n_center, f"2^{n_base}" + (f" + {n_center} centre points" if n_center else ""),
+                "n_center" if 2 ** n_base <= MAX_RUNS else "names")
     coded = _build_factorial(k, gens)
     analysis = analyse(coded, names)
     # never trust a construction: each generated column must be its declared product
@@ -296,6 +292,7 @@ def face_centred_composite(
                         "composite design with the noise factor instead.", key="base")
     n_center = _check_count(n_center, "n_center")
     k = len(names)
+    _check_size(base.n_runs + 2 * k + n_center, "a face-centred composite", "n_center")
     order = np.argsort(base.std_order, kind="stable")
     rows = base.coded[order]
     factorial = rows[np.all(np.abs(rows) == 1.0, axis=1)]
@@ -343,6 +340,7 @@ def cross(design: Design, noise_name: str = NOISE_FACTOR,
         raise SpecError(f"The noise 'levels' must be at least 2 distinct finite numbers. "
                         f"Got {levels.tolist()} instead.", key="levels")
     n = design.n_runs
+    _check_size(n * levels.size, f"{n} runs x {levels.size} noise levels", "levels")
     blocks, std = [], []
     for i, level in enumerate(levels):
         blocks.append(np.column_stack([design.coded, np.full(n, level)]))
@@ -588,6 +586,28 @@ def _check_count(value, key) -> int:
     return int(value)
 
 
+def _check_size(n_runs: int, what: str, key: str) -> None:
+    """Refuse a design of more than MAX_RUNS runs, naming its size."""
+    if n_runs > MAX_RUNS:
+        raise SpecError(f"the design would have {n_runs} runs ({what}); expected at most {MAX_RUNS} "
+                        f"(2^{MAX_RUNS.bit_length() - 1})", key=key)
+
+
+def full_factorial_note(design: Design, requested: int | None) -> str | None:
+    """Why a fractional request gave a full factorial, or ``None`` if it did not.
+
+    A full factorial has no defining relation: every effect is estimable, and the
+    ``resolution`` attribute (``k + 1``) is only a convention.
+    """
+    if design.generators:
+        return None
+    k = design.n_factors
+    if requested is None:
+        return f"a full factorial of {k} factors has no defining relation: every effect is estimable"
+    return (f"no fraction of {k} factors reaches resolution {_roman(requested)}, so the full factorial "
+            f"({2 ** k} runs) is used: it has no defining relation and every effect is estimable")
+
+
 def _index(names, name, key) -> int:
     try:
         return list(names).index(name)
@@ -727,9 +747,6 @@ def _build_factorial(k: int, gens: dict[str, str]) -> np.ndarray:
 
     generated = {LETTERS.index(g) for g in gens}
     base = [j for j in range(k) if j not in generated]
-    if len(base) > 20:
-        raise SpecError(f"A design with {len(base)} base factors ({2 ** len(base)} runs) is "
-                        "too large.", key="generators")
     # pydoe wants its main factors to be the letters a, b, c, ... in order
     plet = {j: "abcdefghijklmnopqrstuvwxyz"[i] for i, j in enumerate(base)}
     tokens = []

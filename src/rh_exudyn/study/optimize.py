@@ -85,47 +85,6 @@ class Optimum:
     n_local: int
     inactive: tuple[str, ...] = ()
 
-    def natural(self, ranges: Mapping[str, tuple[float, float]]) -> dict[str, float]:
-        """Natural values of the optimum for the factors in ``ranges`` (low, high)."""
-        return coded_to_natural({f: v for f, v in self.coded.items() if f in ranges}, ranges)
-
-
-# ---------------------------------------------------------------------- conversions
-
-
-def coded_to_natural(coded: Mapping[str, float], ranges: Mapping[str, tuple[float, float]]
-                     ) -> dict[str, float]:
-    """``natural = low + (coded + 1) / 2 * (high - low)`` for each factor.
-
-    Parameters
-    ----------
-    coded : dict
-        Factor -> coded value (-1 at ``low``, +1 at ``high``).
-    ranges : dict
-        Factor -> (low, high) natural values (any unit; the result is in that unit).
-    """
-    out = {}
-    for f, c in coded.items():
-        if f not in ranges:
-            raise SpecError(f"no (low, high) range for factor {f!r}.", key=f)
-        lo, hi = (float(v) for v in ranges[f])
-        out[f] = lo + (float(c) + 1.0) / 2.0 * (hi - lo)
-    return out
-
-
-def natural_to_coded(natural: Mapping[str, float], ranges: Mapping[str, tuple[float, float]]
-                     ) -> dict[str, float]:
-    """Inverse of :func:`coded_to_natural`: ``coded = 2 (v - low) / (high - low) - 1``."""
-    out = {}
-    for f, v in natural.items():
-        if f not in ranges:
-            raise SpecError(f"no (low, high) range for factor {f!r}.", key=f)
-        lo, hi = (float(u) for u in ranges[f])
-        if hi == lo:
-            raise SpecError(f"range of factor {f!r} is empty (low == high == {lo}).", key=f)
-        out[f] = 2.0 * (float(v) - lo) / (hi - lo) - 1.0
-    return out
-
 
 # --------------------------------------------------------------------------- problem
 
@@ -275,7 +234,14 @@ def maximise(
     Returns
     -------
     Optimum
+
+    Notes
+    -----
+    Display or natural values of the optimum come from the study's factors
+    (``factor.display(factor.natural(opt.coded[name]))``), never from here.
     """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise SpecError(f"The 'seed' parameter must be an int >= 0. Got {seed!r} instead.", key="seed")
     prob = _Problem(surface, noise, levels, robust, k, fixed)
     if isinstance(n_starts, bool) or not isinstance(n_starts, (int, np.integer)) or n_starts < 0:
         raise SpecError(f"The 'n_starts' parameter must be an int >= 0. Got {n_starts!r} "

@@ -17,7 +17,8 @@ import time
 
 from rh_exudyn.study import doe
 from rh_exudyn.metrics import ride
-from rh_exudyn.study.batch import Context, Task, columns, run_batch
+from rh_exudyn.study import results
+from rh_exudyn.study.batch import Context, Task, capped_workers, run_batch
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files import study as files_study
 from rh_exudyn.files.spec import Study
@@ -26,7 +27,7 @@ from rh_exudyn.study.factors import Factor, apply, check_parameter  # noqa: F401
 from rh_exudyn.files.io import load_scenario, load_vehicle
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.optimize import direct_search, maximise, noise_table
-from rh_exudyn.study.rsm import fit, read_results
+from rh_exudyn.study.rsm import fit
 from rh_exudyn.metrics.scoring import load_targets
 
 STUDY_SCHEMA = files_study.SCHEMA_ID
@@ -48,9 +49,9 @@ def load_study(path: str | os.PathLike) -> Study:
         raise SpecError(f"expected a response among the results columns ({', '.join(responses)}), got "
                         f"{study.response!r}", study.path, "response")
     factor_names = [f.name for f in study.factors]
-    header = columns(factor_names, study.noise_name, responses)
+    header = results.header(study.factors, study.noise_name, responses)
     for i, name in enumerate(factor_names):
-        if name in header:  # its own columns are coded_<name> and natural_<name>
+        if name in header:  # its own columns are coded_<name> and <name>_<unit>
             raise SpecError(f"a factor name must not be a results column name, got {name!r}", study.path,
                             f"factors[{i}].name")
     if header.count(study.noise_name) > 1:
@@ -67,20 +68,35 @@ def load_study(path: str | os.PathLike) -> Study:
     return study
 
 
+#: library argument of rh_exudyn.study.doe -> the study-file key it comes from
+_DESIGN_KEYS = {"n_center": "design.center_points", "names": "factors", "generators": "design.generators",
+                "resolution": "design.resolution", "levels": "noise.levels"}
+
+
 def inner_design(study: Study) -> doe.Design:
-    """The control-factor design of the study (coded, checked)."""
+    """The control-factor design of the study (coded, checked); errors name the study file's key."""
     names = [f.name for f in study.factors]
-    if study.design_type == "full_factorial":
-        return doe.full_factorial(names, n_center=study.center_points)
-    if study.design_type == "face_centred_composite":
-        return doe.face_centred_composite(names, n_center=max(1, study.center_points))
-    return doe.fractional_factorial(names, generators=study.generators, resolution=study.resolution,
-                                    n_center=study.center_points)
+    try:
+        if study.design_type == "full_factorial":
+            return doe.full_factorial(names, n_center=study.center_points)
+        if study.design_type == "face_centred_composite":
+            return doe.face_centred_composite(names, n_center=max(1, study.center_points))
+        return doe.fractional_factorial(names, generators=study.generators, resolution=study.resolution,
+                                        n_center=study.center_points)
+    except SpecError as exc:
+        if exc.file:
+            raise
+        raise SpecError(exc.detail, study.path, _DESIGN_KEYS.get(exc.key, "design")) from None
 
 
 def crossed_design(study: Study) -> doe.Design:
     """Inner design crossed with the noise factor, run order randomised by the seed."""
-    crossed = doe.cross(inner_design(study), study.noise_name)
+    try:
+        crossed = doe.cross(inner_design(study), study.noise_name)
+    except SpecError as exc:
+        if exc.file:
+            raise
+        raise SpecError(exc.detail, study.path, _DESIGN_KEYS.get(exc.key, "design")) from None
     return doe.randomise(crossed, study.seed) if study.seed else crossed
 
 
@@ -133,10 +149,10 @@ def tasks_for(study: Study, coded_rows, std_orders) -> list[Task]:
     k = len(study.factors)
     out = []
     for so, row in zip(std_orders, coded_rows):
-        noise_coded = float(row[k])
-        level = study.noise_levels[0] if noise_coded < 0 else study.noise_levels[1]
+        coded_noise = float(row[k])
+        level = study.noise_levels[0] if coded_noise < 0 else study.noise_levels[1]
         out.append(Task(run_id=int(so), std_order=int(so), coded=tuple(float(v) for v in row[:k]),
-                        noise_level=level, noise_coded=noise_coded))
+                        noise_level=level, coded_noise=coded_noise))
     return out
 
 
@@ -155,24 +171,59 @@ def _batch_context(sctx: StudyContext) -> Context:
                    grading=sctx.grading, targets=sctx.targets, handling=sctx.study.handling)
 
 
+def recorded_augmentation(out, study: Study) -> np.ndarray | None:
+    """The augmented runs (coded, crossed) a folder's manifest records, if any.
+
+    A resume reruns exactly what the interrupted batch had started, so a study stopped
+    during its axial augmentation finishes the augmentation.
+    """
+    path = Path(out) / results.MANIFEST_FILE
+    if not path.is_file():
+        return None
+    old = results.read_manifest(path, "resuming")
+    rows = (old.get("design") or {}).get("augmented_runs")
+    if rows is None:
+        return None
+    width = len(study.factors) + 1
+    try:
+        arr = np.asarray(rows, dtype=float)
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None or arr.ndim != 2 or arr.shape[1] != width or not np.all(np.isfinite(arr)):
+        raise SpecError(f"expected a list of runs of {width} coded levels", str(path), "design.augmented_runs")
+    return arr
+
+
 def execute(study: Study, out, *, workers=None, executor="process", scheduler=None, resume=False, quiet=False,
-            extra_rows=None, sctx: StudyContext | None = None):
-    """Run the study's batch (plus ``extra_rows``, coded, crossed); returns (context, design, summary)."""
-    if workers is not None and workers < 1:
-        raise SpecError(f"expected --workers >= 1, got {workers}", key="--workers")
+            extra_rows=None, sctx: StudyContext | None = None, locked: bool = False):
+    """Run the study's batch (plus ``extra_rows``, coded, crossed); returns (context, design, summary).
+
+    The folder is locked for the batch unless the caller holds its lock (``locked``).
+    On ``resume`` the augmented runs the manifest records are run too.
+    """
+    if not locked:
+        with results.FolderLock(out):
+            return execute(study, out, workers=workers, executor=executor, scheduler=scheduler, resume=resume,
+                           quiet=quiet, extra_rows=extra_rows, sctx=sctx, locked=True)
+    capped_workers(workers, 1)  # refuse a bad --workers before loading anything
     sctx = sctx or load_context(study)
     design = crossed_design(study)
     tasks = tasks_for(study, design.coded, design.std_order)
     record = design_record(design)
+    record["noise_levels"] = {"-1": study.noise_levels[0], "+1": study.noise_levels[1]}
+    if extra_rows is None and resume:
+        extra_rows = recorded_augmentation(out, study)
     if extra_rows is not None and len(extra_rows):
         first = int(np.max(design.std_order)) + 1
         tasks += tasks_for(study, extra_rows, range(first, first + len(extra_rows)))
         record["augmented_runs"] = np.asarray(extra_rows).tolist()
-    info = {"factor_names": [f.name for f in study.factors], "noise_name": study.noise_name,
-            "response_names": response_names(sctx.targets)}
-    summary = run_batch(_batch_context(sctx), tasks, out, header_info=info, executor=executor, workers=workers,
+    layout = results.Layout(factors=study.factors, noise_name=study.noise_name,
+                            response_names=tuple(response_names(sctx.targets)))
+    summary = run_batch(_batch_context(sctx), tasks, out, layout=layout, executor=executor, workers=workers,
                         scheduler=scheduler, resume=resume, quiet=quiet, inputs=study.inputs(),
                         design_record=record, seeds={"design": study.seed})
+    summary["base_run_ids"] = [int(v) for v in design.std_order]
+    summary["augmented"] = extra_rows is not None and len(extra_rows) > 0
     return sctx, design, summary
 
 
@@ -214,26 +265,37 @@ def run_study(study: Study, out, *, workers=None, executor="process", scheduler=
     at every noise level, which makes the design a face-centred composite, and the
     surface is refitted with its pure quadratic terms (sequential experimentation,
     Myers and Montgomery): a bilinear surface cannot place an optimum when the response
-    curves.
+    curves.  The curvature test always uses the base design's runs only, so a resumed
+    study decides as the uninterrupted one did, and a resume finishes an augmentation
+    the manifest records.  The folder is locked for the whole study.
 
     With ``direct_evaluations > 0`` a bounded direct search on the simulation itself
     (mean of the response over the noise levels) starts from the surface's optimum and
     uses at most that many evaluations, each one run at every noise level.
     """
+    with results.FolderLock(out):
+        return _run_study(study, out, workers=workers, executor=executor, scheduler=scheduler, resume=resume,
+                          quiet=quiet, direct_evaluations=direct_evaluations)
+
+
+def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet, direct_evaluations
+               ) -> StudyResult:
     t0 = time.perf_counter()
     sctx, design, batch = execute(study, out, workers=workers, executor=executor, scheduler=scheduler,
-                                  resume=resume, quiet=quiet)
-    table = read_results(Path(out) / "results.csv", study.response)
+                                  resume=resume, quiet=quiet, locked=True)
+    path = Path(out) / results.RESULTS_FILE
+    table = results.read_table(path, study.response, run_ids=batch["base_run_ids"])
     surface = fit(table, study.alpha)
     first_curvature = surface.curvature
-    augmented = False
-    if (study.augment and study.design_type != "face_centred_composite" and first_curvature is not None
-            and first_curvature.significant):
+    augmented = batch["augmented"]  # a resumed study whose manifest records the augmentation
+    if (not augmented and study.augment and study.design_type != "face_centred_composite"
+            and first_curvature is not None and first_curvature.significant):
         _, design, batch = execute(study, out, workers=workers, executor=executor, scheduler=scheduler,
-                                   resume=True, quiet=quiet, extra_rows=axial_rows(study), sctx=sctx)
-        table = read_results(Path(out) / "results.csv", study.response)
-        surface = fit(table, study.alpha)
+                                   resume=True, quiet=quiet, extra_rows=axial_rows(study), sctx=sctx, locked=True)
         augmented = True
+    if augmented:
+        table = results.read_table(path, study.response)
+        surface = fit(table, study.alpha)
     t_batch = time.perf_counter() - t0
     noise = study.noise_name
     opt = maximise(surface, noise, robust=study.robust, k=study.k, seed=study.seed)

@@ -30,19 +30,19 @@ Model building (:func:`fit_surface`):
 
 from __future__ import annotations
 
-import csv
 import itertools
 import math
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
-from rh_exudyn.study.doe import CODED_PREFIX, NATURAL_PREFIX, RESPONSE, STATUS_COLUMN
 from rh_exudyn.errors import SpecError
+# the results table is read by its owner, study.results; re-exported for the callers of rsm
+from rh_exudyn.study.results import ResultsTable
+from rh_exudyn.study.results import read_table as read_results  # noqa: F401
 
 INTERCEPT = "Intercept"
 
@@ -730,158 +730,6 @@ def _fmt_p(p: float) -> str:
     if not math.isfinite(p):
         return "n/a"
     return "<1e-4" if p < 1e-4 else f"{p:.4f}"
-
-
-# ---------------------------------------------------------------------------- results files
-
-
-@dataclass(frozen=True)
-class ResultsTable:
-    """The columns of a results CSV needed for a fit.
-
-    Attributes
-    ----------
-    file : str
-        The CSV path.
-    factors : tuple of str
-        Factor names (column names without the ``coded_`` prefix).
-    columns : tuple of str
-        The coded columns read, same order.
-    response : str
-        Response column.
-    X : numpy.ndarray
-        Coded factor values, rows used x factors.
-    y : numpy.ndarray
-        Response values of the rows used.
-    n_total, n_excluded : int
-        Data rows in the file and rows excluded by ``status != ok``.
-    ranges : dict
-        Factor -> (low, high) natural values at coded -1 / +1, for factors with a
-        ``natural_<factor>`` column.
-    """
-
-    file: str
-    factors: tuple[str, ...]
-    columns: tuple[str, ...]
-    response: str
-    X: np.ndarray = field(repr=False)
-    y: np.ndarray = field(repr=False)
-    n_total: int
-    n_excluded: int
-    ranges: dict[str, tuple[float, float]]
-
-
-def read_results(path: Path, response: str = RESPONSE, factors: str | None = None
-                 ) -> ResultsTable:
-    """Read the factor and response columns of a results CSV.
-
-    Raises
-    ------
-    SpecError
-        Missing/unreadable file, missing or duplicate column, a non-numeric or
-        non-finite value (with its line), a short row, no usable rows, inconsistent
-        natural values; ``file`` is the path and ``key`` the column concerned.
-    """
-    file = str(path)
-    if not path.is_file():
-        raise SpecError("file not found" if not path.exists() else "not a file", file=file)
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as handle:
-            rows = list(csv.reader(handle))
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise SpecError(f"cannot read the file: {exc}", file=file) from None
-    if not rows or not any(c.strip() for c in rows[0]):
-        raise SpecError("file is empty; expected a header row", file=file)
-    header = [h.strip() for h in rows[0]]
-    listing = ", ".join(repr(h) for h in header)
-    body = [(i + 2, r) for i, r in enumerate(rows[1:]) if any(c.strip() for c in r)]
-
-    if factors:
-        wanted = [f.strip() for f in factors.split(",") if f.strip()]
-        columns = []
-        for f in wanted:
-            if f in header:
-                columns.append(f)
-            elif CODED_PREFIX + f in header:
-                columns.append(CODED_PREFIX + f)
-            else:
-                raise SpecError(f"no factor column {f!r} (nor {CODED_PREFIX + f!r}); the "
-                                f"columns are {listing}", file=file, key=f)
-    else:
-        columns = [h for h in header if h.startswith(CODED_PREFIX) and len(h) > len(CODED_PREFIX)]
-        if not columns:
-            raise SpecError(f"no coded factor columns ('{CODED_PREFIX}<factor>'); pass "
-                            f"--factors; the columns are {listing}", file=file, key="--factors")
-    names = [c[len(CODED_PREFIX):] if c.startswith(CODED_PREFIX) else c for c in columns]
-    if len(set(names)) != len(names):
-        raise SpecError(f"factor names {names} repeat", file=file, key="--factors")
-    if response not in header:
-        raise SpecError(f"no response column; the columns are {listing}", file=file,
-                        key=response)
-    if response in columns:
-        raise SpecError("the response is also listed as a factor", file=file, key=response)
-    for name in columns + [response]:
-        if header.count(name) > 1:
-            raise SpecError("column name appears more than once in the header", file=file,
-                            key=name)
-
-    n_total = len(body)
-    n_excluded = 0
-    if STATUS_COLUMN in header:
-        si = header.index(STATUS_COLUMN)
-        kept = []
-        for line, r in body:
-            status = r[si].strip().lower() if si < len(r) else ""
-            if status == "ok":
-                kept.append((line, r))
-        n_excluded = n_total - len(kept)
-        body = kept
-    if not body:
-        raise SpecError(f"no data rows to fit ({n_total} rows, {n_excluded} excluded by "
-                        f"{STATUS_COLUMN} != ok)", file=file)
-
-    def numeric(name: str) -> np.ndarray:
-        j = header.index(name)
-        out = np.empty(len(body))
-        for i, (line, r) in enumerate(body):
-            if j >= len(r):
-                raise SpecError(f"line {line} is short: no value in this column", file=file,
-                                key=name)
-            cell = r[j].strip()
-            try:
-                v = float(cell)
-            except ValueError:
-                raise SpecError(f"non-numeric value {cell!r} on line {line}; expected a "
-                                "number", file=file, key=name) from None
-            if not math.isfinite(v):
-                raise SpecError(f"non-finite value {cell!r} on line {line}; expected a finite "
-                                "number", file=file, key=name)
-            out[i] = v
-        return out
-
-    X = np.column_stack([numeric(c) for c in columns])
-    y = numeric(response)
-    ranges = {}
-    for j, (name, col) in enumerate(zip(names, columns)):
-        nat = NATURAL_PREFIX + name
-        if nat not in header:
-            continue
-        v = numeric(nat)
-        lo_rows, hi_rows = np.isclose(X[:, j], -1.0), np.isclose(X[:, j], 1.0)
-        if not lo_rows.any() or not hi_rows.any():
-            continue
-        lo, hi = v[lo_rows], v[hi_rows]
-        for vals, level in ((lo, -1), (hi, +1)):
-            if np.ptp(vals) > 1e-9 * max(1.0, float(np.max(np.abs(vals)))):
-                raise SpecError(f"natural values at coded {level:+d} differ (from "
-                                f"{vals.min():g} to {vals.max():g}); expected one value per "
-                                "level", file=file, key=nat)
-        ranges[name] = (float(lo[0]), float(hi[0]))
-    X.setflags(write=False)
-    y.setflags(write=False)
-    return ResultsTable(file=file, factors=tuple(names), columns=tuple(columns),
-                        response=response, X=X, y=y, n_total=n_total, n_excluded=n_excluded,
-                        ranges=ranges)
 
 
 def fit(table: ResultsTable, alpha: float):
