@@ -236,6 +236,24 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
         raise SpecError("results.csv exists; pass --resume to continue this batch or choose another --out",
                         str(results))
     done: dict[int, dict] = {}
+    n_workers = capped_workers(workers, len(tasks))
+    client = cluster = None
+    if executor == "dask":  # connect before any file is written: a bad --scheduler leaves nothing behind
+        client, cluster = _dask_client(scheduler, n_workers)
+    try:
+        return _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers, resume, quiet,
+                      client, cluster)
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers, resume, quiet, client,
+           cluster) -> dict:
+    columns = layout.columns
+    done: dict[int, dict] = {}
     if resume:
         old = rf.read_manifest(man_path, "resuming")
         rf.check_same_study(old, record, str(man_path))
@@ -280,13 +298,14 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
         elif executor == "process":
             _run_pool(ctx, todo, record_row, n_workers)
         else:
-            _run_dask(ctx, todo, record_row, n_workers, scheduler)
-    except BaseException as exc:
-        if isinstance(exc, (KeyboardInterrupt, OSError)):
-            kept = len(done) + new["rows"]
-            print(f"batch stopped: {kept} of {len(tasks)} runs are in {results}; continue with --resume",
-                  file=sys.stderr)
+            _run_dask(ctx, todo, record_row, client)
+    except KeyboardInterrupt:
+        print(f"batch stopped: {len(done) + new['rows']} of {len(tasks)} runs are in {results}; continue with "
+              "--resume", file=sys.stderr)
         raise
+    except OSError as exc:  # a failed write: the pool is already stopped
+        raise SpecError(f"cannot write ({exc.strerror or exc}); the pool was stopped and {len(done) + new['rows']} "
+                        f"of {len(tasks)} runs are in the file: continue with --resume", str(results)) from None
     finally:
         if in_main:
             signal.signal(signal.SIGTERM, previous)
@@ -295,7 +314,7 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
     n_failed = failures + new["failures"]
     if tasks and n_failed == len(tasks):
         raise SimulationError(f"every run of the batch failed ({n_failed} of {len(tasks)}; rows in {results}); "
-                              f"the first: {first_error}")
+                              f"the first: {first_error[:300]}")
     return {"runs": len(tasks), "run_now": len(todo), "skipped": len(done), "failures": n_failed,
             "workers": n_workers, "wall_time": time.perf_counter() - start, "results": str(results),
             "manifest": str(man_path)}
@@ -332,23 +351,27 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             p.join(timeout=5)
 
 
-def _run_dask(ctx, todo, record_row, workers, scheduler):
+def _dask_client(scheduler, workers):
+    """A dask.distributed client (and the LocalCluster it runs on, if started here)."""
     try:
-        from dask.distributed import Client, LocalCluster, as_completed as dask_completed
+        from dask.distributed import Client, LocalCluster
     except ImportError:
         raise SpecError("the dask executor needs dask.distributed: pip install 'rh-exudyn[dask]'",
                         key="--executor") from None
-    cluster = None
     if scheduler:
         try:
-            client = Client(scheduler, timeout="10s")
+            return Client(scheduler, timeout="10s"), None
         except (OSError, ValueError, TypeError, TimeoutError) as exc:
             reason = " ".join(str(exc).split())[:200] or type(exc).__name__
             raise SpecError(f"cannot connect to the dask scheduler {scheduler[:100]!r}: {reason}",
                             key="--scheduler") from None
-    else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def _run_dask(ctx, todo, record_row, client):
+    from dask.distributed import as_completed as dask_completed
+
     futures = []
     try:
         ctx_future = client.scatter(ctx, broadcast=True)
@@ -363,6 +386,3 @@ def _run_dask(ctx, todo, record_row, workers, scheduler):
     finally:
         if futures:
             client.cancel(futures)
-        client.close()
-        if cluster is not None:
-            cluster.close()
