@@ -6,7 +6,10 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import multiprocessing
 import os
+import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -17,8 +20,10 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import assert_one_line_error
 from rh_exudyn.cli import main
 from rh_exudyn.cli.doe import execute
+from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.study.pipeline import load_study
 
 DATA = Path(__file__).resolve().parent / "data" / "mini"
@@ -42,11 +47,25 @@ def read_rows(path):
 
 
 @pytest.fixture(scope="module")
-def serial_rows(tmp_path_factory):
-    out = tmp_path_factory.mktemp("serial")
+def serial_out(tmp_path_factory):
+    """A finished serial batch of the mini study (do not modify: copy it)."""
+    out = tmp_path_factory.mktemp("serial") / "run"
     _, _, summary = execute(load_study(STUDY), out, executor="serial", quiet=True)
     assert summary["failures"] == 0
-    return read_rows(out / "results.csv")
+    return out
+
+
+@pytest.fixture(scope="module")
+def serial_rows(serial_out):
+    return read_rows(serial_out / "results.csv")
+
+
+@pytest.fixture
+def copy_of(serial_out, tmp_path):
+    """A private copy of the finished serial batch folder."""
+    def make(name="copy"):
+        return Path(shutil.copytree(serial_out, tmp_path / name))
+    return make
 
 
 def _responses(rows):
@@ -74,15 +93,15 @@ def test_results_file_contract(serial_rows, tmp_path):
     assert f[b > 0].mean() < f[b < 0].mean()
 
 
-def test_manifest_records_versions_hashes_and_design(tmp_path):
-    out = tmp_path / "run"
-    execute(load_study(STUDY), out, executor="serial", quiet=True)
-    man = json.loads((out / "manifest.json").read_text())
+def test_manifest_records_versions_hashes_and_design(serial_out):
+    man = json.loads((serial_out / "manifest.json").read_text())
     for key in ("version", "exudyn", "numpy", "inputs", "seeds", "design"):
         assert key in man
     assert set(man["inputs"]) >= {"study", "vehicle", "targets", "grading"}
     assert all(len(v["sha256"]) == 64 for v in man["inputs"].values())
     assert man["design"]["n_runs"] == N_RUNS
+    assert man["results_format"] == 2 and man["columns"][:4] == ["run_id", "std_order", "ballast", "coded_x2"]
+    assert [f["name"] for f in man["factors"]] == ["x2", "x4", "x7"]
 
 
 def test_failure_inside_a_batch_is_recorded_and_the_batch_goes_on(tmp_path):
@@ -104,9 +123,8 @@ def test_failure_inside_a_batch_is_recorded_and_the_batch_goes_on(tmp_path):
             assert r["status"] == "ok"
 
 
-def test_existing_results_need_resume(tmp_path, capsys):
-    out = tmp_path / "run"
-    execute(load_study(STUDY), out, executor="serial", quiet=True)
+def test_existing_results_need_resume(copy_of, capsys):
+    out = copy_of()
     code = main(["doe", str(STUDY), "--out", str(out), "--executor", "serial", "--quiet"])
     assert code == 2
     assert "pass --resume" in capsys.readouterr().err
@@ -190,10 +208,8 @@ def test_small_study_end_to_end(tmp_path, capsys):
         assert acc["max_neg"] - 1e-9 <= pred - sim <= acc["max_pos"] + 1e-9 + tol
 
 
-def test_significant_curvature_adds_axial_points_and_quadratic_terms(tmp_path, capsys):
-    study = DATA / "study_centre.yaml"
-    out = tmp_path / "study"
-    assert main(["study", str(study), "--out", str(out), "--executor", "serial", "--quiet"]) == 0
+def test_significant_curvature_adds_axial_points_and_quadratic_terms(centre_study):
+    out = centre_study
     summary = json.loads((out / "study.json").read_text())
     assert summary["curvature"]["significant"] and summary["augmented_with_axial_points"]
     rows = read_rows(out / "results.csv")
@@ -208,9 +224,8 @@ def test_significant_curvature_adds_axial_points_and_quadratic_terms(tmp_path, c
     assert "axial points were run" in (out / "report.md").read_text()
 
 
-def test_optimise_confirm_simulates_the_optimum(tmp_path, capsys, serial_rows):
-    out = tmp_path / "run"
-    execute(load_study(STUDY), out, executor="serial", quiet=True)
+def test_optimise_confirm_simulates_the_optimum(copy_of, capsys, serial_rows):
+    out = copy_of()
     assert main(["optimise", str(out / "results.csv"), "--confirm", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     conf = data["confirmation"]
@@ -225,3 +240,354 @@ def test_optimise_confirm_simulates_the_optimum(tmp_path, capsys, serial_rows):
     (out / "manifest.json").unlink()
     assert main(["optimise", str(out / "results.csv"), "--confirm"]) == 2
     assert "manifest.json" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- resume refusals
+
+
+def _doe(out, *extra):
+    return main(["doe", str(STUDY), "--out", str(out), "--executor", "serial", "--quiet", *extra])
+
+
+def _edit_results(out, edit):
+    path = out / "results.csv"
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text(edit(lines))
+
+
+@pytest.mark.parametrize("damage, fragments", [
+    (lambda out: (out / "manifest.json").unlink(), ("manifest.json", "no manifest.json", "resuming is refused")),
+    (lambda out: (out / "manifest.json").write_text("{ truncated"), ("manifest.json", "not valid JSON (line 1")),
+    (lambda out: (out / "results.csv").write_text(""), ("results.csv", "the file is empty (0 bytes")),
+    (lambda out: _edit_results(out, lambda ls: "".join(ls[1:])), ("results.csv", "line 1: the header is not")),
+    (lambda out: _edit_results(out, lambda ls: "".join(ls[:5]) + "#garbage\n" + "".join(ls[5:])),
+     ("results.csv", "line 6: expected", "cells, found 1")),
+    (lambda out: _edit_results(out, lambda ls: ls[0] + re.sub(r"^\d+", "7.5", ls[1]) + "".join(ls[2:])),
+     ("results.csv: run_id: line 2: expected an integer run id, found '7.5'",)),
+    (lambda out: _edit_results(out, lambda ls: "".join(ls) + ls[3]), ("run_id", "line 18: run", "already on line 4")),
+])
+def test_resume_refuses_a_folder_it_cannot_continue_exactly(copy_of, cli, damage, fragments):
+    # before: a missing manifest resumed blindly, bad JSON or a bad run_id gave a traceback, and
+    # the rows after a garbage line were dropped and rerun
+    out = copy_of()
+    damage(out)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.name != "results.lock"}
+    code, _, err = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
+    assert code == 2
+    assert_one_line_error(err, *fragments)
+    after = {p.name: p.read_bytes() for p in out.iterdir() if p.name != "results.lock"}
+    assert after == before  # nothing rewritten, nothing run
+
+
+def test_resume_refuses_a_format_1_folder(copy_of, cli):
+    out = copy_of()
+    man = json.loads((out / "manifest.json").read_text())
+    del man["results_format"]
+    (out / "manifest.json").write_text(json.dumps(man))
+    code, _, err = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
+    assert code == 2
+    assert_one_line_error(err, "manifest.json: results_format: written in results format 1",
+                          "run the batch again into a new --out")
+
+
+def test_a_complete_folder_resumes_without_running(copy_of, cli, serial_rows):
+    out = copy_of()
+    code, text, _ = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
+    assert code == 0 and f"{N_RUNS} runs: 0 run now, {N_RUNS} already done" in text
+    assert read_rows(out / "results.csv") == serial_rows
+
+
+# --------------------------------------------------------------------------------- the lock
+
+HOLD_BATCH = """
+import sys, time
+from rh_exudyn.study.results import FolderLock
+with FolderLock(sys.argv[1]):
+    print("locked", flush=True)
+    time.sleep(60)
+"""
+
+
+def test_a_second_batch_on_a_locked_folder_is_refused(copy_of, cli):
+    # before: two batches on one --out interleaved their rows (64 rows for 36 runs)
+    out = copy_of()
+    proc = subprocess.Popen([sys.executable, "-c", HOLD_BATCH, str(out)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "locked"
+        for extra in ((), ("--resume",)):
+            code, _, err = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", *extra)
+            assert code == 2
+            assert_one_line_error(err, str(out), f"in use by another batch (pid {proc.pid}")
+        code, _, err = cli("study", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
+        assert code == 2 and "in use by another batch" in err
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    # the SIGKILLed holder leaves no stale lock
+    code, _, _ = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
+    assert code == 0
+
+
+# --------------------------------------------------------------------- failures and interrupts
+
+
+def test_a_batch_where_every_run_fails_exits_non_zero(tmp_path, cli):
+    data = absolute_paths(yaml.safe_load(STUDY.read_text()))
+    data["factors"][0].update(low="-10 N/mm", high="-5 N/mm")  # every level a negative front spring
+    study = tmp_path / "all_bad.yaml"
+    study.write_text(yaml.safe_dump(data))
+    code, out, err = cli("doe", study, "--out", tmp_path / "out", "--executor", "serial", "--quiet")
+    # before: exit 0 with 16 failed rows
+    assert code == 3
+    assert_one_line_error(err, f"every run of the batch failed ({N_RUNS} of {N_RUNS}", "front.spring.rate")
+    assert len(read_rows(tmp_path / "out" / "results.csv")) == N_RUNS  # the rows say why
+
+
+FAKE = '''
+import os, sys, time
+from pathlib import Path
+from rh_exudyn.study import batch, results as rf
+from rh_exudyn.study.factors import Factor
+
+def fake_run(ctx, task):
+    """Stands in for a simulation: marks who ran it, takes a while, or kills its worker."""
+    (Path(MARKS) / f"{task.run_id}.{os.getpid()}").touch()
+    if task.run_id == KILL_AT:
+        os.kill(os.getpid(), 9)
+    time.sleep(SLEEP)
+    return {"run_id": task.run_id, "std_order": task.run_id, "noise_level": "a", "coded_noise": -1.0,
+            "coded": list(task.coded), "responses": {"f_optimisation": 1.0}, "status": "ok", "error": "",
+            "wall_time": SLEEP}
+
+F = Factor("x1", "front.spring.rate", 1.0, 2.0)
+LAYOUT = rf.Layout((F,), "noise", ("f_optimisation",))
+CTX = batch.Context(None, (F,), (), None, None)
+TASKS = [batch.Task(i, i, (1.0,), "a", -1.0) for i in range(1, N + 1)]
+
+def run(out, workers=2, executor="process"):
+    batch.run_task = fake_run  # forked workers inherit it
+    with rf.FolderLock(out):
+        return batch.run_batch(CTX, TASKS, out, layout=LAYOUT, executor=executor, workers=workers, quiet=True)
+'''
+
+
+def _fake(tmp_path, n=40, sleep=0.25, kill_at=-1):
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    ns = {}
+    exec(FAKE.replace("MARKS", repr(str(marks))).replace("KILL_AT", str(kill_at))
+         .replace("SLEEP", str(sleep)).replace("N + 1", str(n + 1)), ns)
+    return ns, marks
+
+
+def _started(marks):
+    return {int(p.name.split(".")[0]): int(p.name.split(".")[1]) for p in marks.iterdir()}
+
+
+def _alive(pid):
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+def test_workers_are_capped_to_the_tasks_and_cores(tmp_path):
+    ns, _ = _fake(tmp_path, n=3, sleep=0.0)
+    summary = ns["run"](tmp_path / "out", workers=64)
+    # before: 64 worker processes for 3 runs
+    assert summary["workers"] == min(3, os.cpu_count()) and summary["run_now"] == 3
+    assert multiprocessing.active_children() == []
+
+
+def test_a_write_error_stops_the_pool_at_once_and_keeps_the_finished_rows(tmp_path, monkeypatch):
+    import errno
+
+    from rh_exudyn.study import results as rf
+
+    ns, marks = _fake(tmp_path, n=40, sleep=0.2)
+    real, calls = rf.append_line, []
+
+    def failing(path, text, create=False):
+        calls.append(text)
+        if len(calls) == 4:  # the header and two rows went through
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real(path, text, create=create)
+
+    monkeypatch.setattr(rf, "append_line", failing)
+    with pytest.raises(SpecError, match=r"results.csv: cannot write \(No space left on device\); the pool was "
+                                        r"stopped and 2 of 40 runs are in the file"):
+        ns["run"](tmp_path / "out")
+    assert len(read_rows(tmp_path / "out" / "results.csv")) == 2
+    assert multiprocessing.active_children() == []  # workers terminated, not left computing
+    # before: the pool computed every remaining run (about 40 s of the paper study) first;
+    # now nothing starts after the error (40 runs x 0.2 s on 2 workers would take 4 s)
+    started = len(_started(marks))
+    time.sleep(0.5)
+    assert len(_started(marks)) == started < 20
+
+
+def test_a_killed_pool_worker_is_one_clean_error(tmp_path):
+    ns, marks = _fake(tmp_path, n=12, sleep=0.05, kill_at=5)
+    # before: BrokenProcessPool traceback
+    with pytest.raises(SimulationError, match="a pool worker process died .* continue with --resume"):
+        ns["run"](tmp_path / "out")
+    assert multiprocessing.active_children() == []
+    assert 5 not in {int(r["run_id"]) for r in read_rows(tmp_path / "out" / "results.csv")}
+
+
+PARENT = FAKE + '''
+import sys
+run(sys.argv[1])
+'''
+
+
+@pytest.mark.parametrize("how", ["sigint", "sigterm", "sigkill"])
+def test_interrupting_the_batch_keeps_rows_and_leaves_no_worker(tmp_path, how):
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    out = tmp_path / "out"
+    script = PARENT.replace("MARKS", repr(str(marks))).replace("KILL_AT", "-1").replace("SLEEP", "0.25") \
+        .replace("N + 1", "61")
+    proc = subprocess.Popen([sys.executable, "-c", script, str(out)], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and not ((out / "results.csv").exists()
+                                          and (out / "results.csv").read_text().count("\n") >= 4):
+        time.sleep(0.02)
+    if how == "sigint":  # Ctrl-C: the terminal signals the whole process group, workers included
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        os.kill(proc.pid, signal.SIGTERM if how == "sigterm" else signal.SIGKILL)
+    _, err = proc.communicate(timeout=30)
+    workers = set(_started(marks).values())
+    assert workers and proc.pid not in workers
+    deadline = time.time() + 10
+    while time.time() < deadline and any(_alive(p) for p in workers):
+        time.sleep(0.05)
+    assert not any(_alive(p) for p in workers), "orphaned pool workers"
+    rows = read_rows(out / "results.csv")
+    ids = [int(r["run_id"]) for r in rows]
+    assert 3 <= len(ids) < 60 and len(set(ids)) == len(ids)
+    assert len(_started(marks)) < 30  # stopped at once: 60 runs x 0.25 s on 2 workers take 7.5 s
+    if how == "sigint":
+        assert f"batch stopped: {len(ids)} of 60 runs" in err
+        assert err.count("Traceback") == 1  # the script's own: the workers ignore Ctrl-C
+
+
+def test_design_size_and_cli_arguments_are_one_line_errors(tmp_path, cli, copy_of):
+    data = absolute_paths(yaml.safe_load(STUDY.read_text()))
+    data["design"]["center_points"] = 100000000
+    study = tmp_path / "huge.yaml"
+    study.write_text(yaml.safe_dump(data))
+    code, _, err = cli("doe", study, "--out", tmp_path / "o", "--quiet")
+    assert code == 2  # before: 100 million rows allocated
+    assert_one_line_error(err, f"{study}: design.center_points: the design would have 100000008 runs")
+    assert not (tmp_path / "o").exists()
+    code, _, err = cli("doe", STUDY, "--out", tmp_path / "o", "--workers", "0")
+    assert code == 2 and "--workers: expected an integer >= 1, found 0" in err
+    out = copy_of()
+    code, _, err = cli("rsm", out / "results.csv", "--factors", ",")
+    assert code == 2  # before: a numpy traceback
+    assert_one_line_error(err, "--factors: expected comma-separated factor columns, found ','")
+    code, _, err = cli("optimise", out / "results.csv", "--seed", "-1")
+    assert code == 2  # before: a numpy traceback
+    assert_one_line_error(err, "--seed: expected an integer >= 0, found -1")
+    pytest.importorskip("dask.distributed")
+    code, _, err = cli("doe", STUDY, "--out", tmp_path / "d", "--executor", "dask", "--scheduler", "not an address")
+    assert code == 2  # before: a traceback from distributed
+    assert_one_line_error(err, "--scheduler: cannot connect to the dask scheduler 'not an address'")
+    assert not (tmp_path / "d" / "results.csv").exists()
+
+
+def test_optimise_confirm_refuses_an_edited_study(copy_of, cli, tmp_path):
+    out = copy_of()
+    man = json.loads((out / "manifest.json").read_text())
+    # the study file the batch ran is edited afterwards: another car (a stiffer front spring)
+    vehicle = yaml.safe_load(Path(_bundled("compact_hatchback")).read_text())
+    vehicle["axles"]["front"]["spring"]["rate"] = "30 N/mm"
+    (tmp_path / "stiff.yaml").write_text(yaml.safe_dump(vehicle))
+    data = absolute_paths(yaml.safe_load(STUDY.read_text()))
+    data["vehicle"] = str(tmp_path / "stiff.yaml")
+    edited = tmp_path / "study.yaml"
+    edited.write_text(yaml.safe_dump(data))
+    man["inputs"]["study"]["path"] = str(edited)
+    (out / "manifest.json").write_text(json.dumps(man))
+    code, text, err = cli("optimise", out / "results.csv", "--confirm")
+    # before: exit 0, the optimum of the old car "confirmed" on the new one
+    assert code == 2 and text == ""
+    assert_one_line_error(err, "manifest.json: inputs.study.sha256: input file(s) ['study', 'vehicle'] changed")
+    (out / "manifest.json").write_text("[not json")
+    code, _, err = cli("optimise", out / "results.csv", "--confirm")
+    assert code == 2  # before: a JSONDecodeError traceback
+    assert_one_line_error(err, "manifest.json: not valid JSON")
+
+
+def _bundled(name):
+    from rh_exudyn.files.bundled import find
+
+    return find(name)
+
+
+# ------------------------------------------------------------------ kill and resume a study
+
+
+def _study_state(out):
+    """What an interrupted-and-resumed study must reproduce: rows (without their wall time), the
+    report with its wall times masked, and study.json without wall times."""
+    rows = {int(r["run_id"]): {k: v for k, v in r.items() if k != "wall_time"}
+            for r in read_rows(out / "results.csv")}
+    report = re.sub(r"\d+(\.\d+)? s\b", "T s", (out / "report.md").read_text())
+    summary = json.loads((out / "study.json").read_text())
+    summary = {k: v for k, v in summary.items() if not k.endswith("wall_time")}
+    return rows, report, summary
+
+
+@pytest.fixture(scope="module")
+def centre_study(tmp_path_factory):
+    """The uninterrupted mini study with centre points (augmented with its axial points)."""
+    out = tmp_path_factory.mktemp("centre") / "study"
+    assert main(["study", str(DATA / "study_centre.yaml"), "--out", str(out), "--executor", "serial", "--quiet",
+                 "--no-plots"]) == 0
+    return out
+
+
+def _run_until(cmd, results, n_lines):
+    """Start ``cmd``, SIGKILL it once results.csv has ``n_lines`` lines; return the lines it had."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        if results.exists() and results.read_text().count("\n") >= n_lines:
+            break
+        time.sleep(0.01)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    return results.read_text().count("\n")
+
+
+def test_study_killed_in_base_runs_and_in_augmentation_resumes_to_the_same_report(tmp_path, centre_study):
+    # 2^3 x 2 ballasts + 2 centres x 2 = 20 base runs, then 6 axial x 2 = 12 augmented runs
+    study = DATA / "study_centre.yaml"
+    out = tmp_path / "study"
+    cmd = [sys.executable, "-m", "rh_exudyn", "study", str(study), "--out", str(out), "--executor", "serial",
+           "--quiet", "--no-plots"]
+    lines = _run_until(cmd, out / "results.csv", 1 + 4)
+    assert 1 + 4 <= lines < 1 + 20, "the first kill must land in the base runs"
+    lines = _run_until(cmd + ["--resume"], out / "results.csv", 1 + 20 + 2)
+    assert 1 + 20 + 2 <= lines < 1 + 32, "the second kill must land in the augmentation"
+    assert "augmented_runs" in json.loads((out / "manifest.json").read_text())["design"]
+    # before: the resumed study fitted 26 of 32 runs, said "not augmented" and moved the optimum
+    assert main(["study", str(study), "--out", str(out), "--executor", "serial", "--quiet", "--no-plots",
+                 "--resume"]) == 0
+    assert _study_state(out) == _study_state(centre_study)
+
+
+def test_study_killed_after_its_batch_resumes_to_the_same_report(tmp_path, centre_study):
+    out = Path(shutil.copytree(centre_study, tmp_path / "study"))
+    # the kill came while the report was written: study.json gone, report.md torn
+    (out / "study.json").unlink()
+    text = (out / "report.md").read_text()
+    (out / "report.md").write_text(text[: len(text) // 2])
+    assert main(["study", str(DATA / "study_centre.yaml"), "--out", str(out), "--executor", "serial", "--quiet",
+                 "--no-plots", "--resume"]) == 0
+    assert _study_state(out) == _study_state(centre_study)

@@ -187,12 +187,46 @@ def _progress(total: int, quiet: bool):
     return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM received: stop the batch like Ctrl-C."""
+class _Signals:
+    """SIGINT and SIGTERM raise KeyboardInterrupt, but never in the middle of writing a row.
 
+    A signal that arrives while a row is written is held until the write is done, so a
+    row is counted exactly when it is in the file.
+    """
 
-def _on_sigterm(signum, frame):
-    raise _Terminated()
+    def __init__(self):
+        self.writing = False
+        self.pending: int | None = None
+        self.previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self.previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc):
+        for sig, handler in self.previous.items():
+            signal.signal(sig, handler)
+
+    def _handle(self, signum, frame):
+        if self.writing:
+            self.pending = signum
+        else:
+            raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    def write(self, func, *args) -> None:
+        """``func(*args)`` with signals held; call :meth:`deliver` once the row is counted."""
+        self.writing = True
+        try:
+            func(*args)
+        finally:
+            self.writing = False
+
+    def deliver(self) -> None:
+        if self.pending is not None:
+            signum, self.pending = self.pending, None
+            raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
 def capped_workers(workers: int | None, n_tasks: int) -> int:
@@ -278,9 +312,11 @@ def _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers
     start = time.perf_counter()
     new = {"rows": 0, "failures": 0}
 
+    signals = _Signals()
+
     def record_row(row):
         nonlocal first_error
-        rf.append_line(results, layout.line(row))
+        signals.write(rf.append_line, results, layout.line(row))
         new["rows"] += 1
         if row["status"] != STATUS_OK:
             new["failures"] += 1
@@ -288,10 +324,10 @@ def _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers
         if bar is not None:
             bar.update(1)
             bar.set_postfix(failures=failures + new["failures"])
+        signals.deliver()
 
-    in_main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None
     try:
+        signals.__enter__()
         if executor == "serial" or (executor == "process" and n_workers == 1):
             for task in todo:
                 record_row(run_task(ctx, task))
@@ -307,8 +343,7 @@ def _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers
         raise SpecError(f"cannot write ({exc.strerror or exc}); the pool was stopped and {len(done) + new['rows']} "
                         f"of {len(tasks)} runs are in the file: continue with --resume", str(results)) from None
     finally:
-        if in_main:
-            signal.signal(signal.SIGTERM, previous)
+        signals.__exit__()
         if bar is not None:
             bar.close()
     n_failed = failures + new["failures"]

@@ -219,8 +219,6 @@ def fractional_factorial(
         raise SpecError(f"The 'resolution' of a fractional factorial must be an int >= 3. "
                         f"Got {resolution!r} instead.", key="resolution")
     n_center = _check_count(n_center, "n_center")
-    if n_center > MAX_RUNS:
-        _check_size(n_center, f"{n_center} centre points", "n_center")
     if generators is None:
         wanted = DEFAULT_RESOLUTION if resolution is None else int(resolution)
         gens = _default_generators(k, wanted)

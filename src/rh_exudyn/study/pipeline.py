@@ -201,13 +201,13 @@ def execute(study: Study, out, *, workers=None, executor="process", scheduler=No
     The folder is locked for the batch unless the caller holds its lock (``locked``).
     On ``resume`` the augmented runs the manifest records are run too.
     """
+    capped_workers(workers, 1)  # refuse a bad --workers before loading anything
+    sctx = sctx or load_context(study)
+    design = crossed_design(study)  # a bad design is refused before the folder is touched
     if not locked:
         with results.FolderLock(out):
             return execute(study, out, workers=workers, executor=executor, scheduler=scheduler, resume=resume,
                            quiet=quiet, extra_rows=extra_rows, sctx=sctx, locked=True)
-    capped_workers(workers, 1)  # refuse a bad --workers before loading anything
-    sctx = sctx or load_context(study)
-    design = crossed_design(study)
     tasks = tasks_for(study, design.coded, design.std_order)
     record = design_record(design)
     record["noise_levels"] = {"-1": study.noise_levels[0], "+1": study.noise_levels[1]}
@@ -273,6 +273,7 @@ def run_study(study: Study, out, *, workers=None, executor="process", scheduler=
     (mean of the response over the noise levels) starts from the surface's optimum and
     uses at most that many evaluations, each one run at every noise level.
     """
+    crossed_design(study)  # a bad design is refused before the folder is touched
     with results.FolderLock(out):
         return _run_study(study, out, workers=workers, executor=executor, scheduler=scheduler, resume=resume,
                           quiet=quiet, direct_evaluations=direct_evaluations)
