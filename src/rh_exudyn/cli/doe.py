@@ -1,4 +1,9 @@
-"""``rh-exudyn doe``: run the study's design in batch (all cores, serial or Dask)."""
+"""``rh-exudyn doe``: run the study's design in batch (all cores, serial or Dask).
+
+Exit status: 0 when the batch finished (some runs may have failed: their rows say why),
+2 on bad input or a folder that cannot be resumed or is locked by another batch, 3 when
+every run failed or a pool worker died, 130 when interrupted (finished rows are kept).
+"""
 
 from __future__ import annotations
 
@@ -20,11 +25,14 @@ def add_batch_arguments(p) -> None:
     """STUDY, --out and the execution options shared by ``doe`` and ``study``."""
     p.add_argument("study", metavar="STUDY")
     p.add_argument("--out", metavar="DIR", required=True)
-    p.add_argument("--workers", type=int, default=None, help="parallel workers (default: all cores)")
+    p.add_argument("--workers", type=int, default=None, help="parallel workers (default: all cores; never more "
+                   "than the cores or the runs left)")
     p.add_argument("--executor", choices=EXECUTORS, default="process", help="default: a local process pool")
     p.add_argument("--scheduler", metavar="ADDRESS", help="dask.distributed scheduler (with --executor dask); "
                    "without it a LocalCluster is started")
-    p.add_argument("--resume", action="store_true", help="skip the runs already in DIR/results.csv")
+    p.add_argument("--resume", action="store_true", help="continue exactly this study's batch in DIR, running "
+                   "only the runs not yet in DIR/results.csv (refused if the manifest, the inputs or the file "
+                   "do not allow it)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -33,6 +41,6 @@ def run(args) -> int:
     _, _, s = execute(study, args.out, workers=args.workers, executor=args.executor, scheduler=args.scheduler,
                       resume=args.resume, quiet=args.quiet)
     print(f"{s['runs']} runs: {s['run_now']} run now, {s['skipped']} already done, {s['failures']} failed; "
-          f"{s['wall_time']:.1f} s wall", file=sys.stdout)
+          f"{s['wall_time']:.1f} s wall on {s['workers']} worker(s)", file=sys.stdout)
     print(f"results: {s['results']}\nmanifest: {s['manifest']}")
     return 0

@@ -554,8 +554,12 @@ def check_same_study(old: dict, new: dict, file: str) -> None:
 def write_json(path: Path, data: dict) -> None:
     """Write ``data`` as JSON atomically (a temporary file beside it, then rename)."""
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as exc:  # name the file the user knows, not the temporary one
+        tmp.unlink(missing_ok=True)
+        raise SpecError(f"cannot write ({exc.strerror or exc})", file=str(path)) from None
 
 
 # ---------------------------------------------------------------------------------- lock
