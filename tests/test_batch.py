@@ -365,18 +365,21 @@ CTX = batch.Context(None, (F,), (), None, None)
 TASKS = [batch.Task(i, i, (1.0,), "a", -1.0) for i in range(1, N + 1)]
 
 def run(out, workers=2, executor="process"):
-    batch.run_task = fake_run  # forked workers inherit it
     with rf.FolderLock(out):
         return batch.run_batch(CTX, TASKS, out, layout=LAYOUT, executor=executor, workers=workers, quiet=True)
 '''
 
 
-def _fake(tmp_path, n=40, sleep=0.25, kill_at=-1):
+def _fake(tmp_path, monkeypatch, n=40, sleep=0.25, kill_at=-1):
+    """The fake batch of FAKE, its run_task patched in for this test only (forked workers inherit it)."""
+    from rh_exudyn.study import batch
+
     marks = tmp_path / "marks"
     marks.mkdir()
     ns = {}
     exec(FAKE.replace("MARKS", repr(str(marks))).replace("KILL_AT", str(kill_at))
          .replace("SLEEP", str(sleep)).replace("N + 1", str(n + 1)), ns)
+    monkeypatch.setattr(batch, "run_task", ns["fake_run"])
     return ns, marks
 
 
@@ -392,8 +395,8 @@ def _alive(pid):
     return state not in ("Z", "X")
 
 
-def test_workers_are_capped_to_the_tasks_and_cores(tmp_path):
-    ns, _ = _fake(tmp_path, n=3, sleep=0.0)
+def test_workers_are_capped_to_the_tasks_and_cores(tmp_path, monkeypatch):
+    ns, _ = _fake(tmp_path, monkeypatch, n=3, sleep=0.0)
     summary = ns["run"](tmp_path / "out", workers=64)
     # before: 64 worker processes for 3 runs
     assert summary["workers"] == min(3, os.cpu_count()) and summary["run_now"] == 3
@@ -405,7 +408,7 @@ def test_a_write_error_stops_the_pool_at_once_and_keeps_the_finished_rows(tmp_pa
 
     from rh_exudyn.study import results as rf
 
-    ns, marks = _fake(tmp_path, n=40, sleep=0.2)
+    ns, marks = _fake(tmp_path, monkeypatch, n=40, sleep=0.2)
     real, calls = rf.append_line, []
 
     def failing(path, text, create=False):
@@ -427,8 +430,8 @@ def test_a_write_error_stops_the_pool_at_once_and_keeps_the_finished_rows(tmp_pa
     assert len(_started(marks)) == started < 20
 
 
-def test_a_killed_pool_worker_is_one_clean_error(tmp_path):
-    ns, marks = _fake(tmp_path, n=12, sleep=0.05, kill_at=5)
+def test_a_killed_pool_worker_is_one_clean_error(tmp_path, monkeypatch):
+    ns, marks = _fake(tmp_path, monkeypatch, n=12, sleep=0.05, kill_at=5)
     # before: BrokenProcessPool traceback
     with pytest.raises(SimulationError, match="a pool worker process died .* continue with --resume"):
         ns["run"](tmp_path / "out")
@@ -438,6 +441,7 @@ def test_a_killed_pool_worker_is_one_clean_error(tmp_path):
 
 PARENT = FAKE + '''
 import sys
+batch.run_task = fake_run  # forked workers inherit it
 run(sys.argv[1])
 '''
 

@@ -155,3 +155,52 @@ def test_is_orthogonal_detects_non_orthogonal_columns():
     assert not doe.is_orthogonal(X)
     with pytest.raises(SpecError, match="'order'"):
         doe.is_orthogonal(X, order=3)
+
+
+# ------------------------------------------------------------- size bound and `design` report
+
+
+def test_a_design_above_the_size_bound_is_refused_with_its_size():
+    names = [f"x{i}" for i in range(1, 21)]
+    # before: a 2^20 full factorial (1048576 runs) was built and run
+    with pytest.raises(SpecError, match=r"names: the design would have 1048576 runs \(2\^20\); expected at most "
+                                        r"16384"):
+        doe.full_factorial(names)
+    with pytest.raises(SpecError, match=r"n_center: the design would have 100000008 runs"):
+        doe.full_factorial(3, n_center=100_000_000)
+    doe._check_size(doe.MAX_RUNS, "the bound itself", "names")  # allowed (building it takes minutes)
+
+
+def _study(tmp_path, k, design):
+    import yaml
+
+    params = ["front.spring.rate", "front.anti_roll.diameter", "rear.spring.rate", "front.damper.scale",
+              "rear.damper.scale", "front.tyre.pressure", "rear.tyre.pressure", "rear.anti_roll.added_wheel_rate"]
+    factors = [{"name": f"x{i + 1}", "parameter": p, "mode": "relative", "low": "-10 %", "high": "10 %"}
+               for i, p in enumerate(params[:k])]
+    data = {"schema": "rh-exudyn/study", "version": 1, "name": "s", "vehicle": "compact_hatchback",
+            "targets": "targets", "grading": "ride_grading",
+            "events": ["belgian_blocks", "cats_eyes", "potholes", "cross_ditch"], "factors": factors,
+            "noise": {"name": "ballast", "levels": ["kerb_2front", "gvm"]}, "design": design}
+    path = tmp_path / f"s{k}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_design_reports_the_resolution_the_matrix_has(tmp_path, cli):
+    import json
+
+    # 2 factors, resolution V asked: no fraction exists, the full factorial has no defining relation
+    code, out, _ = cli("design", _study(tmp_path, 2, {"type": "fractional_factorial", "resolution": 5}))
+    assert code == 0
+    # before: "resolution: 3", below the V asked for, with no word of why
+    assert "resolution:       none: no fraction of 2 factors reaches resolution V, so the full factorial " \
+           "(4 runs) is used" in out
+    code, out, _ = cli("design", _study(tmp_path, 8, {"type": "fractional_factorial", "resolution": 9}), "--json")
+    rec = json.loads(out)["inner"]
+    # before: silently a 256-run full factorial reported as resolution 9
+    assert rec["kind"] == "full_factorial" and rec["n_runs"] == 256 and rec["resolution"] is None
+    assert rec["requested_resolution"] == 9 and "reaches resolution IX" in rec["resolution_note"]
+    code, out, _ = cli("design", _study(tmp_path, 8, {"type": "fractional_factorial"}))
+    # the paper's 2^(8-2): shortest word ABCDG has 5 letters (Montgomery Table 8.14)
+    assert "resolution:       V (shortest word of the defining relation" in out

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
+from conftest import assert_one_line_error
 from rh_exudyn.metrics import ride
 from rh_exudyn.sim import simulation
 from rh_exudyn.study.calibrate import calibrate
@@ -161,6 +162,18 @@ def test_calibrate_ride_cli_writes_a_usable_grading(tmp_path, capsys):
     assert "confidence interval" in text and "leave-one-out" in text
     g = ride.load_grading(out)
     assert g.metrics["harshness"].weights["seat_aw"] == pytest.approx(-3.1, abs=1e-9)
+
+
+def test_calibrate_ride_refuses_a_row_with_extra_cells_in_one_line(tmp_path, cli):
+    _write_ratings(tmp_path / "r.csv", _planted(10, 0.0), COLUMNS)
+    lines = (tmp_path / "r.csv").read_text().splitlines()
+    lines[3] += ",9,9"  # a ratings row with two cells more than the header
+    (tmp_path / "r.csv").write_text("\n".join(lines) + "\n")
+    code, _, err = cli("calibrate-ride", tmp_path / "r.csv", "--out", tmp_path / "g.yaml")
+    # before: AttributeError traceback ('list' object has no attribute 'strip')
+    assert code == 2
+    assert_one_line_error(err, f"{tmp_path / 'r.csv'}: row 4 has 6 cells; expected at most 4")
+    assert not (tmp_path / "g.yaml").exists() and not list(tmp_path.glob(".g.yaml*"))
 
 
 def test_calibration_refuses_underdetermined_fit(tmp_path, capsys):

@@ -42,8 +42,9 @@ NOISE_FACTOR = "ballast"
 #: Default resolution when neither generators nor a resolution are given.
 DEFAULT_RESOLUTION = 5
 #: Largest design built (runs, centre points included; after crossing with the noise
-#: factor): 2^16 runs is already about three hours of the paper's study on 2 cores.
-MAX_RUNS = 2 ** 16
+#: factor): 2^14 runs is about 45 minutes of the paper's study on 2 cores, and checking a
+#: larger matrix's aliases alone takes minutes.
+MAX_RUNS = 2 ** 14
 
 # Minimum-aberration generators of regular 2^(k-p) designs, keyed by (k, p), with the
 # resolution the table states.  Source: Montgomery, D. C. (2012) Design and Analysis of
