@@ -96,6 +96,13 @@ def test_read_table_bad_files(tmp_path, text, match):
         rf.read_table(path)
 
 
+def test_read_table_refuses_a_run_twice(tmp_path):
+    # before: two batches in one folder left duplicated runs and rsm fitted them all
+    path = write(tmp_path / "results.csv", [row(1, (1, 1, 1)), row(2, (-1, -1, -1)), row(1, (1, 1, 1))])
+    with pytest.raises(SpecError, match=r"run_id: run 1 appears twice \(lines 2 and 4\)"):
+        rf.read_table(path)
+
+
 def test_factors_option_needs_a_name(tmp_path):
     path = write(tmp_path / "results.csv", [row(1, (1, 1, 1)), row(2, (-1, -1, -1))])
     with pytest.raises(SpecError, match=r"--factors: expected comma-separated factor columns, found ','"):

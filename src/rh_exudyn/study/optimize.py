@@ -62,8 +62,10 @@ class Optimum:
         The ``k`` of ``mean-kstd``.
     noise : tuple of str
         Noise factors.
-    noise_levels : tuple of tuple
-        The noise settings, one tuple of coded levels (order of ``noise``) per label.
+    coded_noise : tuple of tuple
+        The noise settings, one tuple of coded values (order of ``noise``) per label of
+        ``per_noise`` (a noise *level* is the name of a setting, e.g. ``gvm``; here only its
+        coded value is known).
     source : str
         ``"vertex"``, ``"lbfgsb"`` or ``"given"`` (:func:`evaluate`): which candidate won.
     inactive : tuple of str
@@ -80,7 +82,7 @@ class Optimum:
     robust: str
     k: float
     noise: tuple[str, ...]
-    noise_levels: tuple[tuple[float, ...], ...]
+    coded_noise: tuple[tuple[float, ...], ...]
     source: str
     n_local: int
     inactive: tuple[str, ...] = ()
@@ -216,7 +218,7 @@ def maximise(
         Uncontrolled factors (e.g. ``"ballast"``); each is set to every value of
         ``levels`` (all combinations when there are several).
     levels : sequence of float
-        Coded noise levels, default ``(-1, +1)``.
+        Coded values of the noise levels, default ``(-1, +1)``.
     robust : {"mean", "worst", "mean-kstd"}
         How the predictions at the noise levels are combined (see module docstring).
     k : float
@@ -310,7 +312,7 @@ def _optimum(prob: _Problem, x: np.ndarray, source: str, n_local: int) -> Optimu
                    objective=float(prob.combine(per[None, :])[0]),
                    per_noise={lab: float(v) for lab, v in zip(prob.labels, per)},
                    robust=prob.robust, k=prob.k, noise=prob.noise,
-                   noise_levels=tuple(tuple(s) for s in prob.settings), source=source,
+                   coded_noise=tuple(tuple(s) for s in prob.settings), source=source,
                    n_local=n_local, inactive=prob.inactive)
 
 

@@ -413,6 +413,14 @@ def read_table(path: Path, response: str = RESPONSE, factors: str | None = None,
             raise SpecError("column name appears more than once in the header", file=file, key=name)
     col = {h: j for j, h in reversed(list(enumerate(head)))}
     line_of = np.array(lines, dtype=int)
+    if RUN_ID in col:  # two batches once wrote into one folder: never fit a run twice
+        dup = body[col[RUN_ID]].duplicated(keep="first")
+        if dup.any():
+            i = int(np.argmax(dup.to_numpy()))
+            rid = body[col[RUN_ID]].iloc[i]
+            first = int(line_of[int(np.argmax((body[col[RUN_ID]] == rid).to_numpy()))])
+            raise SpecError(f"run {rid} appears twice (lines {first} and {line_of[i]}); a results file must hold "
+                            "each run once", file=file, key=RUN_ID)
 
     if run_ids is not None:
         if RUN_ID not in col:
