@@ -331,16 +331,23 @@ def test_a_second_batch_on_a_locked_folder_is_refused(copy_of, cli):
 # --------------------------------------------------------------------- failures and interrupts
 
 
-def test_a_batch_where_every_run_fails_exits_non_zero(tmp_path, cli):
-    data = absolute_paths(yaml.safe_load(STUDY.read_text()))
-    data["factors"][0].update(low="-10 N/mm", high="-5 N/mm")  # every level a negative front spring
-    study = tmp_path / "all_bad.yaml"
-    study.write_text(yaml.safe_dump(data))
-    code, out, err = cli("doe", study, "--out", tmp_path / "out", "--executor", "serial", "--quiet")
+def test_a_batch_where_every_run_fails_exits_non_zero(tmp_path, monkeypatch, cli):
+    # a study file cannot ask for a negative spring (its levels are range-checked at load time);
+    # a study built in code still can: every level here gives a negative front spring
+    study = load_study(STUDY)
+    bad = dataclasses.replace(study.factors[0], low=-10e3, high=-5e3)
+    study = dataclasses.replace(study, factors=(bad,) + study.factors[1:])
     # before: exit 0 with 16 failed rows
+    with pytest.raises(SimulationError, match=rf"every run of the batch failed \({N_RUNS} of {N_RUNS};"):
+        execute(study, tmp_path / "out", executor="serial", quiet=True)
+    assert len(read_rows(tmp_path / "out" / "results.csv")) == N_RUNS  # the rows say why
+    # through the command line: exit 3, one line
+    from rh_exudyn.cli import doe as cli_doe
+
+    monkeypatch.setattr(cli_doe, "load_study", lambda path: study)
+    code, _, err = cli("doe", STUDY, "--out", tmp_path / "out2", "--executor", "serial", "--quiet")
     assert code == 3
     assert_one_line_error(err, f"every run of the batch failed ({N_RUNS} of {N_RUNS}", "front.spring.rate")
-    assert len(read_rows(tmp_path / "out" / "results.csv")) == N_RUNS  # the rows say why
 
 
 FAKE = '''
@@ -486,7 +493,7 @@ def test_design_size_and_cli_arguments_are_one_line_errors(tmp_path, cli, copy_o
     study.write_text(yaml.safe_dump(data))
     code, _, err = cli("doe", study, "--out", tmp_path / "o", "--quiet")
     assert code == 2  # before: 100 million rows allocated
-    assert_one_line_error(err, f"{study}: design.center_points: the design would have 100000008 runs")
+    assert_one_line_error(err, f"{study}: design: expected a design of at most", "100000008 rows x 2 noise levels")
     assert not (tmp_path / "o").exists()
     code, _, err = cli("doe", STUDY, "--out", tmp_path / "o", "--workers", "0")
     assert code == 2 and "--workers: expected an integer >= 1, found 0" in err

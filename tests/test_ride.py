@@ -172,7 +172,7 @@ def test_calibrate_ride_refuses_a_row_with_extra_cells_in_one_line(tmp_path, cli
     code, _, err = cli("calibrate-ride", tmp_path / "r.csv", "--out", tmp_path / "g.yaml")
     # before: AttributeError traceback ('list' object has no attribute 'strip')
     assert code == 2
-    assert_one_line_error(err, f"{tmp_path / 'r.csv'}: row 4 has 6 cells; expected at most 4")
+    assert_one_line_error(err, f"{tmp_path / 'r.csv'}: row 4: expected 4 cells (one per header column), found 6")
     assert not (tmp_path / "g.yaml").exists() and not list(tmp_path.glob(".g.yaml*"))
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 from rh_exudyn.study.calibrate import calibrate
@@ -27,20 +26,6 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def check_cells(path: str) -> None:
-    """Refuse a ratings row with more cells than the header (one line naming the row)."""
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = csv.reader(fh)
-            head = next(rows, [])
-            for n, row in enumerate(rows, start=2):
-                if len(row) > len(head):
-                    raise SpecError(f"row {n} has {len(row)} cells; expected at most {len(head)}, as in the "
-                                    "header", path)
-    except (OSError, UnicodeDecodeError, csv.Error):
-        return  # the reader reports these with its own message
-
-
 def run(args) -> int:
     if not 0 < args.alpha < 1:
         raise SpecError(f"expected 0 < alpha < 1, got {args.alpha:g}", key="--alpha")
@@ -51,7 +36,6 @@ def run(args) -> int:
         if not feats:
             raise SpecError(f"expected METRIC=F1,F2, got {item!r}", key="--features")
         overrides[metric.strip()] = [f.strip() for f in feats.split(",") if f.strip()]
-    check_cells(args.ratings)
     grading, fits = calibrate(args.ratings, base, features=overrides, alpha=args.alpha)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
