@@ -486,17 +486,11 @@ def test_interrupting_the_batch_keeps_rows_and_leaves_no_worker(tmp_path, how):
         assert err.count("Traceback") == 1  # the script's own: the workers ignore Ctrl-C
 
 
-def test_design_size_and_cli_arguments_are_one_line_errors(tmp_path, cli, copy_of):
-    data = absolute_paths(yaml.safe_load(STUDY.read_text()))
-    data["design"]["center_points"] = 100000000
-    study = tmp_path / "huge.yaml"
-    study.write_text(yaml.safe_dump(data))
-    code, _, err = cli("doe", study, "--out", tmp_path / "o", "--quiet")
-    assert code == 2  # before: 100 million rows allocated
-    assert_one_line_error(err, f"{study}: design: expected a design of at most", "100000008 rows x 2 noise levels")
-    assert not (tmp_path / "o").exists()
+def test_cli_arguments_are_one_line_errors(tmp_path, cli, copy_of):
+    # (a design too large is refused by the study loader and by doe: test_schema.py, test_doe.py)
     code, _, err = cli("doe", STUDY, "--out", tmp_path / "o", "--workers", "0")
     assert code == 2 and "--workers: expected an integer >= 1, found 0" in err
+    assert not (tmp_path / "o").exists()  # refused before the folder is touched
     out = copy_of()
     code, _, err = cli("rsm", out / "results.csv", "--factors", ",")
     assert code == 2  # before: a numpy traceback

@@ -32,6 +32,8 @@ def run(args) -> int:
     note = full_factorial_note(inner, requested) if inner.kind == "full_factorial" or not inner.generators else None
     # a full factorial has no defining relation: its resolution is not a number
     rec["inner"]["resolution"] = None if note else inner.resolution
+    if note:
+        rec["resolution"] = None
     rec["inner"]["requested_resolution"] = requested
     rec["inner"]["resolution_note"] = note
     if args.out:
