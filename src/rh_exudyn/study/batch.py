@@ -96,21 +96,35 @@ _WORKER_CONTEXT: Context | None = None
 
 
 def _die_with_parent(parent: int) -> None:
-    """Make this worker exit when the batch process ``parent`` dies (even by SIGKILL)."""
-    if sys.platform.startswith("linux"):
+    """Make this worker exit when the batch process ``parent`` dies (even by SIGKILL).
+
+    A worker forked by the batch process asks the kernel for SIGKILL when its parent dies
+    (Linux ``PR_SET_PDEATHSIG``); otherwise (another platform, or a worker started by a
+    fork server) a daemon thread polls the batch process and exits when it is gone.
+    """
+    if sys.platform.startswith("linux") and os.getppid() == parent:
         try:
             import ctypes
 
             libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
-            if os.getppid() != parent:  # the parent died before prctl took effect
-                os._exit(1)
-            return
+            if libc.prctl(1, signal.SIGKILL, 0, 0, 0) == 0:  # PR_SET_PDEATHSIG
+                if os.getppid() != parent:  # the parent died before prctl took effect
+                    os._exit(1)
+                return
         except (OSError, AttributeError):  # pragma: no cover - no usable libc
             pass
 
-    def watch():  # pragma: no cover - platforms without PR_SET_PDEATHSIG
-        while os.getppid() == parent:
+    def alive() -> bool:
+        try:
+            os.kill(parent, 0)
+        except ProcessLookupError:
+            return False
+        except PermissionError:  # pragma: no cover - a pid reused by another user's process
+            return True
+        return True
+
+    def watch():  # pragma: no cover - exercised only without PR_SET_PDEATHSIG
+        while alive():
             time.sleep(0.5)
         os._exit(1)
 
