@@ -202,3 +202,18 @@ def test_lock_of_a_file_path_is_refused(tmp_path):
     with pytest.raises(SpecError, match="expected a folder for the results"):
         with rf.FolderLock(target):
             pass
+
+
+def test_a_manifest_write_error_names_the_manifest_not_its_temporary_file(tmp_path, monkeypatch):
+    real = Path.write_text
+
+    def full_disk(self, *args, **kwargs):
+        if self.name.endswith(".tmp"):
+            raise OSError(28, "No space left on device", str(self))
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "write_text", full_disk)
+    with pytest.raises(SpecError) as exc:
+        rf.write_json(tmp_path / "manifest.json", {"a": 1})
+    assert str(exc.value) == f"{tmp_path / 'manifest.json'}: cannot write (No space left on device)"
+    assert not list(tmp_path.iterdir())

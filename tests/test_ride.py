@@ -176,6 +176,26 @@ def test_calibrate_ride_refuses_a_row_with_extra_cells_in_one_line(tmp_path, cli
     assert not (tmp_path / "g.yaml").exists() and not list(tmp_path.glob(".g.yaml*"))
 
 
+def test_calibrate_ride_errors_name_the_output_not_its_temporary_file(tmp_path, cli, monkeypatch):
+    from rh_exudyn.cli import calibrate_ride
+
+    _write_ratings(tmp_path / "r.csv", _planted(10, 0.0), COLUMNS)
+    real = calibrate_ride.load_grading
+
+    def reread(path=None):  # the grading just written does not read back (a disk that lies, say)
+        if path is not None and str(path).endswith(".tmp"):
+            raise SpecError("expected a number, got 'x'", str(path), "metrics.harshness.offset")
+        return real(path)
+
+    monkeypatch.setattr(calibrate_ride, "load_grading", reread)
+    code, _, err = cli("calibrate-ride", tmp_path / "r.csv", "--out", tmp_path / "g.yaml")
+    # before: the error named the temporary file .g.yaml.tmp, which was left behind
+    assert code == 2
+    assert_one_line_error(err, f"{tmp_path / 'g.yaml'}: metrics.harshness.offset: the calibrated grading does not "
+                               "read back")
+    assert ".tmp" not in err and sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]
+
+
 def test_calibration_refuses_underdetermined_fit(tmp_path, capsys):
     _write_ratings(tmp_path / "r.csv", _planted(3, 0.0), COLUMNS)
     code = main(["calibrate-ride", str(tmp_path / "r.csv"), "--out", str(tmp_path / "g.yaml")])
