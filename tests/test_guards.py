@@ -202,5 +202,5 @@ def test_a_guarded_run_is_a_failed_row_in_a_batch(tmp_path):
     ctx = batch.Context(vehicle=vehicle, factors=(), events=(load_scenario("potholes"),),
                         grading=load_grading(), targets=load_targets())
     row = batch.run_task(ctx, batch.Task(run_id=1, std_order=1, coded=(), noise_level="kerb_2front",
-                                         noise_coded=-1.0))
+                                         coded_noise=-1.0))
     assert row["status"] == batch.STATUS_FAILED and "bumper contact is not resolved" in row["error"]
