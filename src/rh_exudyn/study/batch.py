@@ -201,6 +201,10 @@ def _progress(total: int, quiet: bool):
     return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
 
 
+class _WriteError(Exception):
+    """A row could not be appended to results.csv (disk full, I/O error)."""
+
+
 class _Signals:
     """SIGINT and SIGTERM raise KeyboardInterrupt, but never in the middle of writing a row.
 
@@ -275,7 +279,6 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
     out = Path(out)
     results = out / rf.RESULTS_FILE
     man_path = out / rf.MANIFEST_FILE
-    columns = layout.columns
     record = manifest(inputs or {}, design_record or {}, seeds or {}, layout)
     ids = [t.run_id for t in tasks]
     if len(set(ids)) != len(ids):  # pragma: no cover - the pipeline numbers runs uniquely
@@ -283,14 +286,21 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
     if results.exists() and not resume:
         raise SpecError("results.csv exists; pass --resume to continue this batch or choose another --out",
                         str(results))
-    done: dict[int, dict] = {}
-    n_workers = capped_workers(workers, len(tasks))
+    fin = None
+    if resume:  # every check reads only: a refused resume leaves the folder as it was
+        old = rf.read_manifest(man_path, "resuming")
+        rf.check_same_study(old, record, str(man_path))
+        record["created"] = old.get("created", record["created"])
+        record["resumed"] = list(old.get("resumed", [])) + [time.strftime("%Y-%m-%dT%H:%M:%S%z")]
+        if results.exists():
+            fin = rf.read_finished(results, layout.columns, ids)
+    done = fin.rows if fin is not None else {}
+    n_workers = capped_workers(workers, len(tasks) - len(done))
     client = cluster = None
     if executor == "dask":  # connect before any file is written: a bad --scheduler leaves nothing behind
         client, cluster = _dask_client(scheduler, n_workers)
     try:
-        return _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers, resume, quiet,
-                      client, cluster)
+        return _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client)
     finally:
         if client is not None:
             client.close()
@@ -298,28 +308,17 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
             cluster.close()
 
 
-def _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers, resume, quiet, client,
-           cluster) -> dict:
-    columns = layout.columns
-    done: dict[int, dict] = {}
-    if resume:
-        old = rf.read_manifest(man_path, "resuming")
-        rf.check_same_study(old, record, str(man_path))
-        record["created"] = old.get("created", record["created"])
-        record["resumed"] = list(old.get("resumed", [])) + [time.strftime("%Y-%m-%dT%H:%M:%S%z")]
-        if results.exists():
-            fin = rf.read_finished(results, columns, ids)
-            if fin.torn:
-                os.truncate(results, fin.good_bytes)
-            done = fin.rows
+def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client) -> dict:
+    done = fin.rows if fin is not None else {}
+    if fin is not None and fin.torn:
+        os.truncate(results, fin.good_bytes)
     if not results.exists():
-        rf.append_line(results, ",".join(columns) + "\n", create=True)
+        rf.append_line(results, ",".join(layout.columns) + "\n", create=True)
     rf.write_json(man_path, record)
 
     todo = [t for t in tasks if t.run_id not in done]
     failures = sum(1 for r in done.values() if r[rf.STATUS] != STATUS_OK)
     first_error = next((r[rf.ERROR] for r in done.values() if r[rf.STATUS] != STATUS_OK), "")
-    n_workers = capped_workers(workers, len(todo))
     bar = _progress(len(tasks), quiet)
     if bar is not None:
         bar.update(len(done))
@@ -330,7 +329,10 @@ def _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers
 
     def record_row(row):
         nonlocal first_error
-        signals.write(rf.append_line, results, layout.line(row))
+        try:
+            signals.write(rf.append_line, results, layout.line(row))
+        except OSError as exc:
+            raise _WriteError(exc.strerror or str(exc)) from None
         new["rows"] += 1
         if row["status"] != STATUS_OK:
             new["failures"] += 1
@@ -353,8 +355,8 @@ def _batch(ctx, tasks, results, man_path, layout, record, ids, executor, workers
         print(f"batch stopped: {len(done) + new['rows']} of {len(tasks)} runs are in {results}; continue with "
               "--resume", file=sys.stderr)
         raise
-    except OSError as exc:  # a failed write: the pool is already stopped
-        raise SpecError(f"cannot write ({exc.strerror or exc}); the pool was stopped and {len(done) + new['rows']} "
+    except _WriteError as exc:  # the pool is already stopped
+        raise SpecError(f"cannot write ({exc}); the pool was stopped and {len(done) + new['rows']} "
                         f"of {len(tasks)} runs are in the file: continue with --resume", str(results)) from None
     finally:
         signals.__exit__()
