@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import csv
 
-from rh_exudyn.study.doe import DEFAULT_RESOLUTION, _roman, full_factorial_note
+from rh_exudyn.study.doe import DEFAULT_RESOLUTION, roman, full_factorial_note
 from rh_exudyn.study.pipeline import crossed_design, design_record, inner_design, load_study
 from rh_exudyn.cli._common import dumps
 
@@ -53,8 +53,8 @@ def run(args) -> int:
     if note:
         print(f"resolution:       none: {note}")
     else:
-        asked = f"; {_roman(requested)} asked" if requested and requested != inner.resolution else ""
-        print(f"resolution:       {_roman(inner.resolution)} (shortest word of the defining relation, verified "
+        asked = f"; {roman(requested)} asked" if requested and requested != inner.resolution else ""
+        print(f"resolution:       {roman(inner.resolution)} (shortest word of the defining relation, verified "
               f"from the design matrix{asked})")
     chains = {k: v for k, v in inner.aliases.items() if v}
     if chains:

@@ -242,8 +242,8 @@ def fractional_factorial(
         short = [w for w in analysis["words"] if len(w.lstrip("-")) == analysis["resolution"]]
         raise SpecError(
             f"The generators {_gen_text(gens)} give a design of resolution "
-            f"{_roman(analysis['resolution'])} (shortest words: {', '.join(short)}); "
-            f"resolution {_roman(resolution)} was requested.", key="generators")
+            f"{roman(analysis['resolution'])} (shortest words: {', '.join(short)}); "
+            f"resolution {roman(resolution)} was requested.", key="generators")
     kind = "full_factorial" if not gens else "fractional_factorial"
     if n_center:
         coded = np.vstack([coded, np.zeros((n_center, k))])
@@ -603,7 +603,7 @@ def full_factorial_note(design: Design, requested: int | None) -> str | None:
     k = design.n_factors
     if requested is None:
         return f"a full factorial of {k} factors has no defining relation: every effect is estimable"
-    return (f"no fraction of {k} factors reaches resolution {_roman(requested)}, so the full factorial "
+    return (f"no fraction of {k} factors reaches resolution {roman(requested)}, so the full factorial "
             f"({2 ** k} runs) is used: it has no defining relation and every effect is estimable")
 
 
@@ -767,6 +767,7 @@ def _gen_text(gens: dict[str, str]) -> str:
     return " ".join(f"{g}={w}" for g, w in gens.items()) or "(none)"
 
 
-def _roman(n: int) -> str:
+def roman(n: int) -> str:
+    """A resolution in Roman numerals, as design texts write it (5 -> ``"V"``)."""
     table = {3: "III", 4: "IV", 5: "V", 6: "VI", 7: "VII", 8: "VIII", 9: "IX", 10: "X"}
     return table.get(int(n), str(n))
