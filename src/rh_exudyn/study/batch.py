@@ -312,9 +312,9 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
     done = fin.rows if fin is not None else {}
     if fin is not None and fin.torn:
         os.truncate(results, fin.good_bytes)
+    rf.write_json(man_path, record)  # first: a kill before the header still leaves a resumable folder
     if not results.exists():
         rf.append_line(results, ",".join(layout.columns) + "\n", create=True)
-    rf.write_json(man_path, record)
 
     todo = [t for t in tasks if t.run_id not in done]
     failures = sum(1 for r in done.values() if r[rf.STATUS] != STATUS_OK)
