@@ -1,5 +1,6 @@
 """``rh-exudyn handling``: analytic handling metrics of a vehicle per ballast, and with
-``--simulate`` the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep) beside them."""
+``--simulate`` the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep, and with
+``--constant-radius`` the ISO 4138 constant-radius run) beside them."""
 
 from __future__ import annotations
 
@@ -36,8 +37,14 @@ def register(subparsers) -> None:
     parser.add_argument("--json", action="store_true",
                         help="print JSON: the flat record with --ballast, else {'by_ballast': {name: record}}")
     parser.add_argument("--out", metavar="DIR",
-                        help="with --simulate: write steady_state.csv and frequency_response.csv into DIR "
+                        help="with --simulate: write steady_state.csv and frequency_response.csv (and "
+                             "constant_radius.csv with --constant-radius) into DIR "
                              "(into DIR/<ballast>/ when several ballasts run)")
+    parser.add_argument("--constant-radius", metavar="R_M", nargs="?", const="", default=None,
+                        help="with --simulate: also run the ISO 4138 constant-radius test (path-following "
+                             "driver, slow speed ramp) on a circle of R_M metres (>= 30 m; without a value the "
+                             "vehicle file's test_conditions.radius); JSON block constant_radius, "
+                             "constant_radius.csv with --out")
     parser.add_argument("--plot", metavar="DIR", help="write PNG plots per ballast into DIR")
     parser.set_defaults(func=run)
 
@@ -49,6 +56,8 @@ def run(args) -> int:
     if args.out and not args.simulate:
         raise SpecError("expected --out only with --simulate (the analytic metrics have no time histories)",
                         key="--out")
+    if args.constant_radius is not None and not args.simulate:
+        raise SpecError("expected --constant-radius only with --simulate", key="--constant-radius")
     if args.simulate:
         return _run_simulated(args, vehicle, names)
     results = {name: handling_metrics(vehicle, name) for name in names}
@@ -65,10 +74,24 @@ def run(args) -> int:
     return 0
 
 
+def _radius(value, vehicle) -> float | None:
+    """The --constant-radius value in m: None without the option, the vehicle file's
+    test radius for the bare flag."""
+    if value is None:
+        return None
+    if value == "":
+        return vehicle.test_conditions.radius
+    try:
+        return float(value)
+    except ValueError:
+        raise SpecError(f"expected a path radius in m (a number), found {value!r}", key="--constant-radius") from None
+
+
 def _run_simulated(args, vehicle, names) -> int:
     records, analytic, simulated = {}, {}, {}
+    radius = _radius(args.constant_radius, vehicle)
     for name in names:  # every run finishes before anything is written
-        records[name], analytic[name], simulated[name] = handling_record(vehicle, name)
+        records[name], analytic[name], simulated[name] = handling_record(vehicle, name, constant_radius=radius)
     if args.out:
         with atomic_output_dir(args.out) as tmp:
             for name in names:
@@ -76,6 +99,8 @@ def _run_simulated(args, vehicle, names) -> int:
                 folder.mkdir(exist_ok=True)
                 report.write_columns(folder / "steady_state.csv", simulated[name].steady_state_table())
                 report.write_columns(folder / "frequency_response.csv", simulated[name].frequency_response_table())
+                if simulated[name].constant_radius is not None:
+                    report.write_columns(folder / "constant_radius.csv", simulated[name].constant_radius.table())
     if args.plot:
         with atomic_output_dir(args.plot) as tmp:
             report.write_simulated_plots(simulated, analytic, tmp, vehicle.name)

@@ -7,6 +7,11 @@ steering-wheel history into time histories; ``rh_exudyn.sim.handling_model`` is 
   ramp at the test speed (:func:`ramp_input`); :func:`steady_state_metrics` fits the
   roll gradient, the understeer gradient ``d(delta_sw / r_dir)/d(a_y) - L / V^2`` and
   the steering sensitivities over a stated lateral-acceleration range;
+* ISO 4138 steady-state circular driving, constant-radius method: a slow speed ramp
+  on a circle held by a path-following driver (:class:`ConstantRadiusTest`);
+  :func:`constant_radius_metrics` fits the roll gradient, the understeer gradient
+  ``d(delta_sw / r_dir)/d(a_y)`` (the Ackermann angle ``L / R`` is constant) and the
+  steering sensitivity ``d(a_y)/d(delta_sw)`` over the same lateral-acceleration range;
 * ISO 7401 frequency response with a logarithmic sine sweep (:func:`sweep_input`);
   :func:`frequency_response` computes ``a_y / delta_sw`` and ``roll / a_y`` with the
   coherence, :func:`frequency_metrics` the -3 dB bandwidth, the frequency and depth of
@@ -243,6 +248,181 @@ def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
     return SteadyState(steer_gradient=k_delta, roll_gradient=k_roll, understeer_gradient=K, speed=v,
                        max_lateral_acceleration=ay_max, fit_range=(float(lo), float(hi)), r_squared=r2,
                        steering_ratio=float(steering_ratio), wheelbase=float(wheelbase))
+
+
+# --------------------------------------------------------------------------------------
+# steady state, constant radius (ISO 4138)
+# --------------------------------------------------------------------------------------
+#: ISO 4138's smallest path radius for the constant-radius method, m (100 m preferred)
+MIN_PATH_RADIUS = 30.0
+
+
+@dataclass(frozen=True)
+class ConstantRadiusTest:
+    """ISO 4138 constant-radius run: a slow speed ramp on a circle of ``radius`` (m).
+
+    The car starts at the speed of ``start_lateral_acceleration`` (``V_0 = sqrt(a R)``),
+    holds it for ``settle`` s, then accelerates at ``acceleration`` (m/s^2) up to the speed
+    of ``end_lateral_acceleration``; the gradients are fitted over ``fit_range`` (m/s^2)
+    while the radial path error stays within ``radius_tolerance`` (fraction of R).
+    """
+
+    radius: float
+    acceleration: float = 0.25
+    start_lateral_acceleration: float = 0.02 * G
+    end_lateral_acceleration: float = 0.5 * G
+    settle: float = 2.0
+    fit_range: tuple[float, float] = (0.05 * G, 0.4 * G)
+    radius_tolerance: float = 0.005
+
+    @property
+    def start_speed(self) -> float:
+        return math.sqrt(self.start_lateral_acceleration * self.radius)
+
+    @property
+    def end_speed(self) -> float:
+        return math.sqrt(self.end_lateral_acceleration * self.radius)
+
+    @property
+    def ramp_duration(self) -> float:
+        """Length of the speed ramp, s."""
+        return (self.end_speed - self.start_speed) / self.acceleration
+
+    @property
+    def duration(self) -> float:
+        """Length of the run, s."""
+        return self.settle + self.ramp_duration
+
+    def to_dict(self) -> dict:
+        return {"radius": self.radius, "acceleration": self.acceleration, "start_speed": self.start_speed,
+                "end_speed": self.end_speed, "settle": self.settle, "duration": self.duration,
+                "fit_range_g": [self.fit_range[0] / G, self.fit_range[1] / G],
+                "radius_tolerance": self.radius_tolerance}
+
+
+def check_path_radius(radius, wheelbase: float, steering_ratio: float, max_steering_wheel_angle: float,
+                      key: str = "--constant-radius") -> float:
+    """The path radius (m) if a constant-radius run can use it, else :class:`SpecError`.
+
+    It must be a finite number of at least :data:`MIN_PATH_RADIUS` (ISO 4138), and the
+    Ackermann steering-wheel angle ``r_dir L / R`` of the path must use at most half of
+    ``max_steering_wheel_angle`` (rad), leaving the rest for the understeer part.
+    """
+    if not (isinstance(radius, (int, float)) and not isinstance(radius, bool) and math.isfinite(radius)
+            and radius > 0.0):
+        raise SpecError(f"expected a path radius > 0 m, found {radius!r}", key=key)
+    if radius < MIN_PATH_RADIUS:
+        raise SpecError(f"expected a path radius >= {MIN_PATH_RADIUS:g} m (ISO 4138's smallest; 100 m preferred), "
+                        f"found {radius:g} m", key=key)
+    need = steering_ratio * wheelbase / radius
+    if need > 0.5 * max_steering_wheel_angle:
+        rmin = 2.0 * steering_ratio * wheelbase / max_steering_wheel_angle
+        raise SpecError(f"expected a path radius >= {rmin:.1f} m for this car (its Ackermann steering-wheel angle "
+                        f"would be {need / DEG:.0f} deg of the driver's {max_steering_wheel_angle / DEG:.0f} deg), "
+                        f"found {radius:g} m", key=key)
+    return float(radius)
+
+
+@dataclass(frozen=True)
+class ConstantRadius:
+    """Gradients fitted over ``fit_range`` (m/s^2) of a constant-radius run.
+
+    ``steer_gradient``: d(delta_sw)/d(a_y), rad per m/s^2; ``understeer_gradient``:
+    ``steer_gradient / r_dir`` (``L / R`` is constant), rad per m/s^2;
+    ``roll_gradient``: rad per m/s^2; ``speed_range``: forward speeds over the fit, m/s;
+    ``max_radius_error``: largest |radial path error| over the fit, m;
+    ``radius_error_drift``: its change over the fit range (last minus first sample, m).
+    """
+
+    radius: float
+    steer_gradient: float
+    roll_gradient: float
+    understeer_gradient: float
+    speed_range: tuple[float, float]
+    max_radius_error: float
+    radius_error_drift: float
+    max_lateral_acceleration: float
+    fit_range: tuple[float, float]
+    r_squared: float
+    steering_ratio: float
+    wheelbase: float
+    test_speed: float
+
+    def metrics(self) -> dict[str, float]:
+        """The keys of the constant-speed record; the frequency metrics are NaN (no sweep),
+        and the constant-speed sensitivity is ``1 / ((L / V^2 + K) r_dir)`` at the test
+        speed with this run's K."""
+        k = self.understeer_gradient
+        cr = math.inf if k == 0 else 1.0 / (k * self.steering_ratio)
+        den = (self.wheelbase / self.test_speed**2 + k) * self.steering_ratio
+        cs = 1.0 / den if den > 0 else math.nan  # above the critical speed: no steady state
+        return {
+            "roll_gradient_deg_per_g": self.roll_gradient * G / DEG,
+            "understeer_gradient_deg_per_g": k * G / DEG,
+            "steering_sensitivity_g_per_100deg": cr * 100.0 * DEG / G,
+            "steering_sensitivity_constant_speed_g_per_100deg": cs * 100.0 * DEG / G,
+            "lateral_accel_bandwidth_hz": math.nan,
+            "null_gain_frequency_hz": math.nan,
+            "roll_peak_ratio": math.nan,
+        }
+
+    def extra(self) -> dict:
+        return {"radius": self.radius, "speed_range": list(self.speed_range),
+                "max_radius_error": self.max_radius_error, "radius_error_drift": self.radius_error_drift,
+                "max_lateral_acceleration_g": self.max_lateral_acceleration / G, "r_squared": self.r_squared}
+
+
+def constant_radius_metrics(h: dict, test: ConstantRadiusTest, steering_ratio: float, wheelbase: float,
+                            test_speed: float) -> ConstantRadius:
+    """Fit the constant-radius run's gradients over ``test.fit_range`` of ``a_y``.
+
+    ``h`` holds ``t``, ``steering_wheel_angle``, ``a_y``, ``roll``, ``speed`` and
+    ``path_radius_error`` (SI).  Samples are taken after ``test.settle`` while ``a_y`` is
+    in the range, up to the first time it leaves the range at its top.
+
+    Raises
+    ------
+    SimulationError
+        If the car does not reach the top of the range, the driver does not hold the
+        radius within ``test.radius_tolerance`` over the fit, or the steering does not
+        rise steadily with ``a_y``.
+    """
+    t, delta, ay, roll, speed, err = (np.asarray(h[k], dtype=float) for k in (
+        "t", "steering_wheel_angle", "a_y", "roll", "speed", "path_radius_error"))
+    lo, hi = test.fit_range
+    R = test.radius
+    run = t >= test.settle
+    ay_max = float(np.max(ay[run])) if np.any(run) else 0.0
+    if ay_max < hi:
+        raise SimulationError(f"the car reaches {ay_max / G:.3f} g on the {R:g} m circle, short of the {hi / G:.2f} g "
+                              f"the gradients are fitted to (top speed {float(np.max(speed)) * 3.6:.0f} km/h); it "
+                              f"cannot reach the lateral acceleration range")
+    idx = np.nonzero(run)[0]
+    top = idx[np.argmax(ay[idx] >= hi)]
+    sel = idx[(idx <= top) & (ay[idx] >= lo)]
+    if sel.size < 10:
+        raise SimulationError(f"only {sel.size} samples in the fit range {lo / G:.2f}-{hi / G:.2f} g; slow the "
+                              f"speed ramp or shorten the time step")
+    e_max = float(np.max(np.abs(err[sel])))
+    if e_max > test.radius_tolerance * R:
+        raise SimulationError(f"the driver holds the {R:g} m circle only within {e_max:.3f} m over the fit range "
+                              f"(tolerance {test.radius_tolerance * R:.3f} m): the car cannot follow the path "
+                              f"through the lateral acceleration range")
+    k_delta, r2 = _fit(ay[sel], delta[sel])
+    k_roll, _ = _fit(ay[sel], roll[sel])
+    # an oversteering car's steering falls with a_y (K < 0) and a neutral one's stays put,
+    # so the check is the scatter about the line: R^2, or a residual below 0.01 deg of road wheel
+    resid = delta[sel] - (k_delta * ay[sel] + float(np.mean(delta[sel]) - k_delta * np.mean(ay[sel])))
+    if r2 < 0.98 and float(np.sqrt(np.mean(resid**2))) / steering_ratio > 0.01 * DEG:
+        raise SimulationError(f"the steering-wheel angle is not a steady function of a_y on the {R:g} m circle "
+                              f"(slope {k_delta:.3g} rad/(m/s^2), R^2 {r2:.3f}): the car is not in a steady "
+                              f"state, unstable above its critical speed")
+    return ConstantRadius(radius=float(R), steer_gradient=k_delta, roll_gradient=k_roll,
+                          understeer_gradient=k_delta / steering_ratio,
+                          speed_range=(float(speed[sel].min()), float(speed[sel].max())), max_radius_error=e_max,
+                          radius_error_drift=float(err[sel[-1]] - err[sel[0]]), max_lateral_acceleration=ay_max,
+                          fit_range=(float(lo), float(hi)), r_squared=r2, steering_ratio=float(steering_ratio),
+                          wheelbase=float(wheelbase), test_speed=float(test_speed))
 
 
 # --------------------------------------------------------------------------------------

@@ -191,7 +191,29 @@ def format_simulated(records: dict[str, dict], vehicle_name: str) -> str:
             lv = rec["correlation_level"][key]
             lines.append(f"{label:<{w}}  {_fmt(rec['simulated'][key], fmt):>9}  {_fmt(rec['analytic'][key], fmt):>9}"
                          f"  {_fmt(None if lv is None else 100.0 * lv, '.1f'):>5}%  {unit}")
+        if "constant_radius" in rec:
+            lines += format_constant_radius(rec)
     return "\n".join(lines)
+
+
+def format_constant_radius(rec: dict) -> list[str]:
+    """Lines of the constant-radius run of one ballast's record: its metrics beside the
+    constant-speed ramp's, and their agreement (eq. 11)."""
+    ct = rec["constant_radius_test"]
+    d = ct["driver"]
+    lo, hi = ct["speed_range"]
+    out = ["", f"ISO 4138 constant radius {ct['radius']:g} m: speed ramp {ct['acceleration']:g} m/s^2, "
+               f"{lo * 3.6:.0f}-{hi * 3.6:.0f} km/h over the fit range; driver path loop "
+               f"{d['path_frequency_rad_per_s']:g} rad/s (damping {d['path_damping_ratio']:g}), yaw-rate loop "
+               f"{d['yaw_rate_gain_per_s']:g} 1/s; radial error within {ct['max_radius_error']:.3f} m"]
+    w = max(len(r[0]) for r in SIMULATED_ROWS[:4])
+    out.append(f"{'metric':<{w}}  {'const. R':>9}  {'const. V':>9}  {'agree':>6}  unit")
+    for label, key, unit, fmt in SIMULATED_ROWS[:4]:
+        lv = rec["constant_radius_agreement"][key]
+        note = " (at the test speed)" if key == "steering_sensitivity_constant_speed_g_per_100deg" else ""
+        out.append(f"{label:<{w}}  {_fmt(rec['constant_radius'][key], fmt):>9}  {_fmt(rec['simulated'][key], fmt):>9}"
+                   f"  {_fmt(None if lv is None else 100.0 * lv, '.1f'):>5}%  {unit}{note}")
+    return out
 
 
 def write_columns(path, columns: dict[str, np.ndarray]) -> None:

@@ -124,6 +124,51 @@ class HandlingSolver:
 
 
 @dataclass(frozen=True)
+class SpeedRamp:
+    """A linear speed ramp of the speed controller: the target speed is the run's speed
+    until ``start`` (s), then rises at ``acceleration`` (m/s^2) for ``duration`` (s) and
+    holds; the controller adds the feed-forward force ``M acceleration`` while it rises."""
+
+    acceleration: float
+    start: float
+    duration: float
+
+
+@dataclass(frozen=True)
+class PathDriver:
+    """Path-following driver of the constant-radius run (ISO 4138, constant radius).
+
+    Two loops, evaluated once per step from the body's state at the step's start and fed
+    to the front carriers through the road-wheel-angle parameter (zero-order hold):
+
+    * path loop: the curvature demand that makes the radial path error ``e`` (CG distance
+      from the circle's centre minus R, positive outside) obey
+      ``e'' + 2 zeta_p w_p e' + w_p^2 e = 0``:
+      ``kappa_d = 1/rho + (w_p^2 e - 2 zeta_p w_p V sin(chi - theta)) / V^2``, with
+      ``rho`` the CG's distance from the centre, ``chi`` the course angle of the CG's
+      velocity, ``theta`` the path tangent's angle and ``V`` the CG's speed;
+    * yaw-rate loop: road-wheel angle ``delta = L kappa_d + I`` (the Ackermann angle of
+      the demanded curvature) with ``I' = w_i L (kappa_d - r / V)`` (``r`` the yaw rate):
+      the integrator finds the understeer part ``K a_y`` without knowing the car.
+
+    ``path_frequency`` ``w_p`` (rad/s), ``path_damping`` ``zeta_p``, ``yaw_rate_gain``
+    ``w_i`` (1/s).  The steering-wheel angle is limited to ``max_steering_wheel_angle``
+    (rad; the integrator holds while limited).
+    """
+
+    path_frequency: float = 1.0
+    path_damping: float = 1.0
+    yaw_rate_gain: float = 4.0
+    max_steering_wheel_angle: float = 2.0 * math.pi
+
+    def to_dict(self) -> dict:
+        return {"law": "path loop to a curvature demand, integral yaw-rate loop on the road-wheel angle",
+                "path_frequency_rad_per_s": self.path_frequency, "path_damping_ratio": self.path_damping,
+                "yaw_rate_gain_per_s": self.yaw_rate_gain,
+                "max_steering_wheel_angle": self.max_steering_wheel_angle}
+
+
+@dataclass(frozen=True)
 class CornerGeometry:
     """Geometry of one corner in the body frame (from the ballasted sprung CG, m)."""
 
@@ -289,23 +334,36 @@ def _tyre_law(corner, radius0: float, cornering, aligning, camber_stiffness: flo
     return law
 
 
-def _speed_law(gain_mass: float, speed: float):
+def _speed_law(gain_mass: float, speed: float, ramp: "SpeedRamp | None" = None, mass: float = 0.0):
     gm, vv = _r(gain_mass), _r(speed)
     zero = _r(0.0)
+    if ramp is None or ramp.acceleration == 0.0:
+        def law(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
+                rotJ0, rotJ1, offset):
+            u = -velocity[0]
+            return [-gm * (u - vv), zero, zero, zero, zero, zero]
 
-    def law(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
-            rotJ0, rotJ1, offset):
+        return law
+    acc, t0, t1 = _r(ramp.acceleration), _r(ramp.start), _r(ramp.start + ramp.duration)
+    span = _r(ramp.duration)
+    feed = _r(mass * ramp.acceleration)
+
+    def ramp_law(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
+                 rotJ0, rotJ1, offset):
         u = -velocity[0]
-        return [-gm * (u - vv), zero, zero, zero, zero, zero]
+        target = vv + acc * _esym.min(span, _esym.max(zero, t - t0))  # V(t) of the ramp
+        ff = _esym.IfThenElse(t < t0, zero, _esym.IfThenElse(t < t1, feed, zero))  # M dV/dt
+        return [ff - gm * (u - target), zero, zero, zero, zero, zero]
 
-    return law
+    return ramp_law
 
 
 # --------------------------------------------------------------------------------------
 # the model
 # --------------------------------------------------------------------------------------
 class _Model:
-    def __init__(self, vehicle: Vehicle, rv: ResolvedVehicle, speed: float, options: HandlingModelOptions):
+    def __init__(self, vehicle: Vehicle, rv: ResolvedVehicle, speed: float, options: HandlingModelOptions,
+                 ramp: SpeedRamp | None = None, radius: float | None = None):
         self.SC = exu.SystemContainer()
         mbs = self.mbs = self.SC.AddSystem()
         self._keep = []
@@ -331,6 +389,9 @@ class _Model:
             q0[6 + i] = float(travel[i]) / geo[i].lever
         qd0 = np.zeros(14)
         qd0[0] = speed
+        if radius is not None:  # kinematic steady state on a left-hand circle of this radius
+            qd0[3] = speed / radius
+            qd0[1] = speed * (vehicle.wheelbase + rv.cg[0]) / radius  # the CG's velocity about the turn centre
         self.q0 = q0
 
         eye = np.eye(3)
@@ -420,7 +481,7 @@ class _Model:
                                                              localPosition=zero3))
         total = rv.sprung_mass + sum(c.unsprung_mass for c in rv.corners)
         o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[m_body, m_ground]))
-        self._symbolic(o, _speed_law(options.speed_gain * total, speed), "springForceTorqueUserFunction")
+        self._symbolic(o, _speed_law(options.speed_gain * total, speed, ramp, total), "springForceTorqueUserFunction")
 
         kw = dict(storeInternal=True, writeToFile=False)
         ovt = exu.OutputVariableType
@@ -550,6 +611,140 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
         bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, qdd])), axis=1)))
         raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", test)
     return histories(t, delta, q, qd, qdd)
+
+
+#: radial path error (fraction of the radius) at which a constant-radius run is stopped
+MAX_PATH_ERROR = 0.1
+
+
+def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: float, speed: float,
+                             ramp: SpeedRamp, duration: float, *, driver: PathDriver = PathDriver(),
+                             solver: HandlingSolver = HandlingSolver(),
+                             options: HandlingModelOptions = HandlingModelOptions(),
+                             test: str = "constant-radius run") -> dict[str, np.ndarray]:
+    """Drive the handling model around a left-hand circle of ``radius`` with the
+    path-following ``driver`` while the speed controller follows ``ramp``.
+
+    The run starts at ``speed`` in the kinematic steady state of the circle (yaw rate
+    ``V / R``, the CG's velocity about the rear axle's turn centre, road-wheel angle
+    ``L / R``); the path is the circle through the CG tangent to its velocity.
+
+    Parameters
+    ----------
+    vehicle, rv
+        As for :func:`simulate_handling`.
+    radius : float
+        Path radius, m (> 0).
+    speed : float
+        Speed at the start, m/s (> 0).
+    ramp : SpeedRamp
+        The speed ramp (s, m/s^2).
+    duration : float
+        Length of the run, s.
+    driver, solver, options, test
+        See :class:`PathDriver`, :class:`HandlingSolver`, :class:`HandlingModelOptions`;
+        ``test`` names the run in error messages.
+
+    Returns
+    -------
+    dict of str -> ndarray
+        The histories of :func:`simulate_handling` (``steering_wheel_angle`` is the
+        driver's, rad) plus ``path_radius_error`` (CG distance from the centre minus the
+        radius, m, positive outside) and ``target_speed`` (m/s).
+
+    Raises
+    ------
+    SpecError
+        For a radius, speed or duration that is not > 0.
+    SimulationError
+        If the driver loses the path (radial error beyond ``MAX_PATH_ERROR`` of the
+        radius, or the car spins): the car cannot reach the lateral acceleration at this
+        radius (grip, steering lock or critical speed); or the solver fails.
+    """
+    for key, v in (("radius", radius), ("test_conditions.speed", speed), ("duration", duration)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
+            raise SpecError(f"expected a value > 0, found {v!r}", key=key)
+    dt = solver.time_step
+    steps = int(round(duration / dt))
+    ratio, L = vehicle.steering.ratio, vehicle.wheelbase
+    R = float(radius)
+    model = _Model(vehicle, rv, float(speed), options, ramp=ramp, radius=R)
+    chi0 = math.atan2(speed * (L + rv.cg[0]) / R, speed)
+    xc, yc = -R * math.sin(chi0), R * math.cos(chi0)  # centre: the CG's start on the circle, tangent to its course
+    wp2, c_e = driver.path_frequency ** 2, 2.0 * driver.path_damping * driver.path_frequency
+    gi_dt = driver.yaw_rate_gain * L * dt
+    limit = driver.max_steering_wheel_angle / ratio
+    node, ovt = model.node, exu.OutputVariableType
+    get = model.mbs.GetNodeOutput
+    set_delta = model.delta.SetValue
+    two_pi = 2.0 * math.pi
+    # per output row k: the road-wheel angle acting in the step ending at t_k, the integrator
+    delta = np.zeros(steps + 1)
+    integ = np.zeros(steps + 1)
+    delta[0] = L / R
+    lost = []
+
+    def pre_step(mbs, t):  # at the step's end time t_j; the node holds the state at t_{j-1}
+        j = int(t / dt + 0.5)
+        if j > steps:
+            j = steps
+        q = get(node, ovt.Coordinates)
+        qd = get(node, ovt.Coordinates_t)
+        dx, dy = q[0] - xc, q[1] - yc
+        rho = math.hypot(dx, dy)
+        e = rho - R
+        v = math.hypot(qd[0], qd[1])
+        ec = (math.atan2(qd[1], qd[0]) - math.atan2(dy, dx) - 0.5 * math.pi + math.pi) % two_pi - math.pi
+        c, s_ = math.cos(q[3]), math.sin(q[3])
+        beta = math.atan2(-s_ * qd[0] + c * qd[1], c * qd[0] + s_ * qd[1])
+        if abs(e) > MAX_PATH_ERROR * R or abs(beta) > MAX_SIDESLIP:
+            lost.append((t, e, beta))
+            return False
+        kd = 1.0 / rho + (wp2 * e - c_e * v * math.sin(ec)) / (v * v)
+        i_prev = integ[j - 1]
+        i_new = i_prev + gi_dt * (kd - qd[3] / v)
+        d = L * kd + i_new
+        if abs(d) > limit:  # steering lock: hold the integrator
+            d = math.copysign(limit, d)
+            i_new = i_prev
+        integ[j] = i_new
+        delta[j] = d
+        set_delta(d)
+        return True
+
+    integ[0] = 0.0
+    set_delta(delta[0])
+    model.mbs.SetPreStepUserFunction(pre_step)
+    try:
+        try:
+            ok = model.mbs.SolveDynamic(_settings(solver, steps))
+        except Exception as exc:  # exudyn raises RuntimeError subclasses
+            text = str(exc).strip()
+            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}",
+                                  test) from None
+        if lost:
+            t_l, e_l, b_l = lost[0]
+            v_l = float(speed) + ramp.acceleration * min(ramp.duration, max(0.0, t_l - ramp.start))
+            raise SimulationError(f"the driver loses the {R:g} m circle at t = {t_l:.1f} s, {v_l * 3.6:.0f} km/h, "
+                                  f"{v_l**2 / R / 9.80665:.2f} g (radial error {e_l:+.2f} m, sideslip "
+                                  f"{b_l:+.2f} rad): the car cannot reach this lateral acceleration at this "
+                                  f"radius (grip, steering lock or critical speed)", test)
+        if ok is False:
+            raise SimulationError("the solver did not converge", test)
+        q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
+    finally:
+        model.close()
+    if q.shape[0] != steps + 1:
+        raise SimulationError(f"expected {steps + 1} output rows, the solver produced {q.shape[0]}", test)
+    t = q[:, 0]
+    q, qd, qdd = q[:, 1:], qd[:, 1:], qdd[:, 1:]
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd))):
+        bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, qdd])), axis=1)))
+        raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", test)
+    out = histories(t, delta * ratio, q, qd, qdd)
+    out["path_radius_error"] = np.hypot(q[:, 0] - xc, q[:, 1] - yc) - R
+    out["target_speed"] = float(speed) + ramp.acceleration * np.clip(t - ramp.start, 0.0, ramp.duration)
+    return out
 
 
 def histories(t, delta, q, qd, qdd) -> dict[str, np.ndarray]:

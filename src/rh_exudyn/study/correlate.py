@@ -61,7 +61,9 @@ class VirtualTestSettings:
     gradients are fitted (m/s^2); ``max_steering_wheel_angle``: the ramp never turns the
     wheel further (rad); ``sweep_lateral_acceleration``: steady-state a_y amplitude of
     the ISO 7401 sweep (m/s^2, linear range); ``sweep``: its frequencies and lengths
-    (the amplitude is set from the ramp's gain).
+    (the amplitude is set from the ramp's gain); ``constant_radius_acceleration``: the
+    speed ramp of the constant-radius run (m/s^2), fitted over the same ``fit_range``;
+    ``driver``: its path-following driver (steering limited like the ramp).
     """
 
     solver: hm.HandlingSolver = hm.HandlingSolver()
@@ -72,11 +74,35 @@ class VirtualTestSettings:
     max_steering_wheel_angle: float = 360.0 * DEG
     sweep_lateral_acceleration: float = 0.15 * G
     sweep: vt.SweepTest = vt.SweepTest()
+    constant_radius_acceleration: float = 0.25
+    driver: hm.PathDriver = hm.PathDriver(max_steering_wheel_angle=360.0 * DEG)
+
+
+#: columns of constant_radius.csv (SI: s, rad, m/s^2, rad, rad/s, m/s, m)
+CONSTANT_RADIUS_COLUMNS = ("t", "steering_wheel_angle", "a_y", "roll", "yaw_rate", "speed", "path_radius_error")
+
+
+@dataclass
+class ConstantRadiusRun:
+    """The ISO 4138 constant-radius run of one vehicle at one ballast."""
+
+    test: vt.ConstantRadiusTest
+    fit: vt.ConstantRadius
+    metrics: dict[str, float]
+    history: dict = field(repr=False)
+    driver: hm.PathDriver = field(default_factory=hm.PathDriver)
+    wall_time: float = 0.0
+
+    def table(self) -> dict[str, np.ndarray]:
+        """Columns of ``constant_radius.csv`` (SI; roll positive left side up; path radius
+        error = CG distance from the circle's centre minus R, positive outside)."""
+        return {k: np.asarray(self.history[k]) for k in CONSTANT_RADIUS_COLUMNS}
 
 
 @dataclass
 class SimulatedHandling:
-    """The virtual tests of one vehicle at one ballast."""
+    """The virtual tests of one vehicle at one ballast (``constant_radius``: the optional
+    constant-radius run)."""
 
     ballast: str
     metrics: dict[str, float]
@@ -86,6 +112,7 @@ class SimulatedHandling:
     sweep: dict = field(repr=False)
     settings: VirtualTestSettings = field(repr=False, default_factory=VirtualTestSettings)
     wall_time: dict = field(default_factory=dict)
+    constant_radius: ConstantRadiusRun | None = None
 
     def steady_state_table(self) -> dict[str, np.ndarray]:
         """Columns of ``steady_state.csv`` (SI; roll positive left side up)."""
@@ -164,6 +191,58 @@ def simulate_handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVeh
                              settings=settings, wall_time={"ramp": t1 - t0, "sweep": t2 - t1})
 
 
+def constant_radius_test(vehicle: Vehicle, radius, settings: VirtualTestSettings = VirtualTestSettings()
+                         ) -> vt.ConstantRadiusTest:
+    """The constant-radius test on ``radius`` (m; checked: :func:`vt.check_path_radius`)."""
+    R = vt.check_path_radius(radius, vehicle.wheelbase, vehicle.steering.ratio,
+                             settings.driver.max_steering_wheel_angle)
+    return vt.ConstantRadiusTest(radius=R, acceleration=settings.constant_radius_acceleration,
+                                 end_lateral_acceleration=settings.ramp_end, fit_range=settings.fit_range)
+
+
+def simulate_constant_radius_metrics(vehicle: Vehicle, ballast: str, radius: float, *,
+                                     rv: ResolvedVehicle | None = None,
+                                     settings: VirtualTestSettings = VirtualTestSettings(),
+                                     analytic: handling.HandlingMetrics | None = None) -> ConstantRadiusRun:
+    """Run the ISO 4138 constant-radius test on the handling model: the path-following
+    driver holds a left-hand circle of ``radius`` (m) while the speed rises slowly from
+    the speed of 0.02 g to that of ``settings.ramp_end``; the gradients are fitted over
+    ``settings.fit_range``.
+
+    Raises
+    ------
+    SpecError
+        For a radius that is not > 0 or too small for the car (:func:`vt.check_path_radius`),
+        or a test speed that is not > 0.
+    SimulationError
+        If the ramp's top speed is above an oversteering car's critical speed, the car
+        cannot reach the fit range's lateral acceleration on the circle (the driver loses
+        the path), or the solver fails.
+    """
+    test = constant_radius_test(vehicle, radius, settings)
+    speed = _check_speed(vehicle)
+    if rv is None:
+        rv = resolve(vehicle, ballast)
+    if analytic is None:
+        analytic = handling.handling_metrics(vehicle, ballast, rv=rv)
+    K = analytic.understeer_gradient_deg_per_g * DEG / G
+    if K < 0 and test.end_speed >= math.sqrt(vehicle.wheelbase / -K):
+        raise SimulationError(f"the car oversteers (K = {analytic.understeer_gradient_deg_per_g:.2f} deg/g): the "
+                              f"{test.end_lateral_acceleration / G:.2f} g the {test.radius:g} m circle is driven to "
+                              f"needs {test.end_speed * 3.6:.0f} km/h, above its critical speed "
+                              f"{math.sqrt(vehicle.wheelbase / -K) * 3.6:.0f} km/h: it cannot reach the lateral "
+                              f"acceleration range on this radius", "ISO 4138 constant radius")
+    ramp = hm.SpeedRamp(acceleration=test.acceleration, start=test.settle, duration=test.ramp_duration)
+    t0 = time.perf_counter()
+    h = hm.simulate_constant_radius(vehicle, rv, test.radius, test.start_speed, ramp, test.duration,
+                                    driver=settings.driver, solver=settings.solver, options=settings.options,
+                                    test="ISO 4138 constant radius")
+    wall = time.perf_counter() - t0
+    fit = vt.constant_radius_metrics(h, test, vehicle.steering.ratio, vehicle.wheelbase, speed)
+    return ConstantRadiusRun(test=test, fit=fit, metrics=fit.metrics(), history=h, driver=settings.driver,
+                             wall_time=wall)
+
+
 def correlation_levels(analytic: dict, simulated: dict, keys=METRICS) -> dict[str, float]:
     """Eq. (11) per metric, simulated as the reference (NaN where either value is missing)."""
     out = {}
@@ -174,11 +253,21 @@ def correlation_levels(analytic: dict, simulated: dict, keys=METRICS) -> dict[st
     return out
 
 
+#: metrics the constant-radius run measures (the others are NaN in its block)
+CONSTANT_RADIUS_METRICS = METRICS[:4]
+
+
 def handling_record(vehicle: Vehicle, ballast: str, *, settings: VirtualTestSettings = VirtualTestSettings(),
                     roll_gradient_model: str = handling.DEFAULT_ROLL_GRADIENT_MODEL,
-                    frequency_response_model: str = handling.DEFAULT_FREQUENCY_RESPONSE_MODEL):
+                    frequency_response_model: str = handling.DEFAULT_FREQUENCY_RESPONSE_MODEL,
+                    constant_radius: float | None = None):
     """Analytic and simulated metrics of one ballast: ``(record, analytic, simulated)``;
-    ``record`` is the JSON of ``rh-exudyn handling --simulate``."""
+    ``record`` is the JSON of ``rh-exudyn handling --simulate``.  With
+    ``constant_radius`` (m) the constant-radius run is added (``simulated.constant_radius``,
+    record blocks ``constant_radius``, ``constant_radius_agreement`` and
+    ``constant_radius_test``); the radius is checked before anything runs."""
+    if constant_radius is not None:
+        constant_radius_test(vehicle, constant_radius, settings)  # SpecError before any run
     rv = resolve(vehicle, ballast)
     an = handling.handling_metrics(vehicle, ballast, rv=rv, roll_gradient_model=roll_gradient_model,
                                    frequency_response_model=frequency_response_model)
@@ -201,6 +290,18 @@ def handling_record(vehicle: Vehicle, ballast: str, *, settings: VirtualTestSett
         "fit_range_g": [settings.fit_range[0] / G, settings.fit_range[1] / G],
         "wall_time": sim.wall_time,
     }
+    if constant_radius is not None:
+        cr = simulate_constant_radius_metrics(vehicle, ballast, constant_radius, rv=rv, settings=settings,
+                                              analytic=an)
+        sim.constant_radius = cr
+        sim.wall_time["constant_radius"] = cr.wall_time
+        record["constant_radius"] = {k: cr.metrics[k] for k in METRICS}
+        # eq. 11 between the two ISO 4138 methods, the constant-speed ramp as reference
+        record["constant_radius_agreement"] = correlation_levels(record["constant_radius"], simulated,
+                                                                 CONSTANT_RADIUS_METRICS)
+        record["constant_radius_test"] = {**cr.test.to_dict(), **cr.fit.extra(), "driver": cr.driver.to_dict(),
+                                          "steering_sensitivity_constant_speed": "at the test speed, from this "
+                                          "run's understeer gradient"}
     return record, an, sim
 
 
