@@ -200,6 +200,20 @@ def constant_radius_test(vehicle: Vehicle, radius, settings: VirtualTestSettings
                                  end_lateral_acceleration=settings.ramp_end, fit_range=settings.fit_range)
 
 
+def constant_radius_precheck(vehicle: Vehicle, test: vt.ConstantRadiusTest, analytic: handling.HandlingMetrics
+                             ) -> None:
+    """:class:`SimulationError` if the run's top speed is above an oversteering car's
+    critical speed (analytic K): it cannot reach the range on this radius.  The run's
+    own checks (lost path, unsteady steering) catch the rest independently."""
+    K = analytic.understeer_gradient_deg_per_g * DEG / G
+    if K < 0 and test.end_speed >= math.sqrt(vehicle.wheelbase / -K):
+        raise SimulationError(f"the car oversteers (K = {analytic.understeer_gradient_deg_per_g:.2f} deg/g): the "
+                              f"{test.end_lateral_acceleration / G:.2f} g the {test.radius:g} m circle is driven to "
+                              f"needs {test.end_speed * 3.6:.0f} km/h, above its critical speed "
+                              f"{math.sqrt(vehicle.wheelbase / -K) * 3.6:.0f} km/h: it cannot reach the lateral "
+                              f"acceleration range on this radius", "ISO 4138 constant radius")
+
+
 def simulate_constant_radius_metrics(vehicle: Vehicle, ballast: str, radius: float, *,
                                      rv: ResolvedVehicle | None = None,
                                      settings: VirtualTestSettings = VirtualTestSettings(),
@@ -225,13 +239,7 @@ def simulate_constant_radius_metrics(vehicle: Vehicle, ballast: str, radius: flo
         rv = resolve(vehicle, ballast)
     if analytic is None:
         analytic = handling.handling_metrics(vehicle, ballast, rv=rv)
-    K = analytic.understeer_gradient_deg_per_g * DEG / G
-    if K < 0 and test.end_speed >= math.sqrt(vehicle.wheelbase / -K):
-        raise SimulationError(f"the car oversteers (K = {analytic.understeer_gradient_deg_per_g:.2f} deg/g): the "
-                              f"{test.end_lateral_acceleration / G:.2f} g the {test.radius:g} m circle is driven to "
-                              f"needs {test.end_speed * 3.6:.0f} km/h, above its critical speed "
-                              f"{math.sqrt(vehicle.wheelbase / -K) * 3.6:.0f} km/h: it cannot reach the lateral "
-                              f"acceleration range on this radius", "ISO 4138 constant radius")
+    constant_radius_precheck(vehicle, test, analytic)
     ramp = hm.SpeedRamp(acceleration=test.acceleration, start=test.settle, duration=test.ramp_duration)
     t0 = time.perf_counter()
     h = hm.simulate_constant_radius(vehicle, rv, test.radius, test.start_speed, ramp, test.duration,
@@ -266,11 +274,13 @@ def handling_record(vehicle: Vehicle, ballast: str, *, settings: VirtualTestSett
     ``constant_radius`` (m) the constant-radius run is added (``simulated.constant_radius``,
     record blocks ``constant_radius``, ``constant_radius_agreement`` and
     ``constant_radius_test``); the radius is checked before anything runs."""
-    if constant_radius is not None:
-        constant_radius_test(vehicle, constant_radius, settings)  # SpecError before any run
+    cr_test = None if constant_radius is None else constant_radius_test(vehicle, constant_radius, settings)
     rv = resolve(vehicle, ballast)
     an = handling.handling_metrics(vehicle, ballast, rv=rv, roll_gradient_model=roll_gradient_model,
                                    frequency_response_model=frequency_response_model)
+    if cr_test is not None:  # fail before any run
+        _check_speed(vehicle)
+        constant_radius_precheck(vehicle, cr_test, an)
     sim = simulate_handling_metrics(vehicle, ballast, rv=rv, settings=settings, analytic=an)
     ad = an.to_dict()
     analytic = {k: ad[k] for k in METRICS}
