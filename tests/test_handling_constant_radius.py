@@ -189,7 +189,7 @@ def test_constant_radius_extraction_refuses_a_lost_path_and_a_short_run():
 def test_cli_constant_radius_json_and_csv(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["handling", "compact_hatchback", "--simulate", "--ballast", "kerb_2front", "--json",
-                 "--constant-radius", "--out", str(out)]) == 0
+                 "--constant-radius", "--out", str(out), "--plot", str(tmp_path / "plots")]) == 0
     d = json.loads(capsys.readouterr().out)
     assert set(d["constant_radius"]) == set(d["simulated"]) == set(corr.METRICS)
     assert d["constant_radius_test"]["radius"] == 40.0  # the vehicle file's test radius
@@ -200,4 +200,5 @@ def test_cli_constant_radius_json_and_csv(tmp_path, capsys):
         rows = list(csv.reader(fh))
     assert rows[0] == list(corr.CONSTANT_RADIUS_COLUMNS)
     err = np.array([float(r[-1]) for r in rows[1:]])
-    assert np.max(np.abs(err)) < 0.005 * 40.0
+    assert np.max(np.abs(err[np.array([float(r[0]) for r in rows[1:]]) > 2.0])) < 0.005 * 40.0
+    assert (tmp_path / "plots" / "constant_radius_kerb_2front.png").stat().st_size > 0

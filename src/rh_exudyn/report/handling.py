@@ -224,9 +224,10 @@ def write_columns(path, columns: dict[str, np.ndarray]) -> None:
 
 
 def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_dir, vehicle_name: str) -> list[Path]:
-    """``steady_state_<ballast>.png`` (steering-wheel angle and roll against a_y) and
+    """``steady_state_<ballast>.png`` (steering-wheel angle and roll against a_y),
     ``frequency_response_<ballast>.png`` (normalised gain of the sweep against the
-    analytic responses, coherence) into the existing folder ``out_dir``."""
+    analytic responses, coherence) and, after a constant-radius run,
+    ``constant_radius_<ballast>.png`` into the existing folder ``out_dir``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -259,6 +260,9 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         fig.savefig(path, dpi=110)
         written.append(path)
 
+        if sim.constant_radius is not None:
+            written.append(_constant_radius_plot(sim, name, out_dir, vehicle_name))
+
         r = sim.response
         g0 = 1.0 / sim.steady.steer_gradient
         fig = Figure(figsize=(7.0, 6.0))
@@ -290,6 +294,39 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         fig.savefig(path, dpi=110)
         written.append(path)
     return written
+
+
+def _constant_radius_plot(sim, name: str, out_dir, vehicle_name: str) -> Path:
+    """``constant_radius_<ballast>.png``: road-wheel angle (steering wheel / ratio) and
+    radial path error against a_y, the constant-speed ramp's steer for comparison."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    cr = sim.constant_radius
+    h = cr.history
+    ratio = cr.fit.steering_ratio
+    run = np.asarray(h["t"]) >= cr.test.settle
+    ay_g = np.asarray(h["a_y"])[run] / G
+    fig = Figure(figsize=(9.0, 4.0))
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    ax1.plot(ay_g, np.asarray(h["steering_wheel_angle"])[run] / ratio / DEG, label=f"constant radius {cr.test.radius:g} m")
+    lo, hi = cr.fit.fit_range
+    ax1.axvspan(lo / G, hi / G, color="0.9", label="fit range")
+    ax1.set_xlabel("a_y (g)")
+    ax1.set_ylabel("steering-wheel angle / ratio (deg)")
+    ax1.grid(True, alpha=0.3)
+    ax1.legend(fontsize=8)
+    ax2.plot(ay_g, np.asarray(h["path_radius_error"])[run] * 1e3)
+    ax2.set_xlabel("a_y (g)")
+    ax2.set_ylabel("radial path error (mm, + outside)")
+    ax2.grid(True, alpha=0.3)
+    fig.suptitle(f"{vehicle_name}, {name}: ISO 4138 constant radius, K = "
+                 f"{cr.metrics['understeer_gradient_deg_per_g']:.2f} deg/g")
+    fig.tight_layout()
+    path = Path(out_dir) / f"constant_radius_{name}.png"
+    fig.savefig(path, dpi=110)
+    return path
 
 
 # --------------------------------------------------------------------------------------
