@@ -310,7 +310,8 @@ def _constant_radius_plot(sim, name: str, out_dir, vehicle_name: str) -> Path:
     fig = Figure(figsize=(9.0, 4.0))
     FigureCanvasAgg(fig)
     ax1, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
-    ax1.plot(ay_g, np.asarray(h["steering_wheel_angle"])[run] / ratio / DEG, label=f"constant radius {cr.test.radius:g} m")
+    ax1.plot(ay_g, np.asarray(h["steering_wheel_angle"])[run] / ratio / DEG,
+             label=f"constant radius {cr.test.radius:g} m")
     lo, hi = cr.fit.fit_range
     ax1.axvspan(lo / G, hi / G, color="0.9", label="fit range")
     ax1.set_xlabel("a_y (g)")
