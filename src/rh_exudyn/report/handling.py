@@ -298,7 +298,7 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
 
 def _constant_radius_plot(sim, name: str, out_dir, vehicle_name: str) -> Path:
     """``constant_radius_<ballast>.png``: road-wheel angle (steering wheel / ratio) and
-    radial path error against a_y, the constant-speed ramp's steer for comparison."""
+    radial path error against a_y."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
