@@ -440,7 +440,7 @@ def test_a_write_error_stops_the_pool_at_once_and_keeps_the_finished_rows(tmp_pa
 def test_a_killed_pool_worker_is_one_clean_error(tmp_path, monkeypatch):
     ns, marks = _fake(tmp_path, monkeypatch, n=12, sleep=0.05, kill_at=5)
     # before: BrokenProcessPool traceback
-    with pytest.raises(SimulationError, match="a pool worker process died .* continue with --resume"):
+    with pytest.raises(SimulationError, match="a pool worker process died .* resume the batch to continue"):
         ns["run"](tmp_path / "out")
     assert multiprocessing.active_children() == []
     assert 5 not in {int(r["run_id"]) for r in read_rows(tmp_path / "out" / "results.csv")}

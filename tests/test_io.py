@@ -333,7 +333,7 @@ def test_road_csv_not_found(tmp_path):
 @pytest.mark.parametrize("speed", [0.0, -5 / 3.6, float("nan"), float("inf")])
 def test_csv_scenario_rejects_bad_speed(write_csv, speed):
     path = write_csv("road.csv", [(0, 0, 0), (1, 0, 0)])
-    with pytest.raises(SpecError, match=r"^--speed: expected a speed >= 0.1 km/h"):
+    with pytest.raises(SpecError, match=r"^speed: expected a speed >= 0.1 km/h"):
         simulation.csv_scenario(str(path), speed)
 
 

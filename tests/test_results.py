@@ -105,7 +105,7 @@ def test_read_table_refuses_a_run_twice(tmp_path):
 
 def test_factors_option_needs_a_name(tmp_path):
     path = write(tmp_path / "results.csv", [row(1, (1, 1, 1)), row(2, (-1, -1, -1))])
-    with pytest.raises(SpecError, match=r"--factors: expected comma-separated factor columns, found ','"):
+    with pytest.raises(SpecError, match=r"factors: expected comma-separated factor columns, found ','"):
         rf.read_table(path, factors=",")
 
 

@@ -47,6 +47,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _argument_names(parser: argparse.ArgumentParser, command: str) -> dict[str, str]:
+    """Parameter name -> the command's own spelling (``speed`` -> ``--speed``, ``vehicle`` -> ``VEHICLE``)."""
+    names: dict[str, str] = {}
+    for action in parser._actions:  # noqa: SLF001 - argparse keeps sub-parsers here only
+        if isinstance(action, argparse._SubParsersAction) and command in action.choices:  # noqa: SLF001
+            for arg in action.choices[command]._actions:  # noqa: SLF001
+                if arg.option_strings:
+                    names[arg.dest] = max(arg.option_strings, key=len)
+                elif arg.dest != "help":
+                    names[arg.dest] = arg.metavar or arg.dest
+    return names
+
+
+def _as_typed(exc: SpecError, parser: argparse.ArgumentParser, command: str) -> str:
+    """The error as the user typed the command: a library key that is one of the command's
+    arguments is shown as that argument (the library speaks of ``speed``, the user typed
+    ``--speed``)."""
+    if exc.file is None and exc.key:
+        flag = _argument_names(parser, command).get(exc.key)
+        if flag:
+            return f"{flag}: {exc.detail}"
+    return str(exc)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``rh-exudyn`` console script."""
     parser = build_parser()
@@ -54,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         code = args.func(args)
     except SpecError as exc:
-        print(f"rh-exudyn {args.command}: error: {exc}", file=sys.stderr)
+        print(f"rh-exudyn {args.command}: error: {_as_typed(exc, parser, args.command)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SimulationError as exc:
         print(f"rh-exudyn {args.command}: error: {exc}", file=sys.stderr)

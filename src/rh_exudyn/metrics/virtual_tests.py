@@ -301,7 +301,7 @@ class ConstantRadiusTest:
 
 
 def check_path_radius(radius, wheelbase: float, steering_ratio: float, max_steering_wheel_angle: float,
-                      key: str = "--constant-radius") -> float:
+                      key: str = "constant_radius") -> float:
     """The path radius (m) if a constant-radius run can use it, else :class:`SpecError`.
 
     It must be a finite number of at least :data:`MIN_PATH_RADIUS` (ISO 4138), and the

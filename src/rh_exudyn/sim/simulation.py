@@ -55,7 +55,7 @@ TRAVEL_ALLOWANCE = 0.05
 FORCE_FACTOR = 10.0
 
 
-def check_duration(duration: float, key: str = "--duration", time_step: float | None = None) -> float:
+def check_duration(duration: float, key: str = "duration", time_step: float | None = None) -> float:
     """A simulated duration must be a finite number > 0 s (and, given the step, last at
     least MIN_STEPS steps)."""
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
@@ -224,7 +224,7 @@ def csv_scenario(path: str, speed: float, *, duration: float | None = None, time
     Without ``duration`` the run lasts until the rear axle has left the profile plus
     :data:`CSV_SETTLE_TIME`.
     """
-    check_speed(speed, key="--speed")
+    check_speed(speed)
     if duration is not None:
         check_duration(duration, time_step=time_step)
     profile = road.from_csv(path)
@@ -243,7 +243,7 @@ def crg_scenario(path: str, speed: float, *, duration: float | None = None, time
     Without ``duration`` the run lasts until the rear axle has left the section driven
     (``repeat`` laps of ``u_start`` .. ``u_end``) plus :data:`CSV_SETTLE_TIME`.
     """
-    check_speed(speed, key="--speed")
+    check_speed(speed)
     if duration is not None:
         check_duration(duration, time_step=time_step)
     path = os.path.abspath(os.fspath(path))
@@ -353,8 +353,8 @@ def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "
     if enveloping is not None:
         scenario = replace(scenario, enveloping=enveloping)
     from_file = scenario.source if scenario.source.endswith((".yaml", ".yml")) else None
-    check_speed(scenario.speed, file=from_file, key="speed" if from_file else "--speed")
-    check_time_step(rv, scenario.time_step, file=from_file, key="time_step" if from_file else "--time-step")
+    check_speed(scenario.speed, file=from_file, key="speed")
+    check_time_step(rv, scenario.time_step, file=from_file, key="time_step")
     profile, rear = axle_profiles(rv, scenario)
     _, z, zd = corner_inputs(rv, scenario, profile, rear_profile=rear)
     try:

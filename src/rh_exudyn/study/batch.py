@@ -251,7 +251,7 @@ def capped_workers(workers: int | None, n_tasks: int) -> int:
     """Workers actually used: at most the tasks left and the cores (at least 1)."""
     cores = os.cpu_count() or 1
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise SpecError(f"expected an integer >= 1, found {workers!r}", key="--workers")
+        raise SpecError(f"expected an integer >= 1, found {workers!r}", key="workers")
     return max(1, min(workers or cores, cores, n_tasks or 1))
 
 
@@ -275,7 +275,7 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
         SIGINT or SIGTERM; the finished rows are kept.
     """
     if executor not in EXECUTORS:
-        raise SpecError(f"expected an executor in {list(EXECUTORS)}, got {executor!r}", key="--executor")
+        raise SpecError(f"expected an executor in {list(EXECUTORS)}, got {executor!r}", key="executor")
     out = Path(out)
     results = out / rf.RESULTS_FILE
     man_path = out / rf.MANIFEST_FILE
@@ -284,7 +284,7 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
     if len(set(ids)) != len(ids):  # pragma: no cover - the pipeline numbers runs uniquely
         raise SpecError("two runs of the batch have the same run id", key="run_id")
     if results.exists() and not resume:
-        raise SpecError("results.csv exists; pass --resume to continue this batch or choose another --out",
+        raise SpecError("results.csv exists; resume this batch or choose another output folder",
                         str(results))
     fin = None
     if resume:  # every check reads only: a refused resume leaves the folder as it was
@@ -352,12 +352,12 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
         else:
             _run_dask(ctx, todo, record_row, client)
     except KeyboardInterrupt:
-        print(f"batch stopped: {len(done) + new['rows']} of {len(tasks)} runs are in {results}; continue with "
-              "--resume", file=sys.stderr)
+        print(f"batch stopped: {len(done) + new['rows']} of {len(tasks)} runs are in {results}; resume the batch "
+              "to continue", file=sys.stderr)
         raise
     except _WriteError as exc:  # the pool is already stopped
         raise SpecError(f"cannot write ({exc}); the pool was stopped and {len(done) + new['rows']} "
-                        f"of {len(tasks)} runs are in the file: continue with --resume", str(results)) from None
+                        f"of {len(tasks)} runs are in the file: resume the batch to continue", str(results)) from None
     finally:
         signals.__exit__()
         if bar is not None:
@@ -380,7 +380,7 @@ def _run_pool(ctx, todo, record_row, workers):
     except BrokenProcessPool:
         _stop_pool(pool)
         raise SimulationError("a pool worker process died (killed, or out of memory); every finished run is "
-                              "in results.csv: continue with --resume") from None
+                              "in results.csv: resume the batch to continue") from None
     except BaseException:
         _stop_pool(pool)
         raise
@@ -408,14 +408,14 @@ def _dask_client(scheduler, workers):
         from dask.distributed import Client, LocalCluster
     except ImportError:
         raise SpecError("the dask executor needs dask.distributed: pip install 'rh-exudyn[dask]'",
-                        key="--executor") from None
+                        key="executor") from None
     if scheduler:
         try:
             return Client(scheduler, timeout="10s"), None
         except (OSError, ValueError, TypeError, TimeoutError) as exc:
             reason = " ".join(str(exc).split())[:200] or type(exc).__name__
             raise SpecError(f"cannot connect to the dask scheduler {scheduler[:100]!r}: {reason}",
-                            key="--scheduler") from None
+                            key="scheduler") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
 
@@ -432,7 +432,7 @@ def _run_dask(ctx, todo, record_row, client):
                 row = fut.result()
             except Exception as exc:  # KilledWorker and the like: the task never finished
                 raise SimulationError(f"a dask worker failed ({type(exc).__name__}); every finished run is in "
-                                      "results.csv: continue with --resume") from None
+                                      "results.csv: resume the batch to continue") from None
             record_row(row)
     finally:
         if futures:

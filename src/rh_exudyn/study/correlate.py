@@ -332,7 +332,7 @@ def design_points(n_factors: int, n_points: int, seed: int) -> list[tuple[str, t
     """Baseline, the 2k axial points and ``n_points`` Latin-hypercube points (seeded) in
     coded units [-1, 1]."""
     if not (isinstance(n_points, int) and n_points >= 0):
-        raise SpecError(f"expected a number of points >= 0, found {n_points!r}", key="--points")
+        raise SpecError(f"expected a number of points >= 0, found {n_points!r}", key="points")
     out = [("baseline", (0.0,) * n_factors)]
     for i in range(n_factors):
         for v in (-1.0, 1.0):

@@ -386,7 +386,7 @@ def read_table(path: Path, response: str = RESPONSE, factors: str | None = None,
     if factors is not None:
         wanted = [f.strip() for f in factors.split(",") if f.strip()]
         if not wanted:
-            raise SpecError(f"expected comma-separated factor columns, found {factors!r}", key="--factors")
+            raise SpecError(f"expected comma-separated factor columns, found {factors!r}", key="factors")
         columns = []
         for f in wanted:
             if f in head:
@@ -400,10 +400,10 @@ def read_table(path: Path, response: str = RESPONSE, factors: str | None = None,
         columns = [h for h in head if h.startswith(CODED_PREFIX) and len(h) > len(CODED_PREFIX)]
         if not columns:
             raise SpecError(f"no coded factor columns ('{CODED_PREFIX}<factor>'); pass --factors; the columns "
-                            f"are {listing}", file=file, key="--factors")
+                            f"are {listing}", file=file, key="factors")
     names = [c[len(CODED_PREFIX):] if c.startswith(CODED_PREFIX) else c for c in columns]
     if len(set(names)) != len(names):
-        raise SpecError(f"factor names {names} repeat", file=file, key="--factors")
+        raise SpecError(f"factor names {names} repeat", file=file, key="factors")
     if response not in head:
         raise SpecError(f"no response column; the columns are {listing}", file=file, key=response)
     if response in columns:

@@ -737,7 +737,7 @@ def fit(table: ResultsTable, alpha: float):
     try:
         return fit_surface((table.X, table.y), table.response, table.factors, alpha=alpha)
     except SpecError as exc:
-        key = {"alpha": "--alpha", "y": table.response}.get(exc.key, exc.key)
+        key = {"y": table.response}.get(exc.key, exc.key)
         if key in table.factors:
             key = table.columns[table.factors.index(key)]
         raise SpecError(exc.detail, file=table.file, key=key) from None
