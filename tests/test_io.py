@@ -139,7 +139,7 @@ BAD_VEHICLES = [
     ("negative-mass-number", "change", "axles.front.unsprung_mass", -38, "axles.front.unsprung_mass",
      r"axles\.front\.unsprung_mass: expected a value >= 1 and <= 2000 kg, got -38"),
     ("negative-ballast-mass", "change", "ballasts.gvm.masses[5].mass", "-50 kg", "ballasts.gvm.masses[5].mass",
-     r"ballasts\.gvm\.masses\[5\]\.mass: expected a value > 0 kg, got '-50 kg'"),
+     r"ballasts\.gvm\.masses\[5\]\.mass: expected a value > 0 and <= 5000 kg, got '-50 kg'"),
     ("negative-bump-clearance", "change", "axles.front.bumper.clearance", "-5 mm", "axles.front.bumper.clearance",
      r"axles\.front\.bumper\.clearance: expected a value >= 0 and <= 0\.5 m, got '-5 mm'"),
     ("negative-rebound-clearance", "change", "axles.rear.rebound_stop.clearance", -0.01,

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.spec import CORNERS, Curve, Vehicle
 from rh_exudyn.units import G
 
@@ -241,8 +241,31 @@ def _mass_properties(vehicle: Vehicle, ballast_name: str):
     return m, cg, J
 
 
+#: numerical failures that come from a vehicle's values (an overflow, a singular matrix)
+NUMERICAL_ERRORS = (ArithmeticError, np.linalg.LinAlgError)
+
+
 def resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
-    """Resolve ``vehicle`` at the named ``ballast`` into the simulated 7-DOF model."""
+    """Resolve ``vehicle`` at the named ``ballast`` into the simulated 7-DOF model.
+
+    Raises
+    ------
+    SpecError
+        Unknown ballast, or values for which the model or its static equilibrium cannot
+        be computed (an overflow, a singular stiffness matrix...): the error names the
+        vehicle file and the ballast, never a traceback.
+    """
+    vehicle.ballast(ballast)  # an unknown ballast: its own message
+    try:
+        with np.errstate(over="raise", divide="raise", invalid="raise", under="ignore"):
+            return _resolve(vehicle, ballast)
+    except NUMERICAL_ERRORS as exc:
+        raise SpecError(f"the model cannot be resolved for ballast {ballast!r} ({type(exc).__name__}: "
+                        f"{quote(str(exc))}); check the vehicle's values", file=vehicle.source or None,
+                        key=f"ballasts.{ballast}") from None
+
+
+def _resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
     m, cg, J = _mass_properties(vehicle, ballast)
     preload = _kerb_corner_loads(vehicle)
     corners = []
@@ -328,6 +351,19 @@ ROAD_START_KEY = "road start"
 
 
 def static_equilibrium(rv: ResolvedVehicle, source: str = "", road_z=None) -> np.ndarray:
+    """Static equilibrium coordinates (nonlinear laws, bumpers included); see
+    :func:`_static_equilibrium`.  A numerical failure (overflow, singular matrix) is a
+    :class:`SpecError` naming the ballast."""
+    try:
+        with np.errstate(all="ignore"):
+            return _static_equilibrium(rv, source, road_z)
+    except NUMERICAL_ERRORS as exc:
+        raise SpecError(f"no static equilibrium found for ballast {rv.ballast!r} ({type(exc).__name__}: "
+                        f"{quote(str(exc))}); check springs, dampers, bumpers and ballast",
+                        file=source or None, key=f"ballasts.{rv.ballast}") from None
+
+
+def _static_equilibrium(rv: ResolvedVehicle, source: str = "", road_z=None) -> np.ndarray:
     """Static equilibrium coordinates (nonlinear laws, bumpers included).
 
     ``road_z`` (4,) are the road heights under the contact patches (m, default a flat

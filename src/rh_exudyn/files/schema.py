@@ -210,11 +210,8 @@ class Integer(Decl):
 
     def read(self, raw, at: At) -> int:
         value = raw
-        if isinstance(value, str):
-            try:
-                value = int(value.strip())
-            except ValueError:
-                pass
+        if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+            value = int(value)  # JSON (and so the JSON Schema) does not tell 5.0 from 5
         if isinstance(value, bool) or not isinstance(value, int):
             raise at.error(f"expected an integer, got {describe(raw)}")
         if self.lo is not None and value < self.lo:
@@ -237,21 +234,27 @@ class Integer(Decl):
 class Text(Decl):
     """A string, optionally one of ``choices``."""
 
-    def __init__(self, description: str = "", *, default=MISSING, choices=None):
+    def __init__(self, description: str = "", *, default=MISSING, choices=None, pattern: str | None = None,
+                 pattern_what: str = ""):
         self.description, self.default = description, default
         self.choices = None if choices is None else tuple(choices)
+        self.pattern, self.pattern_what = pattern, pattern_what
 
     def read(self, raw, at: At) -> str:
         if not isinstance(raw, str):
             raise at.error(f"expected a string, got {describe(raw)}")
         if self.choices is not None and raw not in self.choices:
             raise at.error(f"expected one of {list(self.choices)}, got {quote(raw)}")
+        if self.pattern is not None and not re.fullmatch(self.pattern, raw):
+            raise at.error(f"expected {self.pattern_what or 'a string matching ' + self.pattern}, got {quote(raw)}")
         return raw
 
     def json(self) -> dict:
         out: dict = {"type": "string"}
         if self.choices is not None:
             out["enum"] = list(self.choices)
+        if self.pattern is not None:
+            out["pattern"] = f"^{self.pattern}$"
         return self._doc(out)
 
 
@@ -277,9 +280,9 @@ class Number(Decl):
     """
 
     def __init__(self, description: str = "", *, unit: str = "", default=MISSING, positive=False,
-                 nonnegative=False, nullable=False):
+                 nonnegative=False, nullable=False, hi=None):
         self.description, self.unit, self.default = description, unit, default
-        self.positive, self.nonnegative, self.nullable = positive, nonnegative, nullable
+        self.positive, self.nonnegative, self.nullable, self.hi = positive, nonnegative, nullable, hi
 
     def read(self, raw, at: At):
         if raw is None and self.nullable:
@@ -297,6 +300,9 @@ class Number(Decl):
             raise at.error(f"expected a value > 0, got {value:g}")
         if self.nonnegative and value < 0:
             raise at.error(f"expected a value >= 0, got {value:g}")
+        if self.hi is not None and value > self.hi:
+            low = " > 0 and" if self.positive else (" >= 0 and" if self.nonnegative else "")
+            raise at.error(f"expected a value{low} <= {self.hi:g}, got {value:g}")
         return value
 
     def json(self) -> dict:
@@ -305,6 +311,8 @@ class Number(Decl):
             out["exclusiveMinimum"] = 0
         if self.nonnegative:
             out["minimum"] = 0
+        if self.hi is not None:
+            out["maximum"] = self.hi
         if self.nullable:
             out = {"anyOf": [out, {"type": "null"}]}
         if self.unit:
@@ -336,12 +344,13 @@ class Version(Decl):
     description = "version of the file format"
 
     def read(self, raw, at: At) -> int:
-        if isinstance(raw, bool) or not isinstance(raw, int) or raw != SUPPORTED_VERSION:
+        # 1.0 is the JSON number 1 (the JSON Schema cannot tell them apart): accepted as 1
+        if isinstance(raw, bool) or not isinstance(raw, (int, float)) or raw != SUPPORTED_VERSION:
             raise at.error(f"expected {SUPPORTED_VERSION} (the version this tool reads), got {quote(raw)}")
-        return raw
+        return SUPPORTED_VERSION
 
     def json(self) -> dict:
-        return self._doc({"const": SUPPORTED_VERSION})
+        return self._doc({"type": "integer", "const": SUPPORTED_VERSION})
 
 
 class Any_(Decl):
@@ -355,6 +364,17 @@ class Any_(Decl):
 
     def json(self) -> dict:
         return self._doc(dict(self.schema))
+
+
+def _what(decl: Decl) -> str:
+    """What a declaration expects, in a few words (for ``expected ..., got null``)."""
+    if isinstance(decl, Quantity):
+        return f"a {decl.dimension.replace('_', ' ')}"
+    for cls, what in ((Integer, "an integer"), (Text, "a string"), (Flag, "true or false"), (Number, "a number"),
+                      (ListOf, "a list"), (MapOf, "a mapping"), (Obj, "a mapping"), (Tagged, "a mapping")):
+        if isinstance(decl, cls):
+            return what
+    return "a value"
 
 
 def _key_name(key, at: At, what: str = "a name") -> str:
@@ -392,10 +412,13 @@ class Obj(Decl):
         values = {}
         for name, decl in self.fields.items():
             value = raw.get(name, None)
-            if name not in raw or (value is None and not decl.required and not getattr(decl, "nullable", False)):
+            if name not in raw:
                 if decl.required:
                     raise at.child(name).error("missing required key")
                 values[name] = decl.default
+            elif value is None and not decl.required and not getattr(decl, "nullable", False):
+                raise at.child(name).error(f"expected {_what(decl)} (leave the key out for its default), "
+                                           f"got null")
             else:
                 values[name] = decl.read(value, at.child(name))
         unknown = [k for k in raw if k not in self.fields]

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import difflib
 import os
+import re
 
 from rh_exudyn import units
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.bundled import locate
 from rh_exudyn.files.schema import (
     At,
+    si_unit,
     Decl,
     FileKind,
     ListOf,
@@ -48,6 +50,9 @@ from rh_exudyn.files.spec import (
 from rh_exudyn.files.yamlfile import describe
 
 SCHEMA_ID = "rh-exudyn/vehicle"
+#: tyre tables: inflation pressures (Pa) and vertical loads per tyre (N)
+TABLE_PRESSURE = (3e4, 1.5e6)
+TABLE_LOAD = (0.0, 5e4)
 #: ballast conditions every vehicle file defines
 REQUIRED_BALLASTS = ("kerb_2front", "gvm")
 
@@ -76,8 +81,22 @@ _NUMBER_JSON = {"anyOf": [{"type": "number"}, {"type": "string", "pattern": r"^\
                                                                          r"(?:[eE][+-]?\d+)?\s*$"}]}
 
 
+_PLAIN_NUMBER = re.compile(r"^\s*[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\s*$")
+
+
 def _num(raw, at: At) -> float:
+    """A table cell: a plain number (a number written as a string is one); the column's
+    unit applies, so a unit or ``%`` in the cell is refused."""
+    if isinstance(raw, str) and not _PLAIN_NUMBER.match(raw):
+        raise at.error(f"expected a plain number (the column's unit applies), got {quote(raw)}")
     return units.parse_quantity(raw, "dimensionless", file=at.file, key=at.path)
+
+
+def _bounded(at: At, values, lo: float, hi: float, what: str, unit: str) -> None:
+    """Refuse a table or curve whose SI values leave [lo, hi] (a physical range)."""
+    for i, value in enumerate(values):
+        if not lo <= value <= hi:
+            raise at.item(i).error(f"expected {what} >= {lo:g} and <= {hi:g} {unit}, got {value:g} {unit} (SI)")
 
 
 class Points(Decl):
@@ -150,18 +169,34 @@ def _monotonic(at: At, xs, ys, *, start_at_zero: bool, what: str):
         raise at.child("points").error(f"{what}: forces are magnitudes and must be >= 0")
 
 
+#: largest force of a damper, bumper or rebound-stop curve, N (far beyond any real
+#: component; a stiffer "wall" is a simulation failure, not a reading error)
+MAX_CURVE_FORCE = 1e10
+#: largest x of a curve by its dimension: damper velocity (m/s), stop deflection (m)
+MAX_CURVE_X = {"speed": 10.0, "length": 0.5}
+
+
 def force_curve(x_dim: str, x_key: str, what: str, description: str) -> Obj:
-    """A force curve ``{<x_key>: unit, force: unit, points: [[x, F], ...]}`` from (0, 0)."""
+    """A force curve ``{<x_key>: unit, force: unit, points: [[x, F], ...]}`` from (0, 0).
+
+    x up to :data:`MAX_CURVE_X` (10 m/s, 0.5 m), forces up to :data:`MAX_CURVE_FORCE` (1e7 N)."""
+    x_unit = "m/s" if x_dim == "speed" else "m"
 
     def build(v, at):
         xs = [x * v[x_key] for x, _ in v["points"]]
         ys = [y * v["force"] for _, y in v["points"]]
+        pts = at.child("points")
+        for i, (x, y) in enumerate(zip(xs, ys)):
+            _bounded(pts.item(i), [x], 0.0, MAX_CURVE_X[x_dim], f"a {x_key}", x_unit)
+            _bounded(pts.item(i), [0.0, y], 0.0, MAX_CURVE_FORCE, "a force", "N")
         _monotonic(at, xs, ys, start_at_zero=True, what=what)
         return Curve(tuple(xs), tuple(ys))
 
     return Obj({x_key: UnitName(x_dim, f"unit of the {x_key} column"),
                 "force": UnitName("force", "unit of the force column"),
-                "points": Points(x_key, "force", f"[{x_key}, force] pairs, increasing, starting at [0, 0]")},
+                "points": Points(x_key, "force", f"[{x_key}, force] pairs, increasing, starting at [0, 0]; "
+                                                 f"{x_key} <= {MAX_CURVE_X[x_dim]:g} {x_unit}, force <= "
+                                                 f"{MAX_CURVE_FORCE:g} N")},
                description, build=build, atomic=True)
 
 
@@ -169,6 +204,8 @@ def _radial_table():
     def build(v, at):
         ps = [p * v["pressure"] for p, _ in v["points"]]
         ks = [k * v["stiffness"] for _, k in v["points"]]
+        for i, pressure in enumerate(ps):
+            _bounded(at.child("points").item(i), [pressure], *TABLE_PRESSURE, "an inflation pressure", "Pa")
         _monotonic(at, ps, ks, start_at_zero=False, what="tyre radial stiffness table")
         if min(ks) < 2e4 or max(ks) > 1e7:
             raise at.child("points").error(f"expected radial stiffnesses between 20 and 10000 N/mm, got "
@@ -181,12 +218,17 @@ def _radial_table():
                "radial stiffness over inflation pressure (20 .. 10000 N/mm)", build=build, atomic=True)
 
 
-def _load_table(value_dim: str, description: str, *, allow_zero: bool = False) -> Obj:
-    """``{pressure: unit, load: unit, value: unit, pressures: [...], loads: [...], values: [[...]]}``"""
+def _load_table(value_dim: str, description: str, *, allow_zero: bool = False, hi: float = 1e7) -> Obj:
+    """``{pressure: unit, load: unit, value: unit, pressures: [...], loads: [...], values: [[...]]}``
+
+    Pressures 30 kPa .. 1.5 MPa, loads 0 .. 50 kN per tyre, values up to ``hi`` (SI)."""
+    unit = si_unit(value_dim)
 
     def build(v, at):
         pressures = [p * v["pressure"] for p in v["pressures"]]
         loads = [f * v["load"] for f in v["loads"]]
+        _bounded(at.child("pressures"), pressures, *TABLE_PRESSURE, "an inflation pressure", "Pa")
+        _bounded(at.child("loads"), loads, *TABLE_LOAD, "a vertical load per tyre", "N")
         rows = v["values"]
         if len(rows) != len(pressures):
             raise at.child("values").error(f"expected {len(pressures)} rows (one per pressure), got {describe(rows)}")
@@ -198,6 +240,7 @@ def _load_table(value_dim: str, description: str, *, allow_zero: bool = False) -
             vals = [_num(x, At(at.file, f"{at.path}.values[{i}][{j}]")) * v["value"] for j, x in enumerate(row)]
             if min(vals) < 0 or (min(vals) == 0 and not allow_zero):
                 raise at.child("values").item(i).error(f"expected values {'>=' if allow_zero else '>'} 0, got {row}")
+            _bounded(At(at.file, f"{at.path}.values[{i}]"), vals, 0.0, hi, "a value", unit)
             values.append(tuple(vals))
         return Table2D(tuple(pressures), tuple(loads), tuple(values))
 
@@ -206,7 +249,8 @@ def _load_table(value_dim: str, description: str, *, allow_zero: bool = False) -
                 "value": UnitName(value_dim, "unit of the values"),
                 "pressures": NumberList("inflation pressures (rows), increasing"),
                 "loads": NumberList("vertical loads per tyre (columns), increasing"),
-                "values": Rows(f"one row per pressure, one value per load ({'>= 0' if allow_zero else '> 0'})")},
+                "values": Rows(f"one row per pressure, one value per load ({'>= 0' if allow_zero else '> 0'}, "
+                               f"<= {hi:g} {unit})")},
                description, build=build, atomic=True)
 
 
@@ -215,12 +259,14 @@ def _load_table(value_dim: str, description: str, *, allow_zero: bool = False) -
 # --------------------------------------------------------------------------------------
 def _position(description: str) -> Obj:
     return Obj({k: Quantity("length", f"{k} in the vehicle frame (ISO 8855: x forward, y left, z up; "
-                                      f"origin on the ground below the front axle centre)") for k in "xyz"},
+                                      f"origin on the ground below the front axle centre)", lo=-20.0, hi=20.0)
+                for k in "xyz"},
                description, build=lambda v, at: (v["x"], v["y"], v["z"]), atomic=True)
 
 
 def _ir(what: str) -> Quantity:
-    return Quantity("dimensionless", f"installation ratio ({what} / wheel travel)", lo=0, lo_open=True)
+    return Quantity("dimensionless", f"installation ratio ({what} / wheel travel); physical range 0.2 .. 3",
+                    lo=0.2, hi=3.0)
 
 
 def _stop(what: str) -> Obj:
@@ -243,7 +289,8 @@ _DAMPER = Obj({
     "compression": force_curve("speed", "velocity", "damper compression curve",
                                "compression force magnitude against compression velocity at the damper"),
     "installation_ratio": _ir("damper"),
-    "scale": Quantity("dimensionless", "multiplies the damper forces (1 = nominal)", default=1.0, lo=0),
+    "scale": Quantity("dimensionless", "multiplies the damper forces (1 = nominal; 0 .. 10)", default=1.0, lo=0,
+                      hi=10.0),
 }, "damper", build=lambda v, at: Damper(**v))
 
 
@@ -260,17 +307,18 @@ def _twist_beam(v, at):
 _ANTI_ROLL = Tagged({
     "bar": Obj({
         "type": Text(choices=("bar",)),
-        "diameter": Quantity("length", "bar diameter", lo=0, lo_open=True),
-        "active_length": Quantity("length", "twisting length of the bar", lo=0, lo_open=True),
-        "lever_arm": Quantity("length", "lever arm of the bar ends", lo=0, lo_open=True),
-        "shear_modulus": Quantity("pressure", "shear modulus of the bar material", lo=0, lo_open=True),
+        "diameter": Quantity("length", "bar diameter", lo=0, lo_open=True, hi=0.1),
+        "active_length": Quantity("length", "twisting length of the bar", lo=0.01, hi=4.0),
+        "lever_arm": Quantity("length", "lever arm of the bar ends", lo=0.01, hi=2.0),
+        "shear_modulus": Quantity("pressure", "shear modulus of the bar material (steel: 80 GPa)", lo=1e9,
+                                  hi=5e11),
         "installation_ratio": _ir("bar end"),
     }, "torsion anti-roll bar by its geometry", build=_anti_roll_bar),
     "twist_beam": Obj({
         "type": Text(choices=("twist_beam",)),
-        "torsional_stiffness": Quantity("torsional_stiffness", "roll stiffness of the twist beam", lo=0),
+        "torsional_stiffness": Quantity("torsional_stiffness", "roll stiffness of the twist beam", lo=0, hi=1e7),
         "added_wheel_rate": Quantity("stiffness", "added anti-roll wheel rate (e.g. an integrated bar)",
-                                     default=0.0, lo=0),
+                                     default=0.0, lo=0, hi=1e7),
     }, "twist-beam axle", build=_twist_beam),
     "none": Obj({"type": Text(choices=("none",))}, "no anti-roll device",
                 build=lambda v, at: TwistBeam(torsional_stiffness=0.0, added_wheel_rate=0.0)),
@@ -288,22 +336,25 @@ _TYRE = Obj({
     "pressure": Quantity("pressure", "inflation pressure (inside every tyre table)", lo=3e4, hi=1.5e6),
     "radial_stiffness": _radial_table(),
     "cornering_stiffness": _load_table("cornering_stiffness", "cornering stiffness per tyre over pressure "
-                                                              "(rows) and vertical load (columns)"),
+                                                              "(rows) and vertical load (columns)", hi=1e7),
     "aligning_stiffness": _load_table("torsional_stiffness", "aligning-moment stiffness per tyre over pressure "
                                                              "and load (0: a tyre without aligning moment)",
-                                      allow_zero=True),
-    "damping": Quantity("damping", "radial damping of the tyre", lo=0),
-    "contact_length": Quantity("length", "contact patch length (enveloping filter)", lo=0),
-    "camber_stiffness": Quantity("cornering_stiffness", "camber thrust stiffness per tyre", default=0.0, lo=0),
+                                      allow_zero=True, hi=1e6),
+    "damping": Quantity("damping", "radial damping of the tyre", lo=0, hi=1e5),
+    "contact_length": Quantity("length", "contact patch length (enveloping filter)", lo=0, lo_open=True, hi=1.0),
+    "camber_stiffness": Quantity("cornering_stiffness", "camber thrust stiffness per tyre", default=0.0, lo=0,
+                                 hi=1e7),
 }, "tyre", build=_tyre)
 
 _COMPLIANCE = Obj({
-    "roll_steer": Quantity("angle_per_angle", "steer out of the turn per body roll", default=0.0),
+    "roll_steer": Quantity("angle_per_angle", "steer out of the turn per body roll", default=0.0, lo=-1.0,
+                           hi=1.0),
     "lateral_force_steer": Quantity("steer_compliance", "steer out of the turn per axle lateral force",
-                                    default=0.0),
-    "roll_camber": Quantity("angle_per_angle", "camber change toward the outside per body roll", default=0.0),
+                                    default=0.0, lo=-1e-3, hi=1e-3),
+    "roll_camber": Quantity("angle_per_angle", "camber change toward the outside per body roll", default=0.0,
+                            lo=-3.0, hi=3.0),
     "aligning_torque_steer": Quantity("steer_torque_compliance", "steer per axle aligning moment "
-                                                                 "(suspension only)", default=0.0, lo=0),
+                                                                 "(suspension only)", default=0.0, lo=0, hi=1e-2),
 }, "handling kinematics and compliance of the axle", build=lambda v, at: AxleCompliance(**v),
     default=None)
 
@@ -316,7 +367,8 @@ def _axle(name: str) -> Obj:
 
     return Obj({
         "track": Quantity("length", "track width", lo=0.3, hi=4.0),
-        "roll_centre_height": Quantity("length", "roll centre height above the ground (may be negative)"),
+        "roll_centre_height": Quantity("length", "roll centre height above the ground (may be negative)",
+                                       lo=-2.0, hi=2.0),
         "unsprung_mass": Quantity("mass", "unsprung mass per corner", lo=1.0, hi=2000.0),
         "spring": _SPRING,
         "damper": _DAMPER,
@@ -331,10 +383,10 @@ def _axle(name: str) -> Obj:
 def _point_mass():
     return Obj({
         "name": Text("name of the mass", default=None),
-        "mass": Quantity("mass", "mass", lo=0, lo_open=True),
-        "x": Quantity("length", "x in the vehicle frame"),
-        "y": Quantity("length", "y in the vehicle frame"),
-        "z": Quantity("length", "z above the ground", lo=0),
+        "mass": Quantity("mass", "mass (a person, luggage, a load: up to 5000 kg)", lo=0, lo_open=True, hi=5000.0),
+        "x": Quantity("length", "x in the vehicle frame", lo=-20.0, hi=20.0),
+        "y": Quantity("length", "y in the vehicle frame", lo=-20.0, hi=20.0),
+        "z": Quantity("length", "z above the ground", lo=0, hi=20.0),
     }, "a point mass")
 
 
@@ -357,12 +409,13 @@ _BALLAST = Obj({
 }, "a load condition")
 
 _TEST_CONDITIONS = Obj({
-    "speed": Quantity("speed", "speed of the frequency responses", default=TestConditions.speed, lo=0,
-                      lo_open=True),
-    "radius": Quantity("length", "radius of the constant-radius tests", default=TestConditions.radius, lo=0,
-                       lo_open=True),
-    "lateral_acceleration": Quantity("acceleration", "lateral acceleration of the steady-state metrics",
-                                     default=TestConditions.lateral_acceleration, lo=0, lo_open=True),
+    "speed": Quantity("speed", "speed of the frequency responses (1 .. 400 km/h)", default=TestConditions.speed,
+                      lo=1 / 3.6, hi=400 / 3.6),
+    "radius": Quantity("length", "radius of the constant-radius tests (5 .. 2000 m)",
+                       default=TestConditions.radius, lo=5.0, hi=2000.0),
+    "lateral_acceleration": Quantity("acceleration", "lateral acceleration of the steady-state metrics "
+                                     "(> 0 .. 2 g)", default=TestConditions.lateral_acceleration, lo=0,
+                                     lo_open=True, hi=2 * units.G),
 }, "handling test conditions", build=lambda v, at: TestConditions(**v), default=None)
 
 
@@ -388,7 +441,7 @@ VEHICLE = Obj({
     "body": Obj({
         "sprung_mass": Quantity("mass", "sprung mass (kerb)", lo=50.0, hi=50000.0),
         "cg": _position("sprung mass CG (kerb); x between 0 and -wheelbase, z > 0"),
-        "inertia": Obj({k: Quantity("inertia", f"{k} moment of inertia about the CG", lo=0, lo_open=True)
+        "inertia": Obj({k: Quantity("inertia", f"{k} moment of inertia about the CG", lo=0, lo_open=True, hi=1e6)
                         for k in ("roll", "pitch", "yaw")}, "sprung mass inertia about its CG",
                        build=lambda v, at: (v["roll"], v["pitch"], v["yaw"]), atomic=True),
     }, "sprung body"),
@@ -398,9 +451,10 @@ VEHICLE = Obj({
     "ballasts": MapOf(_BALLAST, "named load conditions (at least kerb_2front and gvm)",
                       key_what="a ballast name", build=_ballasts),
     "steering": Obj({
-        "ratio": Quantity("dimensionless", "overall steering ratio (steering-wheel / road-wheel angle)", lo=1),
+        "ratio": Quantity("dimensionless", "overall steering ratio (steering-wheel / road-wheel angle)", lo=1,
+                          hi=100),
         "column_compliance": Quantity("steer_torque_compliance", "steering column compliance referred to the "
-                                      "road wheels", default=0.0, lo=0),
+                                      "road wheels", default=0.0, lo=0, hi=1e-2),
     }, "steering system", build=lambda v, at: Steering(**v)),
     "test_conditions": _TEST_CONDITIONS,
 }, "a passenger car for rh-exudyn (SI inside; any value may carry a unit)",
