@@ -266,16 +266,15 @@ def test_bad_scenario_raises_spec_error(variants, action, key, value, where, mat
 
 
 @pytest.mark.parametrize("key, value, match", [
-    ("road.length", "-30 m", r"road\.length: length must be > 0 m, got -30\.0"),
-    ("road.depth", "-60 mm", r"road\.depth: depth must be >= 0 m"),
-    ("road.spacing_jitter", 1.5, r"road\.spacing_jitter: spacing_jitter must be in the range \[0, 1\)"),
+    ("road.length", "-30 m", r"road\.length: expected a value > 0 and <= 5000 m, got '-30 m'"),
+    ("road.depth", "-60 mm", r"road\.depth: expected a value >= 0 and <= 0\.5 m, got '-60 mm'"),
+    ("road.spacing_jitter", 1.5, r"road\.spacing_jitter: expected a value >= 0 and < 1, got 1\.5"),
 ])
 def test_bad_road_value_names_scenario_file_and_key(variants, key, value, match):
-    # ranges of generator parameters are checked when the road is built (before any simulation)
+    # the road declarations (files/roads.py) carry the ranges: the reader refuses them
     path = variants.change(key, value, POTHOLES)
-    scenario = io.load_scenario(path)
     with pytest.raises(SpecError, match=match) as info:
-        simulation.build_profile(scenario)
+        io.load_scenario(path)
     assert info.value.file == str(path)
     assert info.value.key == key
 

@@ -253,7 +253,7 @@ def test_opencrg_road_type_is_declared(tmp_path):
     assert sc.road_params == {"file": str(tmp_path / "roads" / "track.crg"), "v_offset": 0.5, "u_start": None,
                               "u_end": None, "repeat": 3}
     data["road"]["repeat"] = 0
-    with pytest.raises(SpecError, match=r"road\.repeat: expected an integer >= 1, got 0"):
+    with pytest.raises(SpecError, match=r"road\.repeat: expected an integer >= 1 and <= 1000, got 0"):
         io.load_scenario(_write(tmp_path, "scenario", data))
 
 

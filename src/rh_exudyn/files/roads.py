@@ -66,8 +66,10 @@ class ParamSpec:
         One-line description with unit.
     relative : bool
         A file path, resolved against the scenario file's folder.
-    lo : int, optional
-        Smallest value of an ``"int"`` parameter.
+    lo, hi : float, optional
+        Smallest and largest value (SI) of a ``"quantity"`` or ``"int"`` parameter.
+    lo_open, hi_open : bool
+        Strict bounds.
     """
 
     dimension: str | None = None
@@ -76,7 +78,10 @@ class ParamSpec:
     choices: tuple | None = None
     doc: str = ""
     relative: bool = False
-    lo: int | None = None
+    lo: float | None = None
+    hi: float | None = None
+    lo_open: bool = False
+    hi_open: bool = False
 
     def __post_init__(self):
         if self.kind not in _KINDS:
@@ -91,6 +96,24 @@ class ParamSpec:
         """True when the parameter has no default."""
         return self.default is REQUIRED
 
+    def allows(self, number) -> bool:
+        """True when ``number`` (SI) lies in the declared range."""
+        if self.lo is not None and (number < self.lo or (self.lo_open and number == self.lo)):
+            return False
+        if self.hi is not None and (number > self.hi or (self.hi_open and number == self.hi)):
+            return False
+        return True
+
+    def range_text(self) -> str:
+        """``"a value > 0 and <= 5000 m"`` (SI)."""
+        parts = []
+        if self.lo is not None:
+            parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
+        if self.hi is not None:
+            parts.append(f"{'<' if self.hi_open else '<='} {self.hi:g}")
+        unit = {"length": " m", "dimensionless": ""}.get(self.dimension or "", "")
+        return f"a value {' and '.join(parts)}{unit}" if parts else "any value"
+
     def convert(self, value, *, name: str = "", file: str | None = None, key: str | None = None):
         """Check and convert a raw value (number, unit string, ...) to its SI/Python value.
 
@@ -103,12 +126,16 @@ class ParamSpec:
         if self.kind == "quantity":
             if value is None and self.default is None:
                 return None
-            return parse_quantity(value, self.dimension, file=file, key=key)
+            number = parse_quantity(value, self.dimension, file=file, key=key)
+            if not self.allows(number):
+                raise SpecError(f"expected {self.range_text()}, got {quote(value)}", file, key)
+            return number
         if self.kind == "int":
             if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
                 raise SpecError(f"expected an integer, got {type(value).__name__} {quote(value)}", file, key)
-            if self.lo is not None and value < self.lo:
-                raise SpecError(f"expected an integer >= {self.lo}, got {value}", file, key)
+            if not self.allows(value):
+                raise SpecError(f"expected an integer{self.range_text()[len('a value'):]}, got {quote(value)}",
+                                file, key)
             return int(value)
         if self.kind == "bool":
             if not isinstance(value, (bool, np.bool_)):
@@ -135,62 +162,84 @@ class RoadType:
         return "seed" in self.params
 
 
-def _L(default=REQUIRED, doc=""):
-    return ParamSpec("length", default, "quantity", None, doc)
+#: longest road section (``length``) a scenario may generate, m
+MAX_SECTION_LENGTH = 5000.0
+#: longest flat lead-in or run-out, m
+MAX_FLAT_LENGTH = 1000.0
+#: most samples a generated road may hold ((lead_in + length + run_out) / dx), so a
+#: typo (``length: 1e6 m``) is an input error, not gigabytes of road
+MAX_ROAD_SAMPLES = 2_000_000
 
 
-_LEAD = _L(2.0, "flat road before the event, m")
-_RUN = _L(2.0, "flat road after the event, m")
-_DX = _L(DEFAULT_DX, "largest sample spacing, m (1e-4 .. 0.05)")
+def _L(default=REQUIRED, doc="", lo=0.0, hi=None, lo_open=False, hi_open=False):
+    """A length parameter with its range (m); the range is appended to ``doc``."""
+    bare = ParamSpec("length", default, "quantity", None, doc, lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open)
+    return ParamSpec("length", default, "quantity", None, f"{doc} ({bare.range_text()[len('a value '):]})",
+                     lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open)
+
+
+def _D(default, doc, lo, hi, *, lo_open=False, hi_open=False):
+    """A dimensionless parameter with its range."""
+    return ParamSpec("dimensionless", default, "quantity", None, f"{doc} ({'>' if lo_open else '>='} {lo:g}, "
+                     f"{'<' if hi_open else '<='} {hi:g})", lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open)
+
+
+def _LENGTH(doc):
+    return _L(doc=doc, lo=0.0, lo_open=True, hi=MAX_SECTION_LENGTH)
+
+
+_LEAD = _L(2.0, "flat road before the event, m", hi=MAX_FLAT_LENGTH)
+_RUN = _L(2.0, "flat road after the event, m", hi=MAX_FLAT_LENGTH)
+_DX = _L(DEFAULT_DX, "largest sample spacing, m", lo=1e-4, hi=0.05)
 _SEED = ParamSpec(None, REQUIRED, "int", None, "random seed (>= 0); default: the scenario's seed", lo=0)
 
 #: Road types by the ``type`` name used in scenario files.
 ROAD_TYPES: dict[str, RoadType] = {
     "belgian_blocks": RoadType({
-        "length": _L(doc="length of the paved section, m"),
+        "length": _LENGTH("length of the paved section, m"),
         "seed": _SEED,
-        "block_length": _L(0.15, "block length along the road, m"),
-        "height_sigma": _L(0.005, "standard deviation of block heights, m"),
-        "chamfer": _L(0.005, "ramp length at each block edge, m"),
+        "block_length": _L(0.15, "block length along the road, m", lo_open=True, hi=10.0),
+        "height_sigma": _L(0.005, "standard deviation of block heights, m", hi=0.2),
+        "chamfer": _L(0.005, "ramp length at each block edge, m (< block_length)", hi=5.0),
         "correlated": ParamSpec(None, False, "bool", None, "identical left and right tracks"),
         "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
     }, "Belgian pave of random-height blocks (harshness)"),
     "cats_eyes": RoadType({
-        "length": _L(doc="length of the studded section, m"),
-        "height": _L(0.05, "stud height, m"),
-        "stud_length": _L(0.15, "stud length along the road, m"),
-        "spacing": _L(5.0, "centre-to-centre stud spacing, m"),
+        "length": _LENGTH("length of the studded section, m (>= stud_length)"),
+        "height": _L(0.05, "stud height, m", hi=0.3),
+        "stud_length": _L(0.15, "stud length along the road, m", lo_open=True, hi=5.0),
+        "spacing": _L(5.0, "centre-to-centre stud spacing, m (> stud_length)", lo_open=True, hi=MAX_FLAT_LENGTH),
         "side": ParamSpec(None, "left", "str", ("left", "right"), "track carrying the studs"),
         "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
     }, "half-cosine road studs on one track (absorption)"),
     "potholes": RoadType({
-        "length": _L(doc="length of the section holding potholes, m"),
+        "length": _LENGTH("length of the section holding potholes, m (>= pothole_length)"),
         "seed": _SEED,
-        "depth": _L(0.06, "pothole depth, m"),
-        "pothole_length": _L(0.5, "pothole length at road level, m"),
-        "edge_length": _L(0.05, "length of each rounded edge, m"),
-        "mean_spacing": _L(6.0, "mean start-to-start spacing, m"),
-        "spacing_jitter": ParamSpec("dimensionless", 0.5, "quantity", None,
-                                    "relative spacing jitter, uniform +-, in [0, 1)"),
+        "depth": _L(0.06, "pothole depth, m", hi=0.5),
+        "pothole_length": _L(0.5, "pothole length at road level, m", lo_open=True, hi=10.0),
+        "edge_length": _L(0.05, "length of each rounded edge, m (<= pothole_length / 2)", hi=5.0),
+        "mean_spacing": _L(6.0, "mean start-to-start spacing, m", lo_open=True, hi=MAX_FLAT_LENGTH),
+        "spacing_jitter": _D(0.5, "relative spacing jitter, uniform +-", 0.0, 1.0, hi_open=True),
         "tracks": ParamSpec(None, "both", "str", ("both", "independent", "left", "right"),
                             "which tracks carry potholes"),
         "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
     }, "rounded potholes at irregular spacing (jounce bumper)"),
     "cross_ditch": RoadType({
-        "depth": _L(0.08, "ditch depth, m"),
-        "ditch_length": _L(2.5, "ditch length, m"),
+        "depth": _L(0.08, "ditch depth, m", hi=0.5),
+        "ditch_length": _L(2.5, "ditch length, m", lo_open=True, hi=100.0),
         "lead_in": _LEAD,
-        "run_out": _L(35.0, "flat road after the ditch, m"),
+        "run_out": _L(35.0, "flat road after the ditch, m", hi=MAX_FLAT_LENGTH),
         "dx": _DX,
     }, "1-cos cross ditch on both tracks, then flat (ride balance)"),
     "iso8608": RoadType({
         "road_class": ParamSpec(None, REQUIRED, "str", ISO8608_CLASSES, "ISO 8608 class A..H"),
-        "length": _L(doc="length of the rough section, m"),
+        "length": _LENGTH("length of the rough section, m"),
         "seed": _SEED,
         "correlated": ParamSpec(None, False, "bool", None, "identical left and right tracks"),
-        "waviness": ParamSpec("dimensionless", 2.0, "quantity", None, "PSD exponent w"),
-        "n_min": ParamSpec("dimensionless", 0.011, "quantity", None, "lowest spatial frequency, cycles/m"),
-        "n_max": ParamSpec("dimensionless", 2.83, "quantity", None, "highest spatial frequency, cycles/m"),
+        "waviness": _D(2.0, "PSD exponent w", 0.5, 4.0),
+        "n_min": _D(0.011, "lowest spatial frequency, cycles/m", 0.0, 100.0, lo_open=True),
+        "n_max": _D(2.83, "highest spatial frequency, cycles/m (> n_min, < 1/(2 dx))", 0.0, 5000.0,
+                    lo_open=True),
         "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
     }, "ISO 8608 random road"),
     "csv": RoadType({
@@ -201,11 +250,11 @@ ROAD_TYPES: dict[str, RoadType] = {
         "file": ParamSpec(None, REQUIRED, "str", None, "ASAM OpenCRG road surface (.crg, ASCII or binary), "
                           "relative to the scenario file", relative=True),
         "v_offset": _L(0.0, "lateral offset of the vehicle's centre line from the reference line, m "
-                            "(v positive to the left)"),
+                            "(v positive to the left)", lo=-100.0, hi=100.0),
         "u_start": _L(None, "where the front axle starts along the reference line, m (default: the file's "
-                            "first u)"),
-        "u_end": _L(None, "where the surface section ends, m (default: the file's last u)"),
-        "repeat": ParamSpec(None, 1, "int", None, "how many times the section is driven end to end (>= 1)",
-                            lo=1),
+                            "first u)", lo=-1e6, hi=1e6),
+        "u_end": _L(None, "where the surface section ends, m (default: the file's last u)", lo=-1e6, hi=1e6),
+        "repeat": ParamSpec(None, 1, "int", None, "how many times the section is driven end to end (1 .. 1000)",
+                            lo=1, hi=1000),
     }, "measured road surface from an ASAM OpenCRG file"),
 }

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 
 from rh_exudyn.files.bundled import locate
-from rh_exudyn.files.roads import REQUIRED, ROAD_TYPES, ParamSpec
+from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, REQUIRED, ROAD_TYPES, ParamSpec
 from rh_exudyn.files.schema import (
     MISSING,
     At,
@@ -32,15 +32,20 @@ SCHEMA_ID = "rh-exudyn/scenario"
 ENVELOPING = ("tandem", "moving_average", "none")
 #: shortest run accepted, in time steps (features such as jerk and VDV need a few samples)
 MIN_STEPS = 100
+#: longest run accepted, in time steps (10 minutes at 1 kHz)
+MAX_STEPS = 600_000
+#: longest simulated time, s
+MAX_DURATION = 600.0
 
 
 def param_decl(spec: ParamSpec) -> Decl:
     """The schema declaration of one road parameter."""
     default = MISSING if spec.default is REQUIRED else spec.default
-    if spec.kind == "quantity":
-        return Quantity(spec.dimension, spec.doc, default=default)
+    if spec.kind == "quantity":  # the road declaration's range: the schema and the loader share it
+        return Quantity(spec.dimension, spec.doc, default=default, lo=spec.lo, hi=spec.hi, lo_open=spec.lo_open,
+                        hi_open=spec.hi_open)
     if spec.kind == "int":
-        return Integer(spec.doc, default=default, lo=spec.lo)
+        return Integer(spec.doc, default=default, lo=spec.lo, hi=spec.hi)
     if spec.kind == "bool":
         return Flag(spec.doc, default=default)
     return Text(spec.doc, default=default, choices=spec.choices)
@@ -92,6 +97,16 @@ def _scenario(v, at: At) -> Scenario:
         raise at.child("duration").error("expected exactly one of 'duration' (simulated time) or 'length' "
                                          "(distance the front axle travels)")
     duration = v["duration"] if has_duration else v["length"] / v["speed"]
+    if duration / v["time_step"] > MAX_STEPS:
+        raise at.child("duration" if has_duration else "length").error(
+            f"expected a run of at most {MAX_STEPS} time steps ({MAX_STEPS * v['time_step']:g} s at "
+            f"{v['time_step']:g} s), got {duration:g} s")
+    road_length = sum(params.get(k) or 0.0 for k in ("lead_in", "length", "run_out", "ditch_length"))
+    if "dx" in params and road_length / params["dx"] > MAX_ROAD_SAMPLES:
+        key = "length" if "length" in params else "run_out"
+        raise at.child("road").child(key).error(
+            f"expected a road of at most {MAX_ROAD_SAMPLES} samples ((lead_in + length + run_out) / dx; "
+            f"{MAX_ROAD_SAMPLES * params['dx']:g} m at dx = {params['dx']:g} m), got {road_length:g} m")
     if duration / v["time_step"] < MIN_STEPS:
         raise at.child("duration" if has_duration else "length").error(
             f"the run must last at least {MIN_STEPS} time steps ({MIN_STEPS * v['time_step']:g} s at "
@@ -127,9 +142,9 @@ SCENARIO = Obj({
     "enveloping": Text("tyre enveloping filter", default="tandem", choices=ENVELOPING),
     "road": _Road(),
     "duration": Quantity("time", "simulated time (exactly one of duration or length)", default=None,
-                         lo=0, lo_open=True),
+                         lo=0, lo_open=True, hi=MAX_DURATION),
     "length": Quantity("length", "distance the front axle travels (exactly one of duration or length)",
-                       default=None, lo=0, lo_open=True),
+                       default=None, lo=0, lo_open=True, hi=10000.0),
 }, "a road event for rh-exudyn", build=_scenario, title="rh-exudyn scenario")
 
 KIND = FileKind("scenario", SCHEMA_ID, "rh-exudyn scenario file", SCENARIO)

@@ -35,7 +35,7 @@ from typing import Any, Callable, Mapping
 
 from rh_exudyn import units
 from rh_exudyn.errors import SpecError, quote
-from rh_exudyn.files.yamlfile import describe, load_yaml
+from rh_exudyn.files.yamlfile import RawKey, describe, load_yaml
 
 #: the version of every file kind this tool reads
 SUPPORTED_VERSION = 1
@@ -379,8 +379,11 @@ def _what(decl: Decl) -> str:
 
 def _key_name(key, at: At, what: str = "a name") -> str:
     if not isinstance(key, str):
-        raise at.child(quote(key)).error(f"expected {what} (text; quote a number: '{key}'), got "
-                                         f"{describe(key)}")
+        text = key.text if isinstance(key, RawKey) else str(key)  # the key as written in the file
+        shown = quote(text)[1:-1]
+        value = key.value if isinstance(key, RawKey) else key
+        it = "a number" if isinstance(value, (int, float)) and not isinstance(value, bool) else "it"
+        raise at.child(shown).error(f"expected {what} (text; quote {it}: '{shown}'), got {describe(key)}")
     return key
 
 

@@ -9,6 +9,7 @@ where YAML knows it).  A UTF-8 byte-order mark is accepted.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
@@ -18,6 +19,8 @@ from rh_exudyn.errors import SpecError, quote
 
 def describe(value) -> str:
     """A short, bounded description of a raw value for an error message."""
+    if isinstance(value, RawKey):
+        value = value.value
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
@@ -29,7 +32,23 @@ def describe(value) -> str:
 
 class _StrictLoader(yaml.SafeLoader):
     """SafeLoader that refuses duplicate keys (the last one would silently win) and keys
-    that are lists or mappings."""
+    that are lists or mappings; merge keys (``<<: *anchor``) work as in ``yaml.safe_load``."""
+
+
+@dataclass(frozen=True)
+class RawKey:
+    """A mapping key YAML reads as something else than text (``yes:`` is True, ``~:``
+    None, ``1:`` an int): its value and its source text, so errors quote the key as
+    written (``ballasts.yes``, not ``ballasts.True``)."""
+
+    value: object
+    text: str
+
+    def __str__(self):
+        return self.text
+
+
+_MERGE_TAG = "tag:yaml.org,2002:merge"
 
 
 def _mapping_no_duplicates(loader, node, deep=False):
@@ -40,6 +59,8 @@ def _mapping_no_duplicates(loader, node, deep=False):
             raise yaml.constructor.ConstructorError(
                 None, None, f"a key must be a plain name, found a {'list' if isinstance(key_node, yaml.SequenceNode) else 'mapping'} "
                 f"(line {mark.line + 1})", mark)
+        if key_node.tag == _MERGE_TAG:  # merged keys: the mapping's own keys override them
+            continue
         key = loader.construct_object(key_node, deep=deep)
         try:
             duplicate = key in seen
@@ -47,12 +68,30 @@ def _mapping_no_duplicates(loader, node, deep=False):
             duplicate = False
         if duplicate:
             raise yaml.constructor.ConstructorError(
-                None, None, f"duplicate key {quote(key)} (line {mark.line + 1})", mark)
+                None, None, f"duplicate key {quote(key_node.value)} (line {mark.line + 1})", mark)
         seen.add(key)
-    return loader.construct_mapping(node, deep=deep)
+    loader.flatten_mapping(node)  # resolves `<<: *anchor` (and `<<: [*a, *b]`) as safe_load does
+    out = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if not isinstance(key, str):
+            key = RawKey(key, key_node.value)
+        out[key] = loader.construct_object(value_node, deep=deep)
+    return out
+
+
+def _int_or_error(loader, node):
+    try:
+        return yaml.constructor.SafeConstructor.construct_yaml_int(loader, node)
+    except ValueError:  # more than sys.get_int_max_str_digits() digits
+        mark = node.start_mark
+        raise yaml.constructor.ConstructorError(
+            None, None, f"an integer of {len(node.value)} characters, too long to be read as a number "
+            f"(line {mark.line + 1})", mark) from None
 
 
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping_no_duplicates)
+_StrictLoader.add_constructor("tag:yaml.org,2002:int", _int_or_error)
 
 
 def load_yaml(path: str | os.PathLike) -> dict:
@@ -79,6 +118,11 @@ def load_yaml(path: str | os.PathLike) -> dict:
         raise SpecError("not valid YAML: nested too deeply for a data file", str(path)) from None
     except UnicodeDecodeError:
         raise SpecError("not a UTF-8 text file", str(path)) from None
+    except ValueError as exc:  # a scalar Python cannot convert: an integer of more than 4300 digits...
+        text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        if "digits" in text:
+            text = "an integer with too many digits for a number"
+        raise SpecError(f"not valid YAML: {quote(text)[1:-1]}", str(path)) from None
     if not isinstance(data, dict):
         raise SpecError(f"expected a mapping at the top level, got {describe(data)}", str(path))
     return data
