@@ -280,9 +280,9 @@ class Number(Decl):
     """
 
     def __init__(self, description: str = "", *, unit: str = "", default=MISSING, positive=False,
-                 nonnegative=False, nullable=False, hi=None):
+                 nonnegative=False, nullable=False, lo=None, hi=None):
         self.description, self.unit, self.default = description, unit, default
-        self.positive, self.nonnegative, self.nullable, self.hi = positive, nonnegative, nullable, hi
+        self.positive, self.nonnegative, self.nullable, self.lo, self.hi = positive, nonnegative, nullable, lo, hi
 
     def read(self, raw, at: At):
         if raw is None and self.nullable:
@@ -300,8 +300,9 @@ class Number(Decl):
             raise at.error(f"expected a value > 0, got {value:g}")
         if self.nonnegative and value < 0:
             raise at.error(f"expected a value >= 0, got {value:g}")
-        if self.hi is not None and value > self.hi:
-            low = " > 0 and" if self.positive else (" >= 0 and" if self.nonnegative else "")
+        if (self.hi is not None and value > self.hi) or (self.lo is not None and value < self.lo):
+            low = (" > 0 and" if self.positive else (" >= 0 and" if self.nonnegative else
+                   (f" >= {self.lo:g} and" if self.lo is not None else "")))
             raise at.error(f"expected a value{low} <= {self.hi:g}, got {value:g}")
         return value
 
@@ -313,6 +314,8 @@ class Number(Decl):
             out["minimum"] = 0
         if self.hi is not None:
             out["maximum"] = self.hi
+        if self.lo is not None and not (self.positive or self.nonnegative):
+            out["minimum"] = self.lo
         if self.nullable:
             out = {"anyOf": [out, {"type": "null"}]}
         if self.unit:

@@ -24,6 +24,7 @@ from rh_exudyn.files import scenario as scenario_file
 from rh_exudyn.files import targets as targets_file
 from rh_exudyn.files import vehicle as vehicle_file
 from rh_exudyn.files.bundled import is_bare_name, locate
+from rh_exudyn.files.resolve import resolve
 from rh_exudyn.files.schema import (
     Any_,
     At,
@@ -96,8 +97,15 @@ class _ParameterPath(Text):
         return out
 
 
+#: a factor or noise name: a results.csv column and a term of the fitted model
+#: (``I`` and ``Intercept`` are terms of the model formula)
+NAME_PATTERN = r"(?!(?:I|Intercept)$)[A-Za-z_][A-Za-z0-9_]*"
+_NAME_WHAT = ("a name of letters, digits and '_' not starting with a digit, other than 'I' and 'Intercept' "
+              "(x1, spring_front)")
+
 _FACTOR = Obj({
-    "name": Text("factor name (x1 ...): a column name of results.csv"),
+    "name": Text("factor name (x1 ...): a column name of results.csv", pattern=NAME_PATTERN,
+                 pattern_what=_NAME_WHAT),
     "label": Text("what the factor is, for reports", default=None),
     "parameter": _ParameterPath("vehicle parameter, by its spec path (front.spring.rate ...); its dimension "
                                 "and range are the vehicle file's"),
@@ -136,7 +144,8 @@ STUDY = Obj({
                      what="scenario files"),
     "factors": ListOf(_FACTOR, "the control factors", min_items=1, max_items=MAX_FACTORS, what="factors"),
     "noise": Obj({
-        "name": Text("name of the noise factor (a column name of results.csv)"),
+        "name": Text("name of the noise factor (a column name of results.csv)", pattern=NAME_PATTERN,
+                     pattern_what=_NAME_WHAT),
         "levels": ListOf(Text("a ballast of the vehicle"), "two ballast names (coded -1, +1)", min_items=2,
                          max_items=2, what="ballast names"),
     }, "the noise factor: two ballast conditions", build=_noise),
@@ -274,6 +283,8 @@ def check_inputs(study: Study) -> None:
             raise SpecError(f"unknown ballast {level!r}; the vehicle has {sorted(vehicle.ballasts)}", study.path,
                             "noise.levels")
     check_factor_levels(study, vehicle)
+    for level in study.noise_levels:  # the relational checks: static equilibrium at every noise level
+        resolve(vehicle, level)
     covered: dict[str, int] = {}
     for i, sc in enumerate(events):
         metric = sc.ride_metric if sc.ride_metric in grading.metrics else next(

@@ -16,6 +16,10 @@ from rh_exudyn.files.schema import At, FileKind, MapOf, Number, Obj, Text, heade
 from rh_exudyn.files.spec import HANDLING_METRICS, RIDE_METRICS
 
 SCHEMA_ID = "rh-exudyn/targets"
+#: largest weight (eq. 12, 13 and the ride grades): weights are relative, 0 .. 1000
+MAX_WEIGHT = 1000.0
+#: largest magnitude of a target, tolerance, floor or ceiling (in the metric's unit)
+MAX_METRIC_VALUE = 1e6
 SHAPES = ("nominal", "higher", "lower")
 AGGREGATIONS = ("weighted_mean", "derringer_suich")
 DEFAULT_BALANCE_CONSTANT = 2.0
@@ -80,16 +84,18 @@ def _metric(name: str) -> Obj:
 
     return Obj({
         "shape": Text("normalisation: nominal (10 at the target), higher or lower the better", choices=SHAPES),
-        "target": Number("where the score reaches 10", unit=unit),
-        "weight": Number("p_i of eq. (12)", default=1.0, nonnegative=True),
+        "target": Number("where the score reaches 10", unit=unit, lo=-MAX_METRIC_VALUE, hi=MAX_METRIC_VALUE),
+        "weight": Number("p_i of eq. (12) (0 .. 1000)", default=1.0, nonnegative=True, hi=MAX_WEIGHT),
         "tolerance": Number("nominal: symmetric zero-score distance from the target", unit=unit, default=None,
-                            positive=True),
+                            positive=True, hi=MAX_METRIC_VALUE),
         "tolerance_below": Number("nominal: zero score at target - tolerance_below", unit=unit, default=None,
-                                  positive=True),
+                                  positive=True, hi=MAX_METRIC_VALUE),
         "tolerance_above": Number("nominal: zero score at target + tolerance_above", unit=unit, default=None,
-                                  positive=True),
-        "floor": Number("higher: zero score at or below floor", unit=unit, default=None),
-        "ceiling": Number("lower: zero score at or above ceiling", unit=unit, default=None),
+                                  positive=True, hi=MAX_METRIC_VALUE),
+        "floor": Number("higher: zero score at or below floor", unit=unit, default=None, lo=-MAX_METRIC_VALUE,
+                        hi=MAX_METRIC_VALUE),
+        "ceiling": Number("lower: zero score at or above ceiling", unit=unit, default=None, lo=-MAX_METRIC_VALUE,
+                          hi=MAX_METRIC_VALUE),
     }, f"target of {name} [{unit}]", build=build)
 
 
@@ -134,13 +140,13 @@ TARGETS = Obj({
     "aggregation": Text("how scores aggregate: weighted mean (eq. 12) or weighted geometric mean",
                         default="weighted_mean", choices=AGGREGATIONS),
     "balance_constant": Number("c of the balance factor h(s) = (10 + c)/(s + c); null: no balance factor",
-                               default=DEFAULT_BALANCE_CONSTANT, positive=True, nullable=True),
-    "weights": Obj({"ride": Number("p_ride of eq. (13)", nonnegative=True),
-                    "handling": Number("p_handling of eq. (13)", nonnegative=True)},
+                               default=DEFAULT_BALANCE_CONSTANT, positive=True, nullable=True, hi=MAX_METRIC_VALUE),
+    "weights": Obj({"ride": Number("p_ride of eq. (13) (0 .. 1000)", nonnegative=True, hi=MAX_WEIGHT),
+                    "handling": Number("p_handling of eq. (13) (0 .. 1000)", nonnegative=True, hi=MAX_WEIGHT)},
                    "weights of f(ride) and f(handling) in f(optimisation)", build=_weights),
     "handling": _AllMetrics({m: _metric(m) for m in HANDLING_METRICS}, "targets of the handling metrics",
                             build=_handling),
-    "ride_weights": MapOf(Number("weight of the ride grade", nonnegative=True), "weights of f(ride) over the ride "
+    "ride_weights": MapOf(Number("weight of the ride grade (0 .. 1000)", nonnegative=True, hi=MAX_WEIGHT), "weights of f(ride) over the ride "
                           "grades", keys=RIDE_METRICS, key_what="a ride grade name", build=_ride_weights,
                           unknown=f"unknown ride grade; expected one of {list(RIDE_METRICS)}"),
     "roll_gradient_model": Text("roll gradient model of the handling metrics: paper (rigid, eq. 4) or "

@@ -15,6 +15,7 @@ import numpy as np
 
 import time
 
+from rh_exudyn.sim import simulation
 from rh_exudyn.study import doe
 from rh_exudyn.metrics import ride
 from rh_exudyn.study import results
@@ -65,6 +66,8 @@ def load_study(path: str | os.PathLike) -> Study:
     if total > MAX_RUNS:
         raise SpecError(f"expected a design of at most {MAX_RUNS} simulations, got {runs} rows x "
                         f"{len(study.noise_levels)} noise levels = {total}", study.path, "design")
+    for event in study.event_paths:  # every road builds (the generators' relational checks), before any run
+        simulation.build_profile(load_scenario(event))
     return study
 
 
