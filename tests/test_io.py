@@ -230,8 +230,8 @@ def test_not_yaml_and_not_a_mapping(tmp_path):
 POTHOLES = SCENARIOS / "potholes.yaml"
 
 BAD_SCENARIOS = [
-    ("speed-zero", "change", "speed", "0 km/h", "speed", r"speed: expected a value > 0 m/s, got '0 km/h'"),
-    ("speed-negative", "change", "speed", -5, "speed", r"speed: expected a value > 0 m/s, got -5"),
+    ("speed-zero", "change", "speed", "0 km/h", "speed", r"speed: expected a value >= 0.0277778 and <= 111.111 m/s, got '0 km/h'"),
+    ("speed-negative", "change", "speed", -5, "speed", r"speed: expected a value >= 0.0277778 and <= 111.111 m/s, got -5"),
     ("speed-wrong-unit", "change", "speed", "40 psi", "speed", r"speed: unknown unit 'psi' for a speed"),
     ("speed-string", "change", "speed", "fast", "speed", r"speed: expected a speed such as .*got 'fast'"),
     ("unknown-schema", "change", "schema", "rh-exudyn/vehicle", "schema",

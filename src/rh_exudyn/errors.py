@@ -27,6 +27,15 @@ def quote(value) -> str:
     return text if len(text) <= QUOTE_LIMIT else text[:QUOTE_LIMIT - 3] + "..."
 
 
+def shorten(text, limit: int = QUOTE_LIMIT) -> str:
+    """``text`` (a path, a key path) cut to ``limit`` characters, keeping its start and
+    its end (the file name) around ``...``."""
+    text = str(text)
+    if len(text) <= limit:
+        return text
+    head = limit // 3
+    return text[:head] + "..." + text[-(limit - head - 3):]
+
 
 class SpecError(ValueError):
     """Bad input: names the file, the key path, the expectation and what was found.
@@ -48,10 +57,11 @@ class SpecError(ValueError):
             message = message[:MESSAGE_LIMIT - 3] + "..."
         self.detail = message
         where = ""
-        if self.file and key:
-            where = f"{self.file}: {key}: "
-        elif self.file:
-            where = f"{self.file}: "
+        file, key = (shorten(self.file) if self.file else self.file), (shorten(key) if key else key)
+        if file and key:
+            where = f"{file}: {key}: "
+        elif file:
+            where = f"{file}: "
         elif key:
             where = f"{key}: "
         super().__init__(f"{where}{message}")

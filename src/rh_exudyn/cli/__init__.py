@@ -15,7 +15,7 @@ import importlib
 import pkgutil
 import sys
 
-from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.errors import MESSAGE_LIMIT, SimulationError, SpecError, shorten
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -90,8 +90,9 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_OK
     except OSError as exc:  # a file or folder that cannot be written or read
-        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-        print(f"rh-exudyn {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        where = f"{shorten(exc.filename)}: " if getattr(exc, "filename", None) else ""
+        print(f"rh-exudyn {args.command}: error: {where}{shorten(exc.strerror or exc, MESSAGE_LIMIT)}",
+              file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"rh-exudyn {args.command}: interrupted", file=sys.stderr)

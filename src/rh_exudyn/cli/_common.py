@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import SpecError, quote
 
 
 def to_jsonable(obj):
@@ -38,6 +38,14 @@ def dumps(obj) -> str:
     return json.dumps(to_jsonable(obj), indent=2, allow_nan=False)
 
 
+def output_path(value, option: str = "--out") -> Path:
+    """The path given to an output option; an empty value is an error (``Path("")`` is the
+    current folder, which nobody means)."""
+    if value is None or not str(value).strip():
+        raise SpecError(f"expected a path, got {quote(value)}", key=option)
+    return Path(value)
+
+
 def _fresh_dir(target: Path) -> Path:
     """A new empty folder beside ``target`` with the permissions of a normal ``mkdir``
     (0777 less the umask; ``tempfile.mkdtemp`` would make it 0700, private to its owner)."""
@@ -51,31 +59,53 @@ def _fresh_dir(target: Path) -> Path:
     raise FileExistsError(f"cannot create a temporary folder beside {target}")  # pragma: no cover
 
 
+def _as_target(exc: OSError, target: Path, tmp: Path | None) -> OSError:
+    """``exc`` naming the user's ``target`` instead of the temporary folder beside it."""
+    name = exc.filename
+    if name is not None and tmp is not None and str(name).startswith(str(tmp)):
+        name = str(target) + str(name)[len(str(tmp)):]
+    elif name is not None and tmp is None:
+        name = str(target)
+    else:
+        return exc
+    return OSError(exc.errno, exc.strerror or str(exc), name)
+
+
 @contextlib.contextmanager
-def atomic_output_dir(target: str | os.PathLike):
+def atomic_output_dir(target: str | os.PathLike, option: str = "--out"):
     """Yield a temporary folder that replaces ``target`` only if the block succeeds.
 
     Nothing partial is left behind on failure: the temporary folder is removed and an
-    existing ``target`` is untouched.
+    existing ``target`` is untouched.  An empty ``target`` is a :class:`SpecError` naming
+    ``option``; errors name ``target``, never the temporary folder.
     """
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _fresh_dir(target)
+    target = output_path(target, option)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = _fresh_dir(target)
+    except OSError as exc:
+        raise _as_target(exc, target, None) from None
     try:
         yield tmp
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(tmp, ignore_errors=True)
+        if isinstance(exc, OSError):
+            raise _as_target(exc, target, tmp) from None
         raise
-    if target.exists():
-        if target.is_dir():
-            for item in tmp.iterdir():
-                dest = target / item.name
-                if dest.is_dir():
-                    shutil.rmtree(dest)
-                os.replace(item, dest)
-            shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        if target.exists():
+            if target.is_dir():
+                for item in tmp.iterdir():
+                    dest = target / item.name
+                    if dest.is_dir():
+                        shutil.rmtree(dest)
+                    os.replace(item, dest)
+                shutil.rmtree(tmp, ignore_errors=True)
+            else:
+                shutil.rmtree(tmp, ignore_errors=True)
+                raise SpecError("the output path exists and is not a folder", file=str(target))
         else:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise SpecError("the output path exists and is not a folder", file=str(target))
-    else:
-        os.replace(tmp, target)
+            os.replace(tmp, target)
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise _as_target(exc, target, tmp) from None

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from rh_exudyn.study.calibrate import calibrate
 from rh_exudyn.errors import SpecError
 from rh_exudyn.metrics.ride import load_grading, write_grading
-from rh_exudyn.cli._common import dumps
+from rh_exudyn.cli._common import dumps, output_path
 
 
 def register(sub) -> None:
@@ -37,7 +35,7 @@ def run(args) -> int:
             raise SpecError(f"expected METRIC=F1,F2, got {item!r}", key="--features")
         overrides[metric.strip()] = [f.strip() for f in feats.split(",") if f.strip()]
     grading, fits = calibrate(args.ratings, base, features=overrides, alpha=args.alpha)
-    out = Path(args.out)
+    out = output_path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
     try:

@@ -6,7 +6,7 @@ import csv
 
 from rh_exudyn.study.doe import DEFAULT_RESOLUTION, roman, full_factorial_note
 from rh_exudyn.study.pipeline import crossed_design, design_record, inner_design, load_study
-from rh_exudyn.cli._common import dumps
+from rh_exudyn.cli._common import dumps, output_path
 
 
 def register(sub) -> None:
@@ -36,8 +36,8 @@ def run(args) -> int:
         rec["resolution"] = None
     rec["inner"]["requested_resolution"] = requested
     rec["inner"]["resolution_note"] = note
-    if args.out:
-        with open(args.out, "w", newline="") as fh:
+    if args.out is not None:
+        with open(output_path(args.out), "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["run", "std_order"] + list(design.names))
             for i, (so, row) in enumerate(zip(design.std_order, design.coded)):
@@ -65,6 +65,6 @@ def run(args) -> int:
         print("no main effect or two-factor interaction is aliased with another of order <= 2")
     for f in study.factors:
         print(f"  {f.name}: {f.label}; {f.display(f.low):g} .. {f.display(f.high):g} {f.unit} -> {f.parameter}")
-    if args.out:
+    if args.out is not None:
         print(f"wrote {args.out}")
     return 0

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import sys
 
+from rh_exudyn.cli._common import output_path
 from rh_exudyn.study.batch import EXECUTORS
 from rh_exudyn.study.pipeline import execute, load_study
 
@@ -38,7 +39,7 @@ def add_batch_arguments(p) -> None:
 
 def run(args) -> int:
     study = load_study(args.study)
-    _, _, s = execute(study, args.out, workers=args.workers, executor=args.executor, scheduler=args.scheduler,
+    _, _, s = execute(study, output_path(args.out), workers=args.workers, executor=args.executor, scheduler=args.scheduler,
                       resume=args.resume, quiet=args.quiet)
     print(f"{s['runs']} runs: {s['run_now']} run now, {s['skipped']} already done, {s['failures']} failed; "
           f"{s['wall_time']:.1f} s wall on {s['workers']} worker(s)", file=sys.stdout)

@@ -53,7 +53,7 @@ def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
     vehicle = load_vehicle(args.vehicle)
     names = [vehicle.ballast(args.ballast).name] if args.ballast else list(vehicle.ballasts)
-    if args.out and not args.simulate:
+    if args.out is not None and not args.simulate:
         raise SpecError("expected --out only with --simulate (the analytic metrics have no time histories)",
                         key="--out")
     if args.constant_radius is not None and not args.simulate:
@@ -61,8 +61,8 @@ def run(args) -> int:
     if args.simulate:
         return _run_simulated(args, vehicle, names)
     results = {name: handling_metrics(vehicle, name) for name in names}
-    if args.plot:
-        with atomic_output_dir(args.plot) as tmp:
+    if args.plot is not None:
+        with atomic_output_dir(args.plot, "--plot") as tmp:
             report.write_plots(results, tmp, vehicle.name)
     if args.json:
         if args.ballast:
@@ -92,7 +92,7 @@ def _run_simulated(args, vehicle, names) -> int:
     radius = _radius(args.constant_radius, vehicle)
     for name in names:  # every run finishes before anything is written
         records[name], analytic[name], simulated[name] = handling_record(vehicle, name, constant_radius=radius)
-    if args.out:
+    if args.out is not None:
         with atomic_output_dir(args.out) as tmp:
             for name in names:
                 folder = Path(tmp) if len(names) == 1 else Path(tmp) / name
@@ -101,8 +101,8 @@ def _run_simulated(args, vehicle, names) -> int:
                 report.write_columns(folder / "frequency_response.csv", simulated[name].frequency_response_table())
                 if simulated[name].constant_radius is not None:
                     report.write_columns(folder / "constant_radius.csv", simulated[name].constant_radius.table())
-    if args.plot:
-        with atomic_output_dir(args.plot) as tmp:
+    if args.plot is not None:
+        with atomic_output_dir(args.plot, "--plot") as tmp:
             report.write_simulated_plots(simulated, analytic, tmp, vehicle.name)
     if args.json:
         print(dumps(records[names[0]] if args.ballast else {"by_ballast": records}))

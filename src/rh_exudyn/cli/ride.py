@@ -93,14 +93,14 @@ def run(args) -> int:
     ride = simulation.run(vehicle, scenario, args.ballast, duration=duration, enveloping=enveloping)
     summary = simulation.summary(ride)
     summary.update(ride_features.event_report(ride))
-    if args.out:
+    if args.out is not None:
         with atomic_output_dir(args.out) as tmp:
             ride.history.to_csv(tmp / "timeseries.csv")
             (tmp / "summary.json").write_text(dumps(summary) + "\n")
-    if args.plot:
+    if args.plot is not None:
         from rh_exudyn.report import ride as ride_report
 
-        with atomic_output_dir(args.plot) as tmp:
+        with atomic_output_dir(args.plot, "--plot") as tmp:
             ride_report.write_figures(ride, tmp)
     for text in summary.get("warnings", []):
         print(f"rh-exudyn ride: warning: {text}", file=sys.stderr)

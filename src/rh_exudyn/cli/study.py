@@ -15,7 +15,7 @@ from rh_exudyn.study.optimize import format_table6
 from rh_exudyn.study.rsm import format_table4, format_table5, table4
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.pipeline import inner_design, load_study, run_study
-from rh_exudyn.cli._common import dumps
+from rh_exudyn.cli._common import dumps, output_path
 from rh_exudyn.cli.doe import add_batch_arguments
 from rh_exudyn.cli.rsm import surface_json
 
@@ -34,7 +34,7 @@ def register(sub) -> None:
 
 def run(args) -> int:
     study = load_study(args.study)
-    out = Path(args.out)
+    out = output_path(args.out)
     if args.direct < 0:
         raise SpecError(f"expected --direct >= 0 evaluations, got {args.direct}", key="--direct")
     res = run_study(study, out, workers=args.workers, executor=args.executor, scheduler=args.scheduler,

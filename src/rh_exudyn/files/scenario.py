@@ -32,8 +32,14 @@ SCHEMA_ID = "rh-exudyn/scenario"
 ENVELOPING = ("tandem", "moving_average", "none")
 #: shortest run accepted, in time steps (features such as jerk and VDV need a few samples)
 MIN_STEPS = 100
-#: longest run accepted, in time steps (10 minutes at 1 kHz)
-MAX_STEPS = 600_000
+#: longest run accepted, in time steps (1000 s at 2 kHz)
+MAX_STEPS = 2_000_000
+#: slowest speed accepted, m/s (0.1 km/h)
+MIN_SPEED = 0.1 / 3.6
+#: fastest speed accepted, m/s (400 km/h: above the top speed of road-going passenger
+#: cars; beyond it a speed is a unit mistake, and at 1e9 km/h the road passes under the
+#: wheels between two steps and the run reports a perfect ride)
+MAX_SPEED = 400.0 / 3.6
 #: longest simulated time, s
 MAX_DURATION = 600.0
 
@@ -136,7 +142,7 @@ SCENARIO = Obj({
     "description": Text("one-line description", default=""),
     "ride_metric": Text("the ride grade this event feeds (empty: found by the event's name)", default="",
                         choices=("",) + RIDE_METRICS),
-    "speed": Quantity("speed", "constant vehicle speed", lo=0, lo_open=True),
+    "speed": Quantity("speed", "constant vehicle speed (0.1 .. 400 km/h)", lo=MIN_SPEED, hi=MAX_SPEED),
     "time_step": Quantity("time", "integration time step", lo=0, lo_open=True, hi=0.01),
     "seed": Integer("random seed of the road (>= 0)", lo=0),
     "enveloping": Text("tyre enveloping filter", default="tandem", choices=ENVELOPING),

@@ -33,6 +33,8 @@ import re
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
+import numpy as np
+
 from rh_exudyn import units
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.yamlfile import RawKey, describe, load_yaml
@@ -551,7 +553,8 @@ class FileKind:
 
     def read(self, path: str) -> Any:
         """Read and validate the file at ``path`` (already located) into its spec."""
-        return self.decl.read(load_yaml(path), At(str(path), ""))
+        with np.errstate(all="ignore"):  # a reader's error is its one line, never a numpy warning
+            return self.decl.read(load_yaml(path), At(str(path), ""))
 
     def json_schema(self) -> dict:
         """The kind's JSON Schema (draft 2020-12), with descriptions and units."""

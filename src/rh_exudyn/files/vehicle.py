@@ -441,7 +441,7 @@ VEHICLE = Obj({
     "body": Obj({
         "sprung_mass": Quantity("mass", "sprung mass (kerb)", lo=50.0, hi=50000.0),
         "cg": _position("sprung mass CG (kerb); x between 0 and -wheelbase, z > 0"),
-        "inertia": Obj({k: Quantity("inertia", f"{k} moment of inertia about the CG", lo=0, lo_open=True, hi=1e6)
+        "inertia": Obj({k: Quantity("inertia", f"{k} moment of inertia about the CG", lo=1.0, hi=1e6)
                         for k in ("roll", "pitch", "yaw")}, "sprung mass inertia about its CG",
                        build=lambda v, at: (v["roll"], v["pitch"], v["yaw"]), atomic=True),
     }, "sprung body"),

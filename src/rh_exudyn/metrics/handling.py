@@ -29,14 +29,16 @@ stiffnesses are per tyre unless a name says ``axle``.
 
 from __future__ import annotations
 
+import functools
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
 from scipy import optimize
 
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.resolve import ResolvedVehicle, resolve
 from rh_exudyn.files.spec import Axle, Curve, Vehicle
 from rh_exudyn.units import DEG, G
@@ -927,6 +929,31 @@ def _g_per_100deg(value: float, gravity: float = G) -> float:
     return value * 100.0 * DEG / gravity
 
 
+_RANK_WARNING = getattr(getattr(np, "exceptions", np), "RankWarning", None) or np.RankWarning
+
+
+def _input_errors(fn):
+    """The library boundary of the handling metrics: a numerical failure (overflow,
+    division by zero, a singular matrix, a rank-deficient fit) comes from the vehicle's
+    values, so it is a :class:`SpecError` naming the vehicle file and the ballast, never
+    a traceback; numpy's floating-point warnings are not printed."""
+
+    @functools.wraps(fn)
+    def wrapper(vehicle, ballast, *args, **kwargs):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", _RANK_WARNING)
+                with np.errstate(all="ignore"):
+                    return fn(vehicle, ballast, *args, **kwargs)
+        except (ArithmeticError, np.linalg.LinAlgError, _RANK_WARNING) as exc:
+            raise SpecError(f"the handling metrics cannot be computed for ballast {ballast!r} "
+                            f"({type(exc).__name__}: {quote(str(exc))}); check the vehicle's values",
+                            file=getattr(vehicle, "source", None) or None, key=f"ballasts.{ballast}") from None
+
+    return wrapper
+
+
+@_input_errors
 def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | None = None,
                      tyres_in_roll_stiffness: bool = False,
                      damper_reference_velocity: float = DAMPER_REFERENCE_VELOCITY,

@@ -24,6 +24,7 @@ from rh_exudyn.sim import linear
 from rh_exudyn.sim import model
 from rh_exudyn.sim import road
 from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.files import scenario as scenario_file
 from rh_exudyn.files.io import MIN_STEPS
 from rh_exudyn.files.resolve import ROAD_START_KEY, ResolvedVehicle, resolve
 from rh_exudyn.files.spec import CORNERS, Scenario, Vehicle
@@ -32,12 +33,8 @@ from rh_exudyn.files.spec import CORNERS, Scenario, Vehicle
 CSV_SETTLE_TIME = 1.0
 #: longest run accepted (steps); beyond it a run is almost certainly a unit mistake
 MAX_STEPS = 20_000_000
-#: slowest speed accepted, m/s (0.1 km/h)
-MIN_SPEED = 0.1 / 3.6
-#: fastest speed accepted, m/s (400 km/h: above the top speed of road-going passenger
-#: cars; beyond it a speed is a unit mistake, and at 1e9 km/h the road passes under the
-#: wheels between two steps and the run reports a perfect ride)
-MAX_SPEED = 400.0 / 3.6
+#: slowest and fastest speed accepted, m/s (0.1 .. 400 km/h), declared with the scenario file's ``speed``
+MIN_SPEED, MAX_SPEED = scenario_file.MIN_SPEED, scenario_file.MAX_SPEED
 #: largest omega_max * h accepted, omega_max the model's highest undamped natural
 #: frequency (rad/s) and h the time step (s).  Generalized-alpha (spectral radius 0.9) is
 #: second-order accurate: the dynamic tyre-force peak of the wheel-hop response to a road
