@@ -98,10 +98,10 @@ def test_handling_inputs_outside_physical_ranges_are_refused(tmp_path, strict_cl
 
 
 def test_numerical_failure_of_the_static_equilibrium_names_the_ballast(monkeypatch):
-    def singular(residual):
+    def singular(residual, guess):
         raise np.linalg.LinAlgError("Singular matrix")
 
-    monkeypatch.setattr(resolve, "_solve_static", singular)
+    monkeypatch.setattr(resolve, "_solve", singular)
     vehicle = io.load_vehicle("compact_hatchback")
     with pytest.raises(SpecError, match=r"ballasts\.gvm: no static equilibrium found for ballast 'gvm' "
                                         r"\(LinAlgError") as info:
