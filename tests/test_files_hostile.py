@@ -150,6 +150,16 @@ def test_a_key_yaml_reads_as_no_text_is_reported_as_written(tmp_path, written):
         io.load_vehicle(path)
 
 
+def test_a_lone_surrogate_in_a_name_is_refused(tmp_path, strict_cli):
+    # YAML's "\ud800" escape makes a str no output can encode: printing it crashed
+    path = tmp_path / "v.yaml"
+    text = bundled.find("compact_hatchback").read_text(encoding="utf-8")
+    path.write_text(text.replace("\nname: ", '\nname: "\\ud800" #', 1), encoding="utf-8")
+    code, _, err = strict_cli("vehicle", path)
+    assert code == 2
+    assert_one_line_error(err, f"{path}: name: expected text that UTF-8 can encode")
+
+
 # ---------------------------------------------------------------- 4: road sizes
 def test_a_road_too_long_is_refused_with_its_key(tmp_path, strict_cli):
     path = _copy(tmp_path, "potholes", "road.length", "1e6 m")

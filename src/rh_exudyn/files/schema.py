@@ -245,6 +245,11 @@ class Text(Decl):
     def read(self, raw, at: At) -> str:
         if not isinstance(raw, str):
             raise at.error(f"expected a string, got {describe(raw)}")
+        try:
+            raw.encode("utf-8")
+        except UnicodeEncodeError:  # a lone surrogate ("\ud800"): no output could print it
+            shown = raw.encode("utf-8", "backslashreplace").decode("utf-8")
+            raise at.error(f"expected text that UTF-8 can encode, got {quote(shown)}") from None
         if self.choices is not None and raw not in self.choices:
             raise at.error(f"expected one of {list(self.choices)}, got {quote(raw)}")
         if self.pattern is not None and not re.fullmatch(self.pattern, raw):
