@@ -127,7 +127,7 @@ def test_existing_results_need_resume(copy_of, capsys):
     out = copy_of()
     code = main(["doe", str(STUDY), "--out", str(out), "--executor", "serial", "--quiet"])
     assert code == 2
-    assert "pass --resume" in capsys.readouterr().err
+    assert "results.csv exists" in capsys.readouterr().err
 
 
 def test_resume_after_sigkill_has_every_run_exactly_once(tmp_path, serial_rows):

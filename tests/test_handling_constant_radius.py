@@ -77,7 +77,7 @@ def test_driver_holds_the_radius(limiting_runs):
 @pytest.mark.parametrize("radius", [0.0, -50.0, math.nan, 10.0])
 def test_bad_radius_is_refused(radius):
     veh = load_vehicle("compact_hatchback")
-    with pytest.raises(SpecError, match="--constant-radius: expected a path radius"):
+    with pytest.raises(SpecError, match="constant_radius: expected a path radius"):
         corr.constant_radius_test(veh, radius)
 
 
