@@ -4,9 +4,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
 from pathlib import Path
 
-from rh_exudyn.cli._common import atomic_output_dir, dumps
+from rh_exudyn.cli._common import atomic_output_dir, dumps, output_path
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.metrics.handling import handling_metrics
@@ -52,18 +54,29 @@ def register(subparsers) -> None:
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
     vehicle = load_vehicle(args.vehicle)
+    if args.ballast is not None and not args.ballast.strip():
+        raise SpecError(f"expected a ballast name, one of {sorted(vehicle.ballasts)}, found {args.ballast!r}",
+                        key="--ballast")
     names = [vehicle.ballast(args.ballast).name] if args.ballast else list(vehicle.ballasts)
     if args.out is not None and not args.simulate:
         raise SpecError("expected --out only with --simulate (the analytic metrics have no time histories)",
                         key="--out")
     if args.constant_radius is not None and not args.simulate:
         raise SpecError("expected --constant-radius only with --simulate", key="--constant-radius")
+    outputs = {o: getattr(args, o) for o in ("out", "plot") if getattr(args, o) is not None}
+    for option, path in outputs.items():  # every output path is checked before any simulation
+        output_path(path, f"--{option}")
+        _check_output_path(path, f"--{option}")
+    if len(outputs) == 2 and Path(outputs["out"]).resolve() == Path(outputs["plot"]).resolve():
+        raise SpecError("expected different folders for --out and --plot, found the same", key="--plot")
     if args.simulate:
         return _run_simulated(args, vehicle, names)
     results = {name: handling_metrics(vehicle, name) for name in names}
     if args.plot is not None:
-        with atomic_output_dir(args.plot, "--plot") as tmp:
-            report.write_plots(results, tmp, vehicle.name)
+        with _output_folders({"plot": args.plot}) as tmp:
+            report.write_plots(results, tmp["plot"], vehicle.name)
+            _remove_stale(args.plot, tmp["plot"], [f"{p}_{b}.png" for b in vehicle.ballasts
+                                                   for p in ("lateral_accel", "roll")])
     if args.json:
         if args.ballast:
             print(dumps(results[args.ballast].to_dict()))
@@ -87,23 +100,83 @@ def _radius(value, vehicle) -> float | None:
         raise SpecError(f"expected a path radius in m (a number), found {value!r}", key="--constant-radius") from None
 
 
+#: the files ``--out`` owns in its folder (and in each ``<ballast>/`` subfolder)
+OUT_FILES = ("steady_state.csv", "frequency_response.csv", "constant_radius.csv")
+
+
+def _check_output_path(path: str, option: str) -> None:
+    """Refuse an output path that exists and is not a folder, or that cannot be created
+    (naming the user's path, before anything runs)."""
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise SpecError("expected a folder or a new path, found an existing file", file=path, key=option)
+    parent = target.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not (parent.is_dir() and os.access(parent, os.W_OK | os.X_OK)) or (
+            target.is_dir() and not os.access(target, os.W_OK | os.X_OK)):
+        raise SpecError(f"expected a writable location, found none at {parent}", file=path, key=option)
+
+
+@contextlib.contextmanager
+def _output_folders(paths: dict[str, str]):
+    """Temporary folders for every output (``{option: path}``), each committed only after
+    the block has completed all of them; an OSError names the user's path."""
+    with contextlib.ExitStack() as stack:
+        tmp = {}
+        for option, path in paths.items():
+            try:
+                tmp[option] = Path(stack.enter_context(atomic_output_dir(path, f"--{option}")))
+            except OSError as exc:
+                raise SpecError(f"expected a writable folder, found {exc.strerror or exc}", file=path,
+                                key=f"--{option}") from None
+        yield tmp
+
+
+def _remove_stale(target: str, new: Path, owned) -> None:
+    """Remove from an existing ``target`` the files this command owns (``owned``, paths
+    relative to it) that the new outputs in ``new`` do not replace, and folders left
+    empty by that, so an old run's files are never mixed with new ones."""
+    root = Path(target)
+    if not root.is_dir():
+        return
+    for rel in owned:
+        old = root / rel
+        if old.is_file() and not (new / rel).exists():
+            old.unlink()
+            with contextlib.suppress(OSError):
+                if old.parent != root:
+                    old.parent.rmdir()  # only if now empty
+
+
 def _run_simulated(args, vehicle, names) -> int:
     records, analytic, simulated = {}, {}, {}
     radius = _radius(args.constant_radius, vehicle)
-    for name in names:  # every run finishes before anything is written
-        records[name], analytic[name], simulated[name] = handling_record(vehicle, name, constant_radius=radius)
-    if args.out is not None:
-        with atomic_output_dir(args.out) as tmp:
-            for name in names:
-                folder = Path(tmp) if len(names) == 1 else Path(tmp) / name
-                folder.mkdir(exist_ok=True)
-                report.write_columns(folder / "steady_state.csv", simulated[name].steady_state_table())
-                report.write_columns(folder / "frequency_response.csv", simulated[name].frequency_response_table())
-                if simulated[name].constant_radius is not None:
-                    report.write_columns(folder / "constant_radius.csv", simulated[name].constant_radius.table())
-    if args.plot is not None:
-        with atomic_output_dir(args.plot, "--plot") as tmp:
-            report.write_simulated_plots(simulated, analytic, tmp, vehicle.name)
+    paths = {o: getattr(args, o) for o in ("out", "plot") if getattr(args, o) is not None}
+    # the temporary output folders are made first, so an unwritable path fails before any
+    # simulation; both are complete before either is committed, and removed on any failure
+    with _output_folders(paths) as tmp:
+        for name in names:  # every run finishes before anything is written
+            records[name], analytic[name], simulated[name] = handling_record(vehicle, name, constant_radius=radius)
+        if paths:
+            if "out" in tmp:
+                for name in names:
+                    folder = tmp["out"] if len(names) == 1 else tmp["out"] / name
+                    folder.mkdir(exist_ok=True)
+                    report.write_columns(folder / "steady_state.csv", simulated[name].steady_state_table())
+                    report.write_columns(folder / "frequency_response.csv",
+                                         simulated[name].frequency_response_table())
+                    if simulated[name].constant_radius is not None:
+                        report.write_columns(folder / "constant_radius.csv",
+                                             simulated[name].constant_radius.table())
+            if "plot" in tmp:
+                report.write_simulated_plots(simulated, analytic, tmp["plot"], vehicle.name)
+            if "out" in tmp:
+                _remove_stale(args.out, tmp["out"], [*OUT_FILES, *(f"{b}/{f}" for b in vehicle.ballasts
+                                                                    for f in OUT_FILES)])
+            if "plot" in tmp:
+                _remove_stale(args.plot, tmp["plot"], [f"{p}_{b}.png" for b in vehicle.ballasts
+                                                       for p in ("steady_state", "frequency_response")])
     if args.json:
         print(dumps(records[names[0]] if args.ballast else {"by_ballast": records}))
     else:

@@ -123,6 +123,27 @@ def ramp_duration(rate: float, target_lateral_acceleration: float, expected_gain
     return margin * target_lateral_acceleration / expected_gain / rate
 
 
+#: the transient of the ramp's lag that may remain when the fit range starts
+RAMP_LAG_ERROR = 0.01
+
+
+def quasi_steady_ramp_rate(time_constant: float, expected_gain: float, fit_start: float,
+                           lag_error: float = RAMP_LAG_ERROR) -> float:
+    """Steering-wheel rate (rad/s) of a quasi-steady ramp.
+
+    A car whose slowest mode has the time constant ``time_constant`` (s) follows a ramp
+    with a lag whose transient decays as ``exp(-t / tau)``; it biases the fitted gradient.
+    The rate is chosen so that the transient has fallen below ``lag_error`` of the
+    lateral acceleration's ramp rate by the time the quasi-steady ``a_y`` reaches
+    ``fit_start`` (m/s^2, the fit range's lower end) with the ``expected_gain``
+    ((m/s^2)/rad): ``fit_start / (gain rate) >= tau ln(1 / lag_error)``.
+    """
+    if not (time_constant > 0 and expected_gain > 0 and fit_start > 0 and 0 < lag_error < 1):
+        raise SpecError(f"expected a time constant, gain and fit start > 0, found {time_constant!r}, "
+                        f"{expected_gain!r}, {fit_start!r}", key="ramp")
+    return fit_start / (expected_gain * time_constant * math.log(1.0 / lag_error))
+
+
 def _taper(t: np.ndarray, t0: float, t1: float, width: float) -> np.ndarray:
     w = np.ones_like(t)
     w[(t < t0) | (t > t1)] = 0.0
@@ -203,13 +224,25 @@ def _fit(x, y):
     return float(coef[0]), (1.0 - float(np.sum(resid**2)) / ss) if ss > 0 else 0.0
 
 
+def _instability_cause(speed: float, critical_speed: float | None) -> str:
+    if critical_speed is not None and math.isfinite(critical_speed):
+        rel = "above" if speed >= critical_speed else "close to"
+        return (f"the car is unstable or not quasi-steady at {speed * 3.6:.0f} km/h, {rel} its critical speed "
+                f"{critical_speed * 3.6:.0f} km/h")
+    return (f"the car's response at {speed * 3.6:.0f} km/h is not a steady turn (no critical speed is known for "
+            f"it: the steering input may exceed its grip or the model fails at this speed)")
+
+
 def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
-                         fit_range: tuple[float, float] = (0.05 * G, 0.4 * G)) -> SteadyState:
+                         fit_range: tuple[float, float] = (0.05 * G, 0.4 * G), *,
+                         critical_speed: float | None = None) -> SteadyState:
     """Fit the ramp's gradients over ``fit_range`` of ``a_y`` (m/s^2).
 
     ``h`` holds ``steering_wheel_angle``, ``a_y``, ``roll``, ``speed`` (SI).  Samples are
     taken while the steering wheel turns (after it leaves zero) and ``a_y`` is inside the
-    range, up to the first time ``a_y`` leaves the range at its top.
+    range, up to the first time ``a_y`` leaves the range at its top.  ``critical_speed``
+    (m/s) of an oversteering car, if known, goes into the error messages; an
+    understeering car has none and no message claims one.
 
     Raises
     ------
@@ -222,15 +255,19 @@ def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
     lo, hi = fit_range
     moving = delta > 0.0
     sideslip = np.asarray(h.get("sideslip", np.zeros_like(ay)))
+    v_mean = float(np.mean(speed))
+    cause = _instability_cause(v_mean, critical_speed)
     if np.max(np.abs(sideslip)) > 0.3 or np.max(np.abs(ay)) > 3.0 * G:
         raise SimulationError(f"the car spins in the steady-state ramp (sideslip {np.max(np.abs(sideslip)):.2f} rad, "
-                              f"a_y {np.max(np.abs(ay)) / G:.2f} g): it is unstable at "
-                              f"{float(np.mean(speed)) * 3.6:.0f} km/h, above its critical speed")
+                              f"a_y {np.max(np.abs(ay)) / G:.2f} g): {cause}")
     ay_max = float(np.max(ay[moving])) if np.any(moving) else 0.0
     if ay_max < hi:
         raise SimulationError(f"the car reaches {ay_max / G:.3f} g in the steady-state ramp, short of the "
                               f"{hi / G:.2f} g the gradients are fitted to (steering-wheel angle "
-                              f"{float(delta.max()) / DEG:.0f} deg); it cannot reach the ramp's lateral acceleration")
+                              f"{float(delta.max()) / DEG:.0f} deg); it cannot reach the ramp's lateral acceleration"
+                              + (f": the response is not quasi-steady near its critical speed "
+                                 f"{critical_speed * 3.6:.0f} km/h" if critical_speed is not None
+                                 and math.isfinite(critical_speed) else ""))
     idx = np.nonzero(moving)[0]
     top = idx[np.argmax(ay[idx] >= hi)]
     sel = idx[(idx <= top) & (ay[idx] >= lo)]
@@ -242,8 +279,7 @@ def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
     v = float(np.mean(speed[sel]))
     if not k_delta > 0 or r2 < 0.98:
         raise SimulationError(f"the steady-state ramp's a_y does not rise steadily with the steering wheel "
-                              f"(slope {k_delta:.3g} rad/(m/s^2), R^2 {r2:.3f}): the car is unstable at "
-                              f"{v * 3.6:.0f} km/h, above its critical speed")
+                              f"(slope {k_delta:.3g} rad/(m/s^2), R^2 {r2:.3f}): {cause}")
     K = k_delta / steering_ratio - wheelbase / v**2
     return SteadyState(steer_gradient=k_delta, roll_gradient=k_roll, understeer_gradient=K, speed=v,
                        max_lateral_acceleration=ay_max, fit_range=(float(lo), float(hi)), r_squared=r2,
@@ -503,6 +539,57 @@ def oscillator_peak_ratio(zeta: float) -> float:
     return 1.0 / (2.0 * zeta * math.sqrt(1.0 - zeta * zeta))
 
 
+#: coherence (a_y with delta_sw) a low-frequency bin needs to enter the sweep's own
+#: steady-state gain, and how many of the lowest such bins are averaged
+LOW_FREQUENCY_COHERENCE = 0.95
+LOW_FREQUENCY_BINS = 3
+#: depth criterion of the null gain: a local minimum of the gain counts only if the gain
+#: rises by at least this factor on both sides (scipy ``find_peaks`` prominence of
+#: -log gain), and only inside the band (a minimum at the band's edge is not a minimum)
+NULL_GAIN_PROMINENCE = 1.05
+
+
+def low_frequency_gain(resp: SweepResponse) -> float:
+    """The sweep's own steady-state gain ((m/s^2)/rad): the mean of ``|a_y/delta_sw|``
+    over the ``LOW_FREQUENCY_BINS`` lowest bins whose coherence exceeds
+    ``LOW_FREQUENCY_COHERENCE`` (0.15-0.21 Hz for the default sweep); NaN if none does."""
+    ok = np.nonzero(resp.coherence > LOW_FREQUENCY_COHERENCE)[0][:LOW_FREQUENCY_BINS]
+    return float(np.mean(resp.gain[ok])) if ok.size else math.nan
+
+
+def null_gain(f: np.ndarray, gain: np.ndarray, f_low: float) -> tuple[float, int, str]:
+    """The null-gain frequency: the first local minimum of ``gain`` above ``f_low`` (Hz)
+    whose prominence (the gain rises by ``NULL_GAIN_PROMINENCE`` on both sides) marks
+    it as a true minimum, refined by the vertex of a least-squares parabola of log gain
+    over log frequency within +-20 % of its bin.
+
+    Returns ``(frequency_hz, bin index, reason)``: NaN, -1 and why when there is no such
+    minimum (a gain that falls or rises to the band's edge has none), else reason ``""``.
+    """
+    f, gain = np.asarray(f, dtype=float), np.asarray(gain, dtype=float)
+    sel = np.nonzero(f >= f_low)[0]
+    if sel.size < 3:
+        return math.nan, -1, f"fewer than 3 frequency bins above {f_low:.3g} Hz"
+    peaks, _ = signal.find_peaks(-np.log(gain[sel]), prominence=math.log(NULL_GAIN_PROMINENCE))
+    if peaks.size == 0:
+        return math.nan, -1, (f"no local gain minimum with a {100 * (NULL_GAIN_PROMINENCE - 1):.0f} % rise on "
+                              f"both sides between {f[sel[0]]:.3g} and {f[sel[-1]]:.3g} Hz (a minimum at the "
+                              f"band's edge is not a null gain)")
+    j = int(sel[peaks[0]])
+    # the minimum is broad and the bins carry leakage: least-squares parabola of log gain
+    # over log frequency within +-20 % of the bin, its vertex if inside the window
+    win = (f >= 0.8 * f[j]) & (f <= 1.2 * f[j])
+    f_null = float(f[j])
+    if np.count_nonzero(win) >= 5:
+        x = np.log(f[win])
+        c2, c1, _ = np.polyfit(x, np.log(gain[win]), 2)
+        if c2 > 0:
+            xv = -c1 / (2.0 * c2)
+            if x.min() <= xv <= x.max():
+                f_null = float(math.exp(xv))
+    return f_null, j, ""
+
+
 def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
                       roll_gradient: float | None = None, roll_mode: tuple | None = None) -> dict[str, float]:
     """Bandwidth, null gain and roll peak of a sweep response.
@@ -511,8 +598,9 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
     ----------
     resp : SweepResponse
     steady_gain : float, optional
-        Steady-state ``a_y/delta_sw`` ((m/s^2)/rad) the gain is normalised by (the
-        ramp's ``1 / steer_gradient``); default: the gain at the lowest bin.
+        Steady-state ``a_y/delta_sw`` ((m/s^2)/rad) the gain is normalised by; default
+        the sweep's own low-frequency gain (:func:`low_frequency_gain`, ISO 7401
+        practice: the same run, the same amplitude).
     roll_gradient : float, optional
         Steady-state roll/a_y (rad per m/s^2) for the raw roll peak; default the
         lowest bin's.
@@ -523,16 +611,15 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
     -------
     dict
         ``lateral_accel_bandwidth_hz`` (first -3 dB crossing, NaN if none),
-        ``null_gain_frequency_hz`` (gain minimum above the bandwidth: vertex of a
-        least-squares parabola of log gain over log frequency within +-20 % of the lowest
-        bin),
-        ``null_gain_depth`` (minimum / steady-state gain), ``roll_peak_ratio``,
+        ``null_gain_frequency_hz`` (:func:`null_gain` above the bandwidth, NaN if there
+        is no true minimum), ``null_gain_depth`` (minimum / steady-state gain),
+        ``steady_gain`` (the normalising gain), ``roll_peak_ratio``,
         ``roll_peak_ratio_raw`` (peak of |roll/a_y| below the null gain over its steady
         state), ``roll_frequency_hz``, ``roll_damping_ratio``, ``min_coherence`` (below
-        the null gain).
+        the null gain, or over the band when there is none).
     """
     f, g = resp.f, resp.gain
-    g0 = float(steady_gain) if steady_gain else float(g[0])
+    g0 = float(steady_gain) if steady_gain else low_frequency_gain(resp)
     gn = g / g0
     below = np.nonzero(gn < _MINUS_3DB)[0]
     if below.size and below[0] > 0:
@@ -542,27 +629,16 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
     else:
         bw = math.nan
     lo = bw if bw == bw else float(f[0])
-    sel = np.nonzero(f >= lo)[0]
-    j = int(sel[np.argmin(g[sel])])
-    # the minimum is broad and the bins carry leakage: least-squares parabola of log gain
-    # over log frequency within +-20 % of the lowest bin, its vertex if inside the window
-    win = (f >= 0.8 * f[j]) & (f <= 1.2 * f[j])
-    f_null = float(f[j])
-    if np.count_nonzero(win) >= 5:
-        x = np.log(f[win])
-        c2, c1, _ = np.polyfit(x, np.log(g[win]), 2)
-        if c2 > 0:
-            xv = -c1 / (2.0 * c2)
-            if x.min() <= xv <= x.max():
-                f_null = float(math.exp(xv))
+    f_null, j, _ = null_gain(f, g, lo)
     rg = resp.roll_gain
     r0 = abs(roll_gradient) if roll_gradient else float(rg[0])
-    under = f < 0.8 * f_null
+    under = f < 0.8 * f_null if f_null == f_null else np.ones(f.shape, dtype=bool)
     raw = float(np.max(rg[under]) / r0) if np.any(under) else math.nan
     out = {
         "lateral_accel_bandwidth_hz": bw,
         "null_gain_frequency_hz": f_null,
-        "null_gain_depth": float(g[j] / g0),
+        "null_gain_depth": float(g[j] / g0) if j >= 0 else math.nan,
+        "steady_gain": g0,
         "roll_peak_ratio_raw": raw,
         "min_coherence": float(np.min(resp.coherence[under])) if np.any(under) else math.nan,
     }

@@ -173,6 +173,12 @@ def _fmt(v, fmt: str) -> str:
     return "n/a" if v is None or not isinstance(v, (int, float)) or not math.isfinite(v) else format(v, fmt)
 
 
+def _percent(level) -> str:
+    """A correlation level as a percentage; ``n/a`` (no number, no %) when undefined."""
+    text = _fmt(None if level is None else 100.0 * level, ".1f")
+    return text if text == "n/a" else f"{text}%"
+
+
 def format_simulated(records: dict[str, dict], vehicle_name: str) -> str:
     """Table of simulated, analytic and correlation level (eq. 11) per ballast."""
     lines = [f"vehicle {vehicle_name}: handling metrics, multibody virtual tests against the analytic models "
@@ -190,7 +196,9 @@ def format_simulated(records: dict[str, dict], vehicle_name: str) -> str:
         for label, key, unit, fmt in SIMULATED_ROWS:
             lv = rec["correlation_level"][key]
             lines.append(f"{label:<{w}}  {_fmt(rec['simulated'][key], fmt):>9}  {_fmt(rec['analytic'][key], fmt):>9}"
-                         f"  {_fmt(None if lv is None else 100.0 * lv, '.1f'):>5}%  {unit}")
+                         f"  {_percent(lv):>6}  {unit}")
+        for key, why in rec.get("simulated_notes", {}).items():
+            lines.append(f"  {key}: n/a: {why}")
         if "constant_radius" in rec:
             lines += format_constant_radius(rec)
     return "\n".join(lines)
@@ -264,7 +272,7 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
             written.append(_constant_radius_plot(sim, name, out_dir, vehicle_name))
 
         r = sim.response
-        g0 = 1.0 / sim.steady.steer_gradient
+        g0 = sim.metrics.get("steady_gain") or 1.0 / sim.steady.steer_gradient  # the sweep's own
         fig = Figure(figsize=(7.0, 6.0))
         FigureCanvasAgg(fig)
         ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2)

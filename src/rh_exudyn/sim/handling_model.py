@@ -54,8 +54,12 @@ returns named time histories (SI) at every step.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import itertools
 import math
+import signal
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,6 +71,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.resolve import ResolvedVehicle
 from rh_exudyn.files.spec import CORNERS, Vehicle
+from rh_exudyn.sim.model import _console_reason
 
 _esym = exu.symbolic
 _ids = itertools.count()
@@ -521,7 +526,7 @@ def _settings(solver: HandlingSolver, steps: int):
 def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angle, speed: float, *,
                       solver: HandlingSolver = HandlingSolver(),
                       options: HandlingModelOptions = HandlingModelOptions(),
-                      test: str = "handling") -> dict[str, np.ndarray]:
+                      test: str = "handling", critical_speed: float | None = None) -> dict[str, np.ndarray]:
     """Drive the handling model at constant speed with a prescribed steering-wheel angle.
 
     Parameters
@@ -538,6 +543,9 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
         See :class:`HandlingSolver`, :class:`HandlingModelOptions`.
     test : str
         Name used in error messages.
+    critical_speed : float, optional
+        Critical speed of an oversteering car (m/s), named in the message of a spin;
+        an understeering car has none.
 
     Returns
     -------
@@ -555,6 +563,10 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
         For a speed that is not > 0 or a steering input that is not a finite 1-D array.
     SimulationError
         If the solver fails or a state becomes non-finite.
+    KeyboardInterrupt
+        On SIGINT during the run (the solver is stopped at the next step and the
+        interrupt propagates; it is not a failed simulation).  Exudyn's console banners
+        are kept off stdout.
     """
     if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0.0):
         raise SpecError(f"expected a test speed > 0 m/s, found {speed!r}", key="test_conditions.speed")
@@ -571,8 +583,11 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
 
     node, ovt = model.node, exu.OutputVariableType
     spun = []
+    interrupted = []
 
     def pre_step(mbs, t):
+        if interrupted:
+            return False
         j = int(t * inv_dt + 0.5)
         set_delta(rows[j if j < steps else steps])
         if j % 10 == 0:  # stop a spinning car early: sideslip beyond MAX_SIDESLIP
@@ -587,19 +602,31 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
 
     set_delta(rows[0])
     model.mbs.SetPreStepUserFunction(pre_step)
+    console = io.StringIO()  # Exudyn prints its solver banners through Python's stdout
     try:
         try:
-            ok = model.mbs.SolveDynamic(_settings(solver, steps))
+            with contextlib.redirect_stdout(console), _sigint_stops(interrupted):
+                ok = model.mbs.SolveDynamic(_settings(solver, steps))
+        except KeyboardInterrupt:
+            raise
         except Exception as exc:  # exudyn raises RuntimeError subclasses
+            if interrupted:
+                raise KeyboardInterrupt from None
             text = str(exc).strip()
-            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}",
-                                  test) from None
+            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
+                                  f"{_console_reason(console.getvalue())}", test) from None
+        if interrupted:
+            raise KeyboardInterrupt
         if spun:
+            cause = (f"it is unstable at {speed * 3.6:.0f} km/h, above its critical speed "
+                     f"{critical_speed * 3.6:.0f} km/h" if critical_speed is not None
+                     and math.isfinite(critical_speed) and speed >= critical_speed
+                     else "the steering input exceeds its grip or the car is unstable at "
+                          f"{speed * 3.6:.0f} km/h")
             raise SimulationError(f"the car spins (sideslip beyond {MAX_SIDESLIP:g} rad at t = {spun[0]:.1f} s): "
-                                  f"it is unstable at {speed * 3.6:.0f} km/h, above its critical speed, or the "
-                                  f"steering input exceeds its grip", test)
+                                  f"{cause}", test)
         if ok is False:
-            raise SimulationError("the solver did not converge", test)
+            raise SimulationError(f"the solver did not converge{_console_reason(console.getvalue())}", test)
         q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
     finally:
         model.close()
@@ -611,6 +638,25 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
         bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, qdd])), axis=1)))
         raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", test)
     return histories(t, delta, q, qd, qdd)
+
+
+@contextlib.contextmanager
+def _sigint_stops(flag: list):
+    """While the solver runs, SIGINT appends to ``flag`` (the pre-step function then stops
+    the solver) instead of raising inside Exudyn's callback, where Exudyn would report it
+    as a solver failure.  Outside the main thread the handler cannot be set: unchanged."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGINT)
+    if previous is not signal.default_int_handler:  # SIG_IGN or a caller's handler: respect it
+        yield
+        return
+    signal.signal(signal.SIGINT, lambda signum, frame: flag.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 #: radial path error (fraction of the radius) at which a constant-radius run is stopped
@@ -660,6 +706,8 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
         If the driver loses the path (radial error beyond ``MAX_PATH_ERROR`` of the
         radius, or the car spins): the car cannot reach the lateral acceleration at this
         radius (grip, steering lock or critical speed); or the solver fails.
+    KeyboardInterrupt
+        On SIGINT, as :func:`simulate_handling`.
     """
     for key, v in (("radius", radius), ("test_conditions.speed", speed), ("duration", duration)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
@@ -684,7 +732,11 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
     delta[0] = L / R
     lost = []
 
+    interrupted = []
+
     def pre_step(mbs, t):  # at the step's end time t_j; the node holds the state at t_{j-1}
+        if interrupted:
+            return False
         j = int(t / dt + 0.5)
         if j > steps:
             j = steps
@@ -715,13 +767,21 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
     integ[0] = 0.0
     set_delta(delta[0])
     model.mbs.SetPreStepUserFunction(pre_step)
+    console = io.StringIO()  # Exudyn prints its solver banners through Python's stdout
     try:
         try:
-            ok = model.mbs.SolveDynamic(_settings(solver, steps))
+            with contextlib.redirect_stdout(console), _sigint_stops(interrupted):
+                ok = model.mbs.SolveDynamic(_settings(solver, steps))
+        except KeyboardInterrupt:
+            raise
         except Exception as exc:  # exudyn raises RuntimeError subclasses
+            if interrupted:
+                raise KeyboardInterrupt from None
             text = str(exc).strip()
-            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}",
-                                  test) from None
+            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
+                                  f"{_console_reason(console.getvalue())}", test) from None
+        if interrupted:
+            raise KeyboardInterrupt
         if lost:
             t_l, e_l, b_l = lost[0]
             v_l = float(speed) + ramp.acceleration * min(ramp.duration, max(0.0, t_l - ramp.start))

@@ -56,10 +56,13 @@ ALTERNATIVES = {
 class VirtualTestSettings:
     """How the virtual tests are run (SI).
 
-    ``ramp_rate``: steering-wheel rate of the ISO 4138 ramp (rad/s); ``ramp_end``: the
+    ``ramp_rate``: the fastest steering-wheel rate of the ISO 4138 ramp (rad/s); a car
+    with a slow yaw mode gets a slower, quasi-steady one
+    (:func:`rh_exudyn.metrics.virtual_tests.quasi_steady_ramp_rate`); ``ramp_end``: the
     lateral acceleration the ramp is sized to reach (m/s^2); ``fit_range``: where the
     gradients are fitted (m/s^2); ``max_steering_wheel_angle``: the ramp never turns the
-    wheel further (rad); ``sweep_lateral_acceleration``: steady-state a_y amplitude of
+    wheel further (rad, a steering lock of 1.5 turns); ``max_ramp_duration``: a ramp that
+    would need longer is refused (s); ``sweep_lateral_acceleration``: steady-state a_y amplitude of
     the ISO 7401 sweep (m/s^2, linear range); ``sweep``: its frequencies and lengths
     (the amplitude is set from the ramp's gain); ``constant_radius_acceleration``: the
     speed ramp of the constant-radius run (m/s^2), fitted over the same ``fit_range``;
@@ -71,7 +74,8 @@ class VirtualTestSettings:
     ramp_rate: float = 4.0 * DEG
     ramp_end: float = 0.5 * G
     fit_range: tuple[float, float] = (0.05 * G, 0.4 * G)
-    max_steering_wheel_angle: float = 360.0 * DEG
+    max_steering_wheel_angle: float = 540.0 * DEG
+    max_ramp_duration: float = 400.0
     sweep_lateral_acceleration: float = 0.15 * G
     sweep: vt.SweepTest = vt.SweepTest()
     constant_radius_acceleration: float = 0.25
@@ -113,6 +117,7 @@ class SimulatedHandling:
     settings: VirtualTestSettings = field(repr=False, default_factory=VirtualTestSettings)
     wall_time: dict = field(default_factory=dict)
     constant_radius: ConstantRadiusRun | None = None
+    notes: dict = field(default_factory=dict)  # metric key -> why it is NaN
 
     def steady_state_table(self) -> dict[str, np.ndarray]:
         """Columns of ``steady_state.csv`` (SI; roll positive left side up)."""
@@ -132,7 +137,36 @@ def _check_speed(vehicle: Vehicle) -> float:
     if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
         raise SpecError(f"expected a test speed > 0 km/h, found {v * 3.6 if isinstance(v, (int, float)) else v!r}",
                         file=vehicle.source or None, key="test_conditions.speed")
+    if v > MAX_TEST_SPEED:
+        raise SpecError(f"expected a test speed of at most {MAX_TEST_SPEED * 3.6:.0f} km/h for the handling "
+                        f"tests, found {v * 3.6:.0f} km/h", file=vehicle.source or None, key="test_conditions.speed")
     return float(v)
+
+
+#: the sweep's low-frequency gain must be within this fraction of the ramp's steady-state
+#: gain for the frequency metrics to be defined (the bundled car: 4 %, from the gain's
+#: fall with a_y between the sweep's 0.15 g and the ramp's 0.05-0.4 g)
+SWEEP_GAIN_TOLERANCE = 0.15
+#: the handling tests refuse a test speed above this (m/s): the model and its tyres are
+#: linear-range passenger-car models
+MAX_TEST_SPEED = 300.0 / 3.6
+
+
+def critical_speed(an: handling.HandlingMetrics) -> float:
+    """Critical speed ``sqrt(L / -K)`` (m/s) of an oversteering car (K < 0), else NaN
+    (an understeering or neutral car has none)."""
+    K = an.understeer_gradient_deg_per_g * DEG / G
+    return math.sqrt(an.inputs.wheelbase / -K) if K < 0 else math.nan
+
+
+def yaw_time_constant(an: handling.HandlingMetrics) -> float:
+    """Time constant (s) of the slowest mode of the linear bicycle model with the
+    effective cornering stiffnesses at the test speed: ``1 / min |Re(pole)|``."""
+    i, b = an.inputs, an.budget
+    _, den = handling.bicycle_polynomials(i.total_mass, i.yaw_inertia, i.cg_to_front_axle, i.wheelbase,
+                                          b.effective_cornering_front, b.effective_cornering_rear, i.test_speed)
+    slowest = float(np.min(np.abs(np.roots(den).real)))
+    return 1.0 / slowest if slowest > 0 else math.inf
 
 
 def _critical_speed_check(an: handling.HandlingMetrics, speed: float) -> None:
@@ -167,28 +201,57 @@ def simulate_handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVeh
     if analytic is None:
         analytic = handling.handling_metrics(vehicle, ballast, rv=rv)
     _critical_speed_check(analytic, speed)
+    v_crit = critical_speed(analytic)
     dt = settings.solver.time_step
     gain = analytic.steering_sensitivity_constant_speed_g_per_100deg * G / (100.0 * DEG)
-    duration = vt.ramp_duration(settings.ramp_rate, settings.ramp_end, gain)
-    duration = min(duration, settings.max_steering_wheel_angle / settings.ramp_rate)
-    ramp_test = vt.RampTest(rate=settings.ramp_rate, fit_range=settings.fit_range, duration=duration)
+    rate = settings.ramp_rate
+    if gain > 0:
+        rate = min(rate, vt.quasi_steady_ramp_rate(yaw_time_constant(analytic), gain, settings.fit_range[0]))
+    duration = vt.ramp_duration(rate, settings.ramp_end, gain)
+    duration = min(duration, settings.max_steering_wheel_angle / rate)
+    if duration > settings.max_ramp_duration:
+        near = (f"near its critical speed {v_crit * 3.6:.0f} km/h" if v_crit == v_crit
+                else f"at {speed * 3.6:.0f} km/h")
+        raise SimulationError(f"the car's yaw response is too slow for a quasi-steady ramp {near}: it would need "
+                              f"{duration:.0f} s at {rate / DEG:.3g} deg/s (at most {settings.max_ramp_duration:.0f} s)",
+                              "ISO 4138 ramp")
+    ramp_test = vt.RampTest(rate=rate, fit_range=settings.fit_range, duration=duration)
     t0 = time.perf_counter()
     ramp = hm.simulate_handling(vehicle, rv, vt.ramp_input(ramp_test, dt), speed, solver=settings.solver,
-                                options=settings.options, test="ISO 4138 ramp")
+                                options=settings.options, test="ISO 4138 ramp", critical_speed=v_crit)
     t1 = time.perf_counter()
-    steady = vt.steady_state_metrics(ramp, vehicle.steering.ratio, vehicle.wheelbase, settings.fit_range)
+    steady = vt.steady_state_metrics(ramp, vehicle.steering.ratio, vehicle.wheelbase, settings.fit_range,
+                                     critical_speed=v_crit)
     sweep_test = vt.SweepTest(**{**settings.sweep.__dict__,
                                  "amplitude": settings.sweep_lateral_acceleration * steady.steer_gradient})
     sweep = hm.simulate_handling(vehicle, rv, vt.sweep_input(sweep_test, dt), speed, solver=settings.solver,
-                                 options=settings.options, test="ISO 7401 sweep")
+                                 options=settings.options, test="ISO 7401 sweep", critical_speed=v_crit)
     t2 = time.perf_counter()
     resp = vt.frequency_response(sweep, sweep_test, dt)
-    fm = vt.frequency_metrics(resp, 1.0 / steady.steer_gradient, steady.roll_gradient,
-                              vt.identify_roll_mode(sweep, sweep_test, dt))
+    # normalised by the sweep's own low-frequency gain (ISO 7401), not the ramp's
+    # 0.05-0.4 g fit: the car's gain falls with a_y, the sweep runs at 0.15 g
+    fm = vt.frequency_metrics(resp, None, steady.roll_gradient, vt.identify_roll_mode(sweep, sweep_test, dt))
     metrics = steady.metrics()
     metrics.update(fm)
+    notes = {}
+    g_ramp, g_sweep = 1.0 / steady.steer_gradient, fm["steady_gain"]
+    if not (math.isfinite(g_sweep) and abs(g_sweep / g_ramp - 1.0) <= SWEEP_GAIN_TOLERANCE):
+        # the sweep's lowest bins are not the car's steady state (a yaw mode slower than
+        # the sweep's start, near the critical speed): no frequency metric is defined
+        why = (f"the sweep's low-frequency gain {g_sweep:.3g} (m/s^2)/rad is not within "
+               f"{100 * SWEEP_GAIN_TOLERANCE:.0f} % of the ramp's steady-state gain {g_ramp:.3g}: the sweep does not "
+               f"start in the car's steady state (yaw time constant {yaw_time_constant(analytic):.2g} s"
+               + (f", critical speed {v_crit * 3.6:.0f} km/h)" if v_crit == v_crit else ")"))
+        for k in ("lateral_accel_bandwidth_hz", "null_gain_frequency_hz", "roll_peak_ratio"):
+            metrics[k] = math.nan
+            notes[k] = why
+    bw = metrics["lateral_accel_bandwidth_hz"]
+    if not math.isfinite(bw) and not notes:
+        notes["lateral_accel_bandwidth_hz"] = "the normalised gain does not fall to -3 dB inside the swept band"
+    if not math.isfinite(metrics["null_gain_frequency_hz"]) and not notes.get("null_gain_frequency_hz"):
+        notes["null_gain_frequency_hz"] = vt.null_gain(resp.f, resp.gain, bw if math.isfinite(bw) else resp.f[0])[2]
     return SimulatedHandling(ballast=ballast, metrics=metrics, steady=steady, response=resp, ramp=ramp, sweep=sweep,
-                             settings=settings, wall_time={"ramp": t1 - t0, "sweep": t2 - t1})
+                             settings=settings, wall_time={"ramp": t1 - t0, "sweep": t2 - t1}, notes=notes)
 
 
 def constant_radius_test(vehicle: Vehicle, radius, settings: VirtualTestSettings = VirtualTestSettings()
@@ -297,6 +360,7 @@ def handling_record(vehicle: Vehicle, ballast: str, *, settings: VirtualTestSett
         "analytic_models": {"roll_gradient_model": an.roll_gradient_model,
                             "frequency_response_model": an.frequency_response_model},
         "simulated_extra": {k: v for k, v in sim.metrics.items() if k not in METRICS},
+        "simulated_notes": dict(sim.notes),
         "fit_range_g": [settings.fit_range[0] / G, settings.fit_range[1] / G],
         "wall_time": sim.wall_time,
     }
