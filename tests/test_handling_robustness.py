@@ -189,6 +189,8 @@ def test_cli_interrupt_exit_130(monkeypatch, capsys):
 
 # ------------------------------------------------------------------ output paths
 class _Stub:
+    constant_radius = None
+
     def steady_state_table(self):
         return {"t": np.zeros(2), "a_y": np.ones(2)}
 
