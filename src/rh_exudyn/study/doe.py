@@ -295,15 +295,27 @@ def face_centred_composite(
     order = np.argsort(base.std_order, kind="stable")
     rows = base.coded[order]
     factorial = rows[np.all(np.abs(rows) == 1.0, axis=1)]
-    axial = np.zeros((2 * k, k))
-    for i in range(k):
-        axial[2 * i, i] = -1.0
-        axial[2 * i + 1, i] = 1.0
+    axial = axial_points(k)
     centres = np.zeros((base.n_center + n_center, k))
     coded = np.vstack([factorial, axial, centres])
     analysis = analyse(coded, names)
     return _make(names, coded, dict(base.generators), analysis, "face_centred_composite",
                  n_center=centres.shape[0])
+
+
+def axial_points(k: int, alpha: float = 1.0) -> np.ndarray:
+    """The ``2k`` axial points of a composite design, coded: factor ``i`` at ``-alpha`` then
+    ``+alpha`` (rows ``2i`` and ``2i + 1``), every other factor at 0.
+
+    ``alpha = 1`` puts them on the faces of the cube (face-centred composite); added to
+    a two-level design with centre points they make the pure quadratic terms estimable.
+    """
+    k = _check_count(k, "k")
+    axial = np.zeros((2 * k, k))
+    for i in range(k):
+        axial[2 * i, i] = -float(alpha)
+        axial[2 * i + 1, i] = float(alpha)
+    return axial
 
 
 def cross(design: Design, noise_name: str = NOISE_FACTOR,

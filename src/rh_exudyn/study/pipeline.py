@@ -163,9 +163,7 @@ def axial_rows(study: Study) -> np.ndarray:
     """The 2k axial points (one factor at -1 or +1, the others at 0) crossed with the noise:
     added to a two-level design they make it a face-centred composite."""
     k = len(study.factors)
-    axial = np.zeros((2 * k, k))
-    for i in range(k):
-        axial[2 * i, i], axial[2 * i + 1, i] = -1.0, 1.0
+    axial = doe.axial_points(k)
     return np.vstack([np.column_stack([axial, np.full(2 * k, lvl)]) for lvl in (-1.0, 1.0)])
 
 

@@ -1,0 +1,191 @@
+"""Study report: the text of ``rh-exudyn study`` (console summary, ``report.md``) and its plots.
+
+This module owns what the study command prints and writes besides the raw results: the
+JSON summary (``study.json``), the markdown report with the paper's Tables 4-6 and the
+confirmation runs, and the PNG plots of :mod:`rh_exudyn.report.plots`.  It reads a
+:class:`rh_exudyn.study.pipeline.StudyResult`; it runs nothing.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rh_exudyn.report import plots
+from rh_exudyn.report.plots import markdown_table
+from rh_exudyn.study.optimize import format_table6
+from rh_exudyn.study.pipeline import inner_design
+from rh_exudyn.study.rsm import format_table4, format_table5, table4
+
+PLOT_FILES = {"pareto": "pareto.png", "fit": "predicted_vs_simulated.png", "main": "main_effects.png",
+              "noise": "noise_interactions.png"}
+
+
+def factor_labels(study) -> dict[str, str]:
+    """Factor name -> label, the noise factor with its two levels."""
+    labels = {f.name: f.label for f in study.factors}
+    noise = study.noise_name
+    labels[noise] = f"{noise} (noise: {study.noise_levels[0]} -1, {study.noise_levels[1]} +1)"
+    return labels
+
+
+def summary(res, surface_record: dict) -> dict:
+    """The ``study.json`` object of a study result (``surface_record``: the surface's JSON object)."""
+    study, opt, base, curv = res.study, res.optimum, res.baseline, res.first_curvature
+    natural = {f.name: f.display(f.natural(opt.coded.get(f.name, 0.0))) for f in study.factors}
+    return {
+        "study": study.name, "response": study.response, "runs": res.batch["runs"],
+        "failures": res.batch["failures"], "augmented_with_axial_points": res.augmented,
+        "curvature": None if curv is None else {"estimate": curv.estimate, "std_error": curv.std_error,
+                                                "t": curv.t, "p_value": curv.p_value,
+                                                "significant": curv.significant},
+        "batch_wall_time": res.times["batch"], "confirmation_wall_time": res.times["confirmation"],
+        "total_wall_time": res.times["total"],
+        "surface": surface_record,
+        "optimum": {"coded": opt.coded, "natural": natural, "robust": opt.robust, "predicted": opt.objective,
+                    "predicted_per_noise": dict(zip(study.noise_levels, opt.per_noise.values()))},
+        "baseline": {"predicted": base.objective,
+                     "predicted_per_noise": dict(zip(study.noise_levels, base.per_noise.values()))},
+        "confirmation": res.confirmation,
+    }
+
+
+def write_plots(out: Path, res) -> dict[str, str]:
+    """The surface plots of a study into ``out``; returns plot key -> file name."""
+    surface, table = res.surface, res.table
+    plots.pareto_plot(surface, out / PLOT_FILES["pareto"])
+    plots.predicted_vs_simulated_plot(table.y, surface.predict(table.X), out / PLOT_FILES["fit"], surface.response)
+    plots.effects_plots(table.X, table.y, list(table.factors), res.study.noise_name, out / PLOT_FILES["main"],
+                        out / PLOT_FILES["noise"], surface.response)
+    return dict(PLOT_FILES)
+
+
+def console_text(res, summ: dict, out: Path) -> str:
+    """What ``rh-exudyn study`` prints."""
+    study, surface, opt, conf, curv = res.study, res.surface, res.optimum, res.confirmation, res.first_curvature
+    labels = factor_labels(study)
+    natural = summ["optimum"]["natural"]
+    pred_levels = list(opt.per_noise.values())
+    lines = [format_table4(surface, labels), format_table5(surface), format_table6(res.table6, study.response)]
+    if curv is not None:
+        lines.append(f"curvature check (centre points): factorial - centre mean {curv.estimate:+.3f} "
+                     f"(p = {curv.p_value:.3g}): {'significant' if curv.significant else 'not significant'}"
+                     + ("; axial points added (face-centred composite) and quadratic terms fitted"
+                        if res.augmented else ""))
+    lines.append("")
+    lines.append(f"optimum ({opt.robust} over {study.noise_name}): " + ", ".join(
+        f"{f.name} = {opt.coded.get(f.name, 0.0):+.2f} ({natural[f.name]:.4g} {f.unit})" for f in study.factors))
+    lines.append(f"confirmation (simulated {study.response}):")
+    for i, level in enumerate(study.noise_levels):
+        lines.append(f"  {level:12s} baseline {conf['baseline'][level]:.3f}   optimum {conf['optimum'][level]:.3f} "
+                     f"(surface predicted {pred_levels[i]:.3f})")
+    lines.append(f"  mean         baseline {conf['baseline_mean']:.3f}   optimum {conf['optimum_mean']:.3f}   "
+                 f"gain {conf['gain']:+.3f} ({conf['gain_percent']:+.1f} %)")
+    if res.direct is not None:
+        d = conf["direct"]
+        lines.append(f"direct search on the simulation ({d['evaluations']} evaluations from the surface optimum): "
+                     f"best simulated mean {d['simulated_mean']:.3f}, gain {d['gain_over_baseline']:+.3f} over the "
+                     "baseline; " + ", ".join(f"{k} = {v:+.2f}" for k, v in d["coded"].items()))
+    lines.append(f"{res.batch['runs']} runs ({res.batch['failures']} failed), batch {res.times['batch']:.1f} s, "
+                 f"total {res.times['total']:.1f} s wall; report: {out / 'report.md'}")
+    return "\n".join(lines)
+
+
+def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
+    """The text of ``report.md``."""
+    study, design, batch, surface, opt, t6 = res.study, res.design, res.batch, res.surface, res.optimum, res.table6
+    labels = factor_labels(study)
+    inner = inner_design(study)
+    lines = [f"# {study.name}: ride and handling study", "",
+             f"Study file `{study.path}`; response `{study.response}`; {batch['runs']} runs "
+             f"({batch['failures']} failed); batch {summ['batch_wall_time']:.1f} s, total "
+             f"{summ['total_wall_time']:.1f} s wall.", "", "## Factors", ""]
+    lines.append(markdown_table(["factor", "description", "low", "high", "unit", "vehicle parameter"], [
+        [f.name, f.label, f"{f.display(f.low):g}", f"{f.display(f.high):g}", f.unit, f"`{f.parameter}`"]
+        for f in study.factors]))
+    lines += ["", f"Noise factor `{study.noise_name}`: {study.noise_levels[0]} (coded -1), "
+                  f"{study.noise_levels[1]} (coded +1).", "", "## Design", "",
+              f"{inner.kind.replace('_', ' ')}, {inner.n_runs} runs, crossed with the noise factor: "
+              f"{design.n_runs} runs. Resolution {inner.resolution} (verified from the design matrix)."
+              + (f" Augmented with the {2 * len(study.factors)} axial points at each ballast "
+                 f"({batch['runs'] - design.n_runs} runs, a face-centred composite) after the curvature check."
+                 if res.augmented else "")]
+    if inner.generators:
+        lines.append("Generators: " + ", ".join(f"{g} = {w}" for g, w in inner.generators_named.items()) + ". ")
+        lines.append("Defining relation: I = " + " = ".join(inner.word_names(w) for w in inner.defining_relation)
+                     + ".")
+    lines += ["", "## Table 4: response-surface terms (coded units, largest first)", ""]
+    rows = [[("Intercept" if t == "Intercept" else f"`{t}`"), _describe(t, labels), c, p]
+            for t, c, p in table4(surface)]
+    lines.append(markdown_table(["term", "meaning", "coefficient", "p-value"], rows))
+    acc = surface.accuracy
+    lines += ["", f"R^2 = {surface.r2:.4f}, adjusted R^2 = {surface.r2_adj:.4f}, predicted R^2 (PRESS) = "
+                  f"{surface.r2_pred:.4f}; {surface.residual_df} residual degrees of freedom; significance by "
+                  f"{surface.significance}, alpha = {study.alpha:g}.", "",
+              "## Table 5: accuracy of the surface against the simulated runs", "",
+              markdown_table(["check", "value"], [
+                  ["mean absolute difference", acc["mean_abs"]],
+                  ["largest positive difference (surface > simulation)", acc["max_pos"]],
+                  ["largest negative difference (surface < simulation)", acc["max_neg"]]]),
+              ""]
+    curv = res.first_curvature
+    if curv is not None:
+        if curv.significant and res.augmented:
+            verdict = ("significant: a bilinear surface cannot place the optimum, so the 2k axial points were "
+                       "run at every ballast (the design became a face-centred composite) and the surface below "
+                       "includes the estimable pure quadratic terms")
+        elif curv.significant:
+            verdict = ("significant: the bilinear surface misses curvature and its optimum is a first guess; "
+                       "set design.augment (or use the face-centred composite design) for quadratic terms")
+        else:
+            verdict = "not significant at this alpha: the bilinear surface is adequate at the centre"
+        lines += ["## Curvature check (centre points)", "",
+                  f"Mean of the factorial runs minus mean of the {curv.n_center} centre runs: {curv.estimate:+.4f} "
+                  f"(standard error {curv.std_error:.4f}, t = {curv.t:.2f}, p = {curv.p_value:.3g}, "
+                  f"{curv.df} df): {verdict}.", ""]
+    lines += ["## Table 6: predicted response at each ballast", ""]
+    levels = list(t6[0]["per_noise"])
+    lines.append(markdown_table(["design"] + [f"{study.noise_levels[i]} ({lv})" for i, lv in enumerate(levels)]
+                                + ["mean", "worst"],
+                                [[r["design"]] + [r["per_noise"][lv] for lv in levels] + [r["mean"], r["worst"]]
+                                 for r in t6]))
+    lines += ["", f"## Optimum ({opt.robust} over {study.noise_name}, found at a {opt.source})", ""]
+    lines.append(markdown_table(["factor", "coded", "natural", "unit"], [
+        [f.name, opt.coded.get(f.name, 0.0), summ["optimum"]["natural"][f.name], f.unit] for f in study.factors]))
+    conf = summ["confirmation"]
+    lines += ["", "## Confirmation runs (simulated) against the surface", ""]
+    crow = []
+    for level in study.noise_levels:
+        crow.append([level, summ["baseline"]["predicted_per_noise"][level], conf["baseline"][level],
+                     summ["optimum"]["predicted_per_noise"][level], conf["optimum"][level]])
+    crow.append(["mean", summ["baseline"]["predicted"] if opt.robust == "mean" else float("nan"),
+                 conf["baseline_mean"], opt.objective if opt.robust == "mean" else float("nan"),
+                 conf["optimum_mean"]])
+    lines.append(markdown_table(["ballast", "baseline predicted", "baseline simulated", "optimum predicted",
+                                 "optimum simulated"], crow))
+    lines += ["", f"Gain of the optimum over the baseline (simulated, mean over ballasts): {conf['gain']:+.3f} "
+                  f"({conf['gain_percent']:+.1f} %). The paper gained about 0.6 on 7.3 (+8 %).", ""]
+    if "direct" in conf:
+        d = conf["direct"]
+        lines += ["## Direct search on the simulation", "",
+                  f"A bounded Powell search on the simulated mean over the ballasts, started at the surface's "
+                  f"optimum, used {d['evaluations']} evaluations ({d['wall_time']:.0f} s): best simulated mean "
+                  f"{d['simulated_mean']:.3f}, a gain of {d['gain_over_baseline']:+.3f} over the baseline, at "
+                  + ", ".join(f"{k} = {v:+.2f}" for k, v in d["coded"].items()) + " (coded).", ""]
+    if plot_files:
+        lines += ["## Plots", ""]
+        for title, key in (("Pareto of coefficients", "pareto"), ("Surface vs simulation", "fit"),
+                           ("Main effects", "main"), ("Ballast interactions", "noise")):
+            lines.append(f"![{title}]({plot_files[key]})")
+            lines.append("")
+    lines += ["Files: `results.csv` (one row per run), `manifest.json` (versions, input hashes, design), "
+              "`study.json` (these numbers)."]
+    return "\n".join(lines) + "\n"
+
+
+def _describe(term: str, labels: dict[str, str]) -> str:
+    if term == "Intercept":
+        return "mean response"
+    parts = term.split(":")
+    if len(parts) == 1 and parts[0].endswith("^2"):
+        return f"curvature of {labels.get(parts[0][:-2], parts[0][:-2])}"
+    return " x ".join(labels.get(p, p) for p in parts)
