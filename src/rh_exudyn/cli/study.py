@@ -27,6 +27,11 @@ def register(sub) -> None:
     p.add_argument("--direct", type=int, default=0, metavar="N",
                    help="after the confirmation, search the simulation itself from the surface optimum "
                         "with at most N evaluations (each at every ballast; default 0: off)")
+    p.add_argument("--refine", type=int, default=2, metavar="N",
+                   help="at most N rounds of trust-region refinement of the optimum when the simulation falls "
+                        "short of the prediction by more than the surface's error (default 2; 0: off)")
+    p.add_argument("--no-analyses", action="store_true",
+                   help="skip the trade-off front, the Sobol indices and the tolerance study")
     p.set_defaults(func=run)
 
 
@@ -35,8 +40,11 @@ def run(args) -> int:
     out = output_path(args.out)
     if args.direct < 0:
         raise SpecError(f"expected --direct >= 0 evaluations, got {args.direct}", key="--direct")
+    if args.refine < 0:
+        raise SpecError(f"expected --refine >= 0 rounds, found {args.refine}", key="--refine")
     res = run_study(study, out, workers=args.workers, executor=args.executor, scheduler=args.scheduler,
-                    resume=args.resume, quiet=args.quiet, direct_evaluations=args.direct)
+                    resume=args.resume, quiet=args.quiet, direct_evaluations=args.direct, refine_rounds=args.refine,
+                    analyses=not args.no_analyses)
     summary = study_report.summary(res, surface_json(res.surface, res.table))
     (out / "study.json").write_text(dumps(summary) + "\n")
     plot_files = {} if args.no_plots else study_report.write_plots(out, res)

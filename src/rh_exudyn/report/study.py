@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rh_exudyn.report import analyses as sections
 from rh_exudyn.report import plots
 from rh_exudyn.report.plots import markdown_table
 from rh_exudyn.study.optimize import format_table6
@@ -39,13 +40,17 @@ def summary(res, surface_record: dict) -> dict:
                                                 "t": curv.t, "p_value": curv.p_value,
                                                 "significant": curv.significant},
         "batch_wall_time": res.times["batch"], "confirmation_wall_time": res.times["confirmation"],
-        "total_wall_time": res.times["total"],
+        "total_wall_time": res.times["total"], "stage_wall_times": dict(res.times),
         "surface": surface_record,
         "optimum": {"coded": opt.coded, "natural": natural, "robust": opt.robust, "predicted": opt.objective,
                     "predicted_per_noise": dict(zip(study.noise_levels, opt.per_noise.values()))},
         "baseline": {"predicted": base.objective,
                      "predicted_per_noise": dict(zip(study.noise_levels, base.per_noise.values()))},
         "confirmation": res.confirmation,
+        "refinement": None if res.refinement is None else res.refinement.record,
+        "pareto": None if res.pareto is None else res.pareto.record,
+        "sensitivity": res.sensitivity,
+        "robustness": None if res.robustness is None else res.robustness.record,
     }
 
 
@@ -56,7 +61,15 @@ def write_plots(out: Path, res) -> dict[str, str]:
     plots.predicted_vs_simulated_plot(table.y, surface.predict(table.X), out / PLOT_FILES["fit"], surface.response)
     plots.effects_plots(table.X, table.y, list(table.factors), res.study.noise_name, out / PLOT_FILES["main"],
                         out / PLOT_FILES["noise"], surface.response)
-    return dict(PLOT_FILES)
+    files = dict(PLOT_FILES)
+    if res.pareto is not None:
+        files["front"] = sections.front_plot(out, res.study, res.pareto.record, res.pareto.designs,
+                                             res.pareto.anchors.get("baseline"), res.pareto.anchors.get("optimum"))
+    if res.sensitivity is not None:
+        files["sobol"] = sections.sobol_plot(out, res.sensitivity)
+    if res.robustness is not None:
+        files["tolerance"] = sections.tolerance_plot(out, res.study, res.robustness)
+    return files
 
 
 def console_text(res, summ: dict, out: Path) -> str:
@@ -85,6 +98,20 @@ def console_text(res, summ: dict, out: Path) -> str:
         lines.append(f"direct search on the simulation ({d['evaluations']} evaluations from the surface optimum): "
                      f"best simulated mean {d['simulated_mean']:.3f}, gain {d['gain_over_baseline']:+.3f} over the "
                      "baseline; " + ", ".join(f"{k} = {v:+.2f}" for k, v in d["coded"].items()))
+    if res.refinement is not None:
+        ref = res.refinement.record
+        lines.append(f"refinement: {len(ref['rounds'])} rounds, {ref['runs']} runs, stop: {ref['stop']}; refined "
+                     f"optimum simulated {ref['best']['confirmed']:.3f} (predicted {ref['best']['predicted']:.3f}); "
+                     f"confirmed gain {ref['gain']:+.3f} in the mean, "
+                     + ", ".join(f"{lv} {g:+.3f}" for lv, g in ref["gain_per_noise"].items()))
+        if ref["worse_than_baseline"]:
+            lines.append("WARNING: the optimum is worse than the baseline at " + ", ".join(ref["worse_than_baseline"]))
+    if res.pareto is not None:
+        lines.append(sections.pareto_console(res.pareto.record))
+    if res.sensitivity is not None:
+        lines.append(sections.sensitivity_console(res.sensitivity))
+    if res.robustness is not None:
+        lines.append(sections.robustness_console(res.robustness.record))
     lines.append(f"{res.batch['runs']} runs ({res.batch['failures']} failed), batch {res.times['batch']:.1f} s, "
                  f"total {res.times['total']:.1f} s wall; report: {out / 'report.md'}")
     return "\n".join(lines)
@@ -98,7 +125,10 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     lines = [f"# {study.name}: ride and handling study", "",
              f"Study file `{study.path}`; response `{study.response}`; {batch['runs']} runs "
              f"({batch['failures']} failed); batch {summ['batch_wall_time']:.1f} s, total "
-             f"{summ['total_wall_time']:.1f} s wall.", "", "## Factors", ""]
+             f"{summ['total_wall_time']:.1f} s wall.", ""]
+    if res.refinement is not None:
+        lines += sections.headline(study, res.refinement.record)
+    lines += ["## Factors", ""]
     lines.append(markdown_table(["factor", "description", "low", "high", "unit", "vehicle parameter"], [
         [f.name, f.label, f"{f.display(f.low):g}", f"{f.display(f.high):g}", f.unit, f"`{f.parameter}`"]
         for f in study.factors]))
@@ -171,6 +201,14 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
                   f"optimum, used {d['evaluations']} evaluations ({d['wall_time']:.0f} s): best simulated mean "
                   f"{d['simulated_mean']:.3f}, a gain of {d['gain_over_baseline']:+.3f} over the baseline, at "
                   + ", ".join(f"{k} = {v:+.2f}" for k, v in d["coded"].items()) + " (coded).", ""]
+    if res.refinement is not None:
+        lines += sections.refinement_section(study, res.refinement.record)
+    if res.pareto is not None:
+        lines += sections.pareto_section(study, res.pareto.record, plot_files.get("front"))
+    if res.sensitivity is not None:
+        lines += sections.sensitivity_section(study, res.sensitivity, plot_files.get("sobol"))
+    if res.robustness is not None:
+        lines += sections.robustness_section(study, res.robustness.record, plot_files.get("tolerance"))
     if plot_files:
         lines += ["## Plots", ""]
         for title, key in (("Pareto of coefficients", "pareto"), ("Surface vs simulation", "fit"),

@@ -255,10 +255,16 @@ class StudyResult:
     first_curvature: object
     times: dict
     direct: object = None  # optimize.DirectResult of the search on the simulation, if run
+    refinement: object = None  # analyses.RefinementStage
+    surfaces: dict | None = None  # response -> Surface (f_optimisation, f_ride, f_handling)
+    pareto: object = None  # analyses.ParetoStage
+    sensitivity: dict | None = None
+    robustness: object = None  # analyses.RobustnessStage, None without tolerances
 
 
 def run_study(study: Study, out, *, workers=None, executor="process", scheduler=None, resume=False,
-              quiet=False, direct_evaluations: int = 0) -> StudyResult:
+              quiet=False, direct_evaluations: int = 0, refine_rounds: int = 2, analyses: bool = True
+              ) -> StudyResult:
     """Design -> batch -> surface -> (axial augmentation if curved) -> optimum -> confirmation.
 
     When the design is a two-level fraction with centre points whose curvature test is
@@ -273,6 +279,13 @@ def run_study(study: Study, out, *, workers=None, executor="process", scheduler=
     With ``direct_evaluations > 0`` a bounded direct search on the simulation itself
     (mean of the response over the noise levels) starts from the surface's optimum and
     uses at most that many evaluations, each one run at every noise level.
+
+    Then the analyses of :mod:`rh_exudyn.study.analyses`: up to ``refine_rounds`` rounds
+    of trust-region refinement of the optimum (when the confirmation falls short of the
+    prediction by more than the surface's error), and with ``analyses`` the trade-off
+    front of f_ride and f_handling (some of its points simulated), the Sobol indices on
+    the surfaces and, when the study has tolerances, the robustness analysis at the
+    baseline and the refined optimum.
     """
     crossed_design(study)  # a bad design is refused before the folder is touched
     with results.FolderLock(out):
@@ -320,7 +333,27 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
         conf["direct"] = {"coded": dict(zip(names, direct.x.tolist())), "simulated_mean": direct.value,
                           "evaluations": direct.evaluations, "gain_over_baseline": direct.value - mean_base,
                           "wall_time": time.perf_counter() - t2}
-    times = {"batch": t_batch, "confirmation": t_conf, "total": time.perf_counter() - t0}
+    from rh_exudyn.study import analyses as an
+
+    opts = an.RunOptions(workers=workers, executor=executor, scheduler=scheduler, resume=resume, quiet=quiet)
+    t3 = time.perf_counter()
+    refinement = an.refinement(sctx, surface, opt, sim_opt, sim_base, out, opts, baseline_predicted=base.objective,
+                                max_rounds=refine_rounds)
+    t4 = time.perf_counter()
+    surfaces = pareto = sensitivity = robustness = None
+    times_extra = {"refinement": t4 - t3}
+    if analyses:
+        surfaces = an.surfaces(study, Path(out) / "results.csv")
+        best = dict(zip([f.name for f in study.factors], refinement.refinement.best_point))
+        pareto = an.pareto(sctx, surfaces, out, opts, results_csv=Path(out) / "results.csv",
+                           anchors={"baseline": {}, "optimum": best})
+        t5 = time.perf_counter()
+        sensitivity = an.sensitivity(study, surfaces)
+        t6_ = time.perf_counter()
+        robustness = an.robustness(sctx, surface, {"baseline": {}, "optimum": best}, mean_base, out, opts)
+        times_extra.update(pareto=t5 - t4, sensitivity=t6_ - t5, robustness=time.perf_counter() - t6_)
+    times = {"batch": t_batch, "confirmation": t_conf, **times_extra, "total": time.perf_counter() - t0}
     return StudyResult(study=study, design=design, batch=batch, table=table, surface=surface, optimum=opt,
                        baseline=base, table6=t6, confirmation=conf, augmented=augmented,
-                       first_curvature=first_curvature, times=times, direct=direct)
+                       first_curvature=first_curvature, times=times, direct=direct, refinement=refinement,
+                       surfaces=surfaces, pareto=pareto, sensitivity=sensitivity, robustness=robustness)

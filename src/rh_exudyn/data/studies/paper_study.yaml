@@ -76,3 +76,13 @@ rsm:
 optimisation:
   robust: mean                 # mean | worst | mean-kstd over the ballast levels
   k: 1.0
+
+tolerances:                    # production scatter for the robustness analysis (optional section)
+  # value: natural unit of the factor or % of the part's value; normal: value = sigma, uniform: +- value
+  - {factor: x2, value: 5 %, distribution: uniform}      # front spring rate +-5 %
+  - {factor: x3, value: 5 %, distribution: uniform}      # rear spring rate +-5 %
+  - {factor: x4, value: 0.05 mm, distribution: normal}   # front bar diameter, +-0.1 mm at 2 sigma
+  - {factor: x5, value: 1 psi, distribution: uniform}    # front tyre pressure +-1 psi
+  - {factor: x6, value: 1 psi, distribution: uniform}    # rear tyre pressure +-1 psi
+  - {factor: x7, value: 10 %, distribution: uniform}     # front damping +-10 %
+  - {factor: x8, value: 10 %, distribution: uniform}     # rear damping +-10 %

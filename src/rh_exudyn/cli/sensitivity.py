@@ -1,0 +1,39 @@
+"""``rh-exudyn sensitivity``: Sobol indices of f_optimisation, f_ride and f_handling on the
+surfaces of a study's results folder (no simulation; seconds).  Text and plot:
+:mod:`rh_exudyn.report.analyses`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rh_exudyn.cli._analysis import add_folder_arguments
+from rh_exudyn.cli._common import atomic_output_dir, dumps
+from rh_exudyn.errors import SpecError
+from rh_exudyn.report import analyses as text
+from rh_exudyn.study import analyses
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sensitivity", help="Sobol indices of the responses on the surfaces of a results folder",
+                       description="First-order and total Sobol indices (SALib, bootstrap intervals) of "
+                                   "f_optimisation, f_ride and f_handling over the factor box, per ballast and "
+                                   "in the mean, on the surfaces fitted to RESULTS_DIR/results.csv.")
+    add_folder_arguments(p, out_required=False, simulates=False)
+    p.add_argument("--samples", type=int, default=2048, metavar="N",
+                   help="base sample size (power of 2; N (k + 2) surface evaluations; default 2048)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    if args.samples < 2 or args.samples & (args.samples - 1):
+        raise SpecError(f"expected a power of 2, found {args.samples}", key="--samples")
+    study, _ = analyses.load_folder(args.results_dir)
+    surfs = analyses.surfaces(study, Path(args.results_dir) / "results.csv")
+    sens = analyses.sensitivity(study, surfs, n=args.samples)
+    if args.out:
+        with atomic_output_dir(args.out) as tmp:
+            plot = None if args.no_plots else text.sobol_plot(tmp, sens)
+            (tmp / "sensitivity.json").write_text(dumps({"sensitivity": sens}) + "\n")
+            (tmp / "sensitivity.md").write_text("\n".join(text.sensitivity_section(study, sens, plot)))
+    print(dumps({"sensitivity": sens}) if args.json else text.sensitivity_console(sens))
+    return 0

@@ -1,0 +1,256 @@
+"""Report text and plots of the analyses beyond the paper: the refined optimum's headline,
+the refinement rounds, the trade-off front, the Sobol indices and the tolerance study.
+
+This module owns the markdown sections and console lines of these analyses, for the
+study report and for their own commands (``rh-exudyn pareto | sensitivity |
+robustness``).  It reads the JSON-able records of :mod:`rh_exudyn.study.analyses` and
+runs nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from rh_exudyn.report import plots
+from rh_exudyn.report.plots import markdown_table
+
+FRONT_PLOT = "tradeoff_front.png"
+SOBOL_PLOT = "sobol_indices.png"
+TOLERANCE_PLOT = "tolerance_histogram.png"
+
+
+def _f(v, digits=3) -> str:
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{digits}f}"
+
+
+def _g(v, digits=3) -> str:
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:+.{digits}f}"
+
+
+# ---------------------------------------------------------------------------- headline
+
+
+def headline(study, ref: dict) -> list[str]:
+    """The study's headline: confirmed gain per ballast and in the mean, prediction beside it,
+    and a flag in words for an optimum worse than the baseline at any noise level."""
+    best = ref["best"]
+    rows = []
+    for lv in study.noise_levels:
+        base = ref["baseline_confirmed"][lv]
+        pred = best["predicted_per_noise"].get(lv)
+        rows.append([lv, _f(base), _f(best["confirmed_per_noise"][lv]), _g(ref["gain_per_noise"][lv]),
+                     _f(pred)])
+    rows.append([f"{study.robust} over {study.noise_name}", _f(ref["baseline_confirmed_value"]), _f(best["confirmed"]),
+                 _g(ref["gain"]) + (f" ({ref['gain_percent']:+.1f} %)" if ref.get("gain_percent") is not None
+                                    else ""), _f(best["predicted"])])
+    lines = ["## Headline: the confirmed optimum", "",
+             markdown_table(["ballast", "baseline simulated", "optimum simulated", "confirmed gain",
+                             "optimum predicted"], rows), ""]
+    n = len(ref["rounds"])
+    lines.append(f"Predicted gain {_g(ref['predicted_gain'])} (surface that proposed the optimum, against the "
+                 f"surface's baseline); confirmed gain {_g(ref['gain'])} by simulation, after {n} refinement "
+                 f"round{'s' if n != 1 else ''} ({ref['runs']} extra runs; stop: {_stop_words(ref['stop'])}).")
+    worse = ref["worse_than_baseline"]
+    if worse:
+        lines.append("")
+        lines.append("**Warning: the optimum is worse than the baseline at "
+                     + ", ".join(f"{lv} ({_g(ref['gain_per_noise'][lv])})" for lv in worse)
+                     + ".** Its gain in the mean comes from the other ballast; a robust criterion "
+                     "(`optimisation.robust: worst` or `mean-kstd`) would not accept that.")
+    else:
+        lines.append("")
+        lines.append("The optimum is at least as good as the baseline at every ballast.")
+    return lines + [""]
+
+
+def _stop_words(stop: str) -> str:
+    return {"confirmed": "the simulation confirmed the prediction within the surface's error",
+            "stalled": "the gain stalled", "max_rounds": "the round limit was reached"}.get(stop, stop)
+
+
+def refinement_section(study, ref: dict) -> list[str]:
+    """Markdown of the refinement rounds."""
+    start = ref["start"]
+    lines = ["## Sequential refinement of the optimum (trust region)", "",
+             f"The study surface predicted {_f(start['predicted'])} at its optimum; the simulation gave "
+             f"{_f(start['confirmed'])}, a shortfall of {_f(start['predicted'] - start['confirmed'])} against the "
+             f"surface's residual standard error {_f(start['surface_error'])}."]
+    if not ref["rounds"]:
+        lines += ["The prediction was confirmed within that error: no refinement round was needed.", ""]
+        return lines
+    lines += ["Each round ran a face-centred composite on the smallest resolution-IV fraction (plus one centre) "
+              "in a box around the best point so far, at every ballast, fitted a local quadratic surface and "
+              "simulated its optimum. Runs of round n: `refinement/round_<n>/results.csv`.", ""]
+    rows = []
+    for r in ref["rounds"]:
+        rows.append([r["round"], f"{r['radius']:.3g}", r["runs"], _f(r["surface_sigma"], 4), _f(r["predicted"]),
+                     _f(r["confirmed"]), "yes" if r["within_error"] else "no", "yes" if r["accepted"] else "no"])
+    lines.append(markdown_table(["round", "half-width (coded)", "runs", "local surface error", "predicted",
+                                 "simulated", "within error", "new best"], rows))
+    lines += ["", "Refined optimum (best simulated point):", ""]
+    lines.append(markdown_table(["factor", "coded", "natural", "unit"], [
+        [f.name, f"{ref['best']['coded'][f.name]:+.3f}", f"{ref['natural'][f.name]:.4g}", f.unit]
+        for f in study.factors]))
+    return lines + [""]
+
+
+# ------------------------------------------------------------------------------ pareto
+
+
+def front_plot(out: Path, study, rec: dict, designs=None, baseline=None, optimum=None) -> str:
+    plots.front_plot(Path(out) / FRONT_PLOT, rec["front"], designs, baseline, optimum)
+    return FRONT_PLOT
+
+
+def pareto_section(study, rec: dict, plot_file: str | None = None) -> list[str]:
+    """Markdown of the trade-off front: method, plot, table of front points in natural units."""
+    front = rec["front"]
+    lines = ["## Trade-off front between ride and handling", "",
+             f"Surfaces of `f_ride` and `f_handling` (with their ballast terms) give the non-dominated designs by "
+             f"a sweep of eq. 13's weights w = p_ride / (p_ride + p_handling) over {len(rec['weights'])} values; "
+             f"each point maximises w f_ride + (1 - w) f_handling (mean over ballast), so the front's slope there "
+             f"is -w / (1 - w) points of handling per point of ride. {len(front)} distinct points; "
+             f"{rec['confirmed_points']} simulated. Completeness check: of {rec['gap_samples']} random designs "
+             f"none lies more than {rec['gap']:.3f} above the front's polyline"
+             f"{' (the chord error of the sweep)' if rec['gap'] < 0.02 else ': the front may have non-convex parts the sweep misses'}.",
+             ""]
+    if plot_file:
+        lines += [f"![Trade-off front]({plot_file})", ""]
+    names = [f.name for f in study.factors]
+    head = ["w (ride)", "f_ride", "f_handling", "f_ride sim.", "f_handling sim."] + \
+        [f"{f.name} ({f.unit})" if f.unit else f.name for f in study.factors]
+    rows = []
+    for p in front:
+        c = p.get("confirmed") or {}
+        rows.append([f"{p['weight_ride']:.2f}", _f(p["f_ride"]), _f(p["f_handling"]), _f(c.get("f_ride")),
+                     _f(c.get("f_handling"))] + [f"{p['natural'][n]:.4g}" for n in names])
+    lines.append(markdown_table(head, rows))
+    return lines + [""]
+
+
+def pareto_console(rec: dict) -> str:
+    lines = [f"trade-off front ({rec['method']}): {len(rec['front'])} points, {rec['confirmed_points']} simulated",
+             f"{'w':>5}  {'f_ride':>7}  {'f_hand':>7}  {'sim ride':>8}  {'sim hand':>8}"]
+    for p in rec["front"]:
+        c = p.get("confirmed") or {}
+        lines.append(f"{p['weight_ride']:5.2f}  {p['f_ride']:7.3f}  {p['f_handling']:7.3f}  "
+                     f"{_f(c.get('f_ride')):>8}  {_f(c.get('f_handling')):>8}")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------- sensitivity
+
+
+def sobol_plot(out: Path, sens: dict) -> str:
+    plots.sobol_plot(Path(out) / SOBOL_PLOT, sens)
+    return SOBOL_PLOT
+
+
+def sobol_checks(ind: dict) -> dict:
+    """The consistency of a response's indices: ST >= S1 within the intervals, sum S1 <= 1 within its interval."""
+    st_ge = all(v["ST"] + v["ST_conf"] >= v["S1"] - v["S1_conf"] for v in ind.values())
+    s = sum(v["S1"] for v in ind.values())
+    s_conf = math.sqrt(sum(v["S1_conf"] ** 2 for v in ind.values()))
+    return {"total_ge_first": st_ge, "sum_S1": s, "sum_S1_conf": s_conf, "sum_S1_le_1": s - s_conf <= 1.0}
+
+
+def sensitivity_section(study, sens: dict, plot_file: str | None = None) -> list[str]:
+    lines = ["## Which factors matter: Sobol indices on the surfaces", "",
+             "Variance-based indices over the whole factor box (each factor uniform on its range), computed with "
+             "SALib on the fitted surfaces, 95 % bootstrap intervals. S1: share of the variance a factor explains "
+             "alone; ST: share it takes part in, interactions included. Mean over ballast; per ballast in "
+             "`study.json`.", ""]
+    if plot_file:
+        lines += [f"![Sobol indices]({plot_file})", ""]
+    labels = {f.name: f.label for f in study.factors}
+    for resp, ind in sens.items():
+        chk = sobol_checks(ind)
+        order = sorted(ind, key=lambda f: -ind[f]["ST"])
+        rows = [[f, labels.get(f, f), f"{ind[f]['S1']:.3f} +- {ind[f]['S1_conf']:.3f}",
+                 f"{ind[f]['ST']:.3f} +- {ind[f]['ST_conf']:.3f}"]
+                + [f"{ind[f]['per_noise'][lv]['ST']:.3f}" for lv in study.noise_levels] for f in order]
+        lines += [f"**{resp}** (sum of S1 {chk['sum_S1']:.3f} +- {chk['sum_S1_conf']:.3f}; totals >= first order "
+                  f"within intervals: {'yes' if chk['total_ge_first'] else 'NO'})", "",
+                  markdown_table(["factor", "meaning", "S1", "ST"] + [f"ST at {lv}" for lv in study.noise_levels],
+                                 rows), ""]
+    return lines
+
+
+def sensitivity_console(sens: dict) -> str:
+    lines = []
+    for resp, ind in sens.items():
+        chk = sobol_checks(ind)
+        lines.append(f"{resp}: sum S1 {chk['sum_S1']:.3f}; factor  S1 (+-)  ST (+-), largest ST first")
+        for f in sorted(ind, key=lambda f: -ind[f]["ST"]):
+            v = ind[f]
+            lines.append(f"  {f:6s} {v['S1']:6.3f} ({v['S1_conf']:.3f})  {v['ST']:6.3f} ({v['ST_conf']:.3f})")
+    return "\n".join(lines)
+
+
+# -------------------------------------------------------------------------- robustness
+
+
+def tolerance_plot(out: Path, study, stage) -> str:
+    sims = {k: np.nanmean(v, axis=1) for k, v in (stage.simulated or {}).items()}
+    plots.tolerance_histogram(Path(out) / TOLERANCE_PLOT, {k: d.samples for k, d in stage.distributions.items()},
+                              stage.record["reference"], study.response, sims)
+    return TOLERANCE_PLOT
+
+
+def robustness_section(study, rec: dict, plot_file: str | None = None) -> list[str]:
+    tol_rows = [[t["factor"], t["value"], t["distribution"]] for t in rec["tolerances"]]
+    lines = ["## Robustness to production tolerances", "",
+             markdown_table(["factor", "tolerance", "distribution (normal: value = sigma; uniform: +- value)"],
+                            tol_rows), "",
+             f"Monte Carlo on the `{study.response}` surface, {rec['samples']} seeded samples per design (the same "
+             f"scatter for every design); reference: the {rec['reference_meaning']} = {rec['reference']:.3f}.", ""]
+    rows = []
+    for label, d in rec["designs"].items():
+        for lv, s in list(d["per_noise"].items()) + [("mean over ballast", d["mean_over_noise"])]:
+            rows.append([label, lv, _f(s["mean"]), _f(s["std"], 4), _f(s["p5"]), f"{100 * s['prob_below']:.1f} %"])
+        rows[-1][0] = label + (f" ({100 * d['outside_box']:.0f} % of samples outside the box)"
+                               if d["outside_box"] > 0 else "")
+    lines.append(markdown_table(["design", "ballast", "mean", "std", "5th percentile", "P(below reference)"], rows))
+    chk = rec.get("simulated_check") or {}
+    if chk:
+        lines += ["", f"Check by simulation: {rec['simulated_samples']} scattered samples of each design at every "
+                      "ballast (`robustness/results.csv`):", ""]
+        srows = []
+        for label, c in chk.items():
+            m = c.get("mean_over_noise")
+            surf = rec["designs"][label]["mean_over_noise"]
+            srows.append([label, c["n"], _f(m["mean"]) if m else "-", _f(surf["mean"]), _f(m["std"], 4) if m else "-",
+                          _f(surf["std"], 4)])
+        lines.append(markdown_table(["design", "samples", "simulated mean", "surface mean", "simulated std",
+                                     "surface std"], srows))
+    ro = rec["robust_optimum"]
+    lines += ["", f"Robust optimum ({ro['criterion']}, on the surface): value {_f(ro['value'])} (mean {_f(ro['mean'])}, "
+                  f"std {_f(ro['std'], 4)}); nominally {_f(ro['nominal'])}."]
+    if ro.get("gives_up") is not None:
+        lines.append(f"Against the optimum's nominal prediction {_f(ro['nominal_optimum'])} (same surface) it gives "
+                     f"up {_f(ro['gives_up'])} of nominal performance; the optimum's own robust value is "
+                     f"{_f(ro.get('nominal_optimum_robust_value'))}.")
+    lines += ["", markdown_table(["factor", "coded", "natural"],
+                                 [[c, f"{v:+.3f}", f"{ro['natural'][c]:.4g}"] for c, v in ro["coded"].items()])]
+    if plot_file:
+        lines += ["", f"![Tolerance distributions]({plot_file})"]
+    return lines + [""]
+
+
+def robustness_console(rec: dict) -> str:
+    lines = [f"tolerance Monte Carlo on the surface ({rec['samples']} samples), reference {rec['reference']:.3f}:"]
+    for label, d in rec["designs"].items():
+        s = d["mean_over_noise"]
+        lines.append(f"  {label:10s} mean {s['mean']:.3f}  std {s['std']:.4f}  p5 {s['p5']:.3f}  "
+                     f"P(below) {100 * s['prob_below']:.1f} %")
+    for label, c in (rec.get("simulated_check") or {}).items():
+        m = c.get("mean_over_noise")
+        if m:
+            lines.append(f"  simulated {label}: {c['n']} samples, mean {m['mean']:.3f}, std {m['std']:.4f}")
+    ro = rec["robust_optimum"]
+    lines.append(f"robust optimum ({ro['criterion']}): {ro['value']:.3f}, nominal {ro['nominal']:.3f}"
+                 + (f", gives up {ro['gives_up']:.3f} nominal" if ro.get("gives_up") is not None else ""))
+    return "\n".join(lines)

@@ -1,0 +1,360 @@
+"""The analyses beyond the paper, run on a study's results folder.
+
+This module owns the glue between the pure analyses (:mod:`~rh_exudyn.study.refine`,
+:mod:`~rh_exudyn.study.pareto`, :mod:`~rh_exudyn.study.sensitivity`,
+:mod:`~rh_exudyn.study.robustness`) and the simulation: which surfaces they read, which
+designs are simulated to confirm them and where those runs are recorded.  Every
+simulated stage goes through :func:`rh_exudyn.study.batch.run_batch` (a progress bar,
+the process pool, one ``results.csv`` and ``manifest.json`` per stage folder):
+
+- ``refinement/round_<n>/``: the design of refinement round n and its confirmation;
+- ``pareto/``: the confirmation of the front points;
+- ``robustness/``: the simulated tolerance samples at the baseline and the optimum.
+
+Each stage returns a JSON-able record (the ``study.json`` keys ``refinement``,
+``pareto``, ``sensitivity``, ``robustness``) and keeps the arrays the report plots.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.study import pareto as pareto_mod
+from rh_exudyn.study import refine as refine_mod
+from rh_exudyn.study import robustness as robust_mod
+from rh_exudyn.study import sensitivity as sens_mod
+from rh_exudyn.study.batch import Task, run_batch
+from rh_exudyn.study.evaluate import response_names
+from rh_exudyn.study.optimize import predict as surface_at
+from rh_exudyn.study.rsm import fit, read_results
+
+#: the three responses of the trade-off and the sensitivity analyses
+RESPONSES = ("f_optimisation", "f_ride", "f_handling")
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """How simulated stages run (the batch options of ``rh-exudyn study``)."""
+
+    workers: int | None = None
+    executor: str = "process"
+    scheduler: str | None = None
+    resume: bool = False
+    quiet: bool = False
+
+
+# ------------------------------------------------------------------------ simulation
+
+
+def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, first_id: int = 1,
+             purpose: str = "", continue_folder: bool = False) -> dict[str, np.ndarray]:
+    """Simulate coded control ``points`` (m, k) at every noise level into ``folder``.
+
+    Runs are numbered ``first_id + i L + j`` (point i, level j of L); ``folder`` gets a
+    ``results.csv`` and ``manifest.json`` (appended to with ``continue_folder``).
+    Returns response -> (m, L) array (NaN where a run failed) for the study's response
+    and :data:`RESPONSES`.
+    """
+    from rh_exudyn.study.pipeline import _batch_context
+
+    study = sctx.study
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    L = len(study.noise_levels)
+    tasks = []
+    for i, row in enumerate(pts):
+        for j, level in enumerate(study.noise_levels):
+            rid = first_id + i * L + j
+            tasks.append(Task(run_id=rid, std_order=rid, coded=tuple(float(v) for v in row), noise_level=level,
+                              noise_coded=-1.0 if j == 0 else 1.0))
+    info = {"factor_names": [f.name for f in study.factors], "noise_name": study.noise_name,
+            "response_names": response_names(sctx.targets)}
+    executor = "serial" if len(tasks) <= 2 and opts.executor == "process" else opts.executor
+    run_batch(_batch_context(sctx), tasks, Path(folder), header_info=info, executor=executor, workers=opts.workers,
+              scheduler=opts.scheduler, resume=opts.resume or continue_folder, quiet=opts.quiet,
+              inputs=study.inputs(), design_record={"purpose": purpose, "runs": pts.tolist()},
+              seeds={"design": study.seed})
+    rows = _rows(Path(folder) / "results.csv")
+    wanted = list(dict.fromkeys([study.response, *RESPONSES]))
+    out = {r: np.full((len(pts), L), np.nan) for r in wanted}
+    for i in range(len(pts)):
+        for j in range(L):
+            row = rows.get(first_id + i * L + j)
+            if row is None or row.get("status") != "ok":
+                continue
+            for r in wanted:
+                out[r][i, j] = float(row[r])
+    return out
+
+
+def _rows(path: Path) -> dict[int, dict[str, str]]:
+    with path.open(newline="") as fh:
+        return {int(r["run_id"]): r for r in csv.DictReader(fh) if r.get("run_id", "").strip().isdigit()}
+
+
+# ---------------------------------------------------------------------- results folder
+
+
+def load_folder(results_dir):
+    """(study, context) of a study's results folder, through the study file its manifest names."""
+    from rh_exudyn.study.pipeline import load_context, load_study
+
+    folder = Path(results_dir)
+    man = folder / "manifest.json"
+    if not (folder / "results.csv").is_file():
+        raise SpecError("expected a results folder with results.csv (from 'rh-exudyn study' or 'doe')",
+                        str(folder / "results.csv"))
+    if not man.is_file():
+        raise SpecError("expected the batch's manifest.json beside results.csv", str(man))
+    try:
+        study_path = json.loads(man.read_text())["inputs"]["study"]["path"]
+    except (ValueError, KeyError, TypeError):
+        raise SpecError("expected inputs.study.path (the study file), found none", str(man),
+                        "inputs.study.path") from None
+    study = load_study(study_path)
+    return study, load_context(study)
+
+
+def surfaces(study, results_csv, responses=RESPONSES) -> dict:
+    """Response -> fitted surface of a results file (the study's alpha)."""
+    return {r: fit(read_results(Path(results_csv), r), study.alpha) for r in dict.fromkeys([study.response,
+                                                                                          *responses])}
+
+
+def _levels(study):
+    return (-1.0, 1.0)
+
+
+def _per_noise(study, values) -> dict[str, float]:
+    return dict(zip(study.noise_levels, (float(v) for v in values)))
+
+
+def baseline_values(sctx, results_dir, out, opts: RunOptions = RunOptions()) -> list[float]:
+    """The baseline's simulated response at every noise level: from the study.json of
+    ``results_dir`` when ``rh-exudyn study`` wrote one, else simulated into ``out/baseline``."""
+    study = sctx.study
+    path = Path(results_dir) / "study.json"
+    if path.is_file():
+        try:
+            base = json.loads(path.read_text())["confirmation"]["baseline"]
+            return [float(base[lv]) for lv in study.noise_levels]
+        except (ValueError, KeyError, TypeError):
+            pass
+    values = simulate(sctx, np.zeros((1, len(study.factors))), Path(out) / "baseline", opts,
+                      purpose="baseline")[study.response][0]
+    check_simulated(values, "baseline")
+    return values.tolist()
+
+
+# ------------------------------------------------------------------------ refinement
+
+
+@dataclass
+class RefinementStage:
+    refinement: refine_mod.Refinement
+    baseline_confirmed: dict[str, float]
+    record: dict = field(default_factory=dict)
+
+
+def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_confirmed: dict[str, float], out,
+               opts: RunOptions = RunOptions(), *, baseline_predicted: float | None = None, max_rounds: int = 2,
+               radius: float = 0.5) -> RefinementStage:
+    """Sequential trust-region refinement of the study's optimum, simulated into ``out/refinement``."""
+    study = sctx.study
+    names = [f.name for f in study.factors]
+    folder = Path(out) / "refinement"
+
+    def sim(points, index, purpose):
+        sub = folder / f"round_{index}"
+        first = 1 if purpose == "design" else 100001
+        res = simulate(sctx, points, sub, opts, first_id=first, purpose=f"refinement round {index} {purpose}",
+                       continue_folder=purpose != "design")
+        return res[study.response]
+
+    start = [optimum.coded.get(n, 0.0) for n in names]
+    ref = refine_mod.refine(sim, names, start, optimum.objective, [confirmed[lv] for lv in study.noise_levels],
+                            surface.sigma, start_predicted_per_noise=list(optimum.per_noise.values()),
+                            noise=study.noise_name, levels=_levels(study), robust=study.robust,
+                            k=study.k, alpha=study.alpha, max_rounds=max_rounds, radius=radius, seed=study.seed)
+    rec = ref.to_dict(study.noise_levels)
+    base = np.array([baseline_confirmed[lv] for lv in study.noise_levels])
+    best = np.array(ref.best_confirmed_per_noise)
+    base_val = float(refine_mod.combine(base, study.robust, study.k))
+    rec["baseline_confirmed"] = _per_noise(study, base)
+    rec["baseline_confirmed_value"] = base_val
+    rec["gain"] = ref.best_confirmed - base_val
+    rec["gain_percent"] = 100.0 * rec["gain"] / base_val if base_val else None
+    rec["gain_per_noise"] = _per_noise(study, best - base)
+    base_pred = surface_at(surface, {}, study.noise_name, robust=study.robust, k=study.k).objective \
+        if baseline_predicted is None else baseline_predicted
+    rec["baseline_predicted"] = base_pred
+    rec["predicted_gain"] = ref.best_predicted - base_pred
+    rec["worse_than_baseline"] = [lv for lv, g in rec["gain_per_noise"].items() if g < 0]
+    rec["natural"] = {f.name: f.display(f.natural(c)) for f, c in zip(study.factors, ref.best_point)}
+    return RefinementStage(refinement=ref, baseline_confirmed=baseline_confirmed, record=rec)
+
+
+# ----------------------------------------------------------------------------- pareto
+
+
+@dataclass
+class ParetoStage:
+    front: pareto_mod.Front
+    record: dict
+    designs: np.ndarray | None = None  # (n, 2) mean f_ride, f_handling of every design point run
+    anchors: dict = field(default_factory=dict)  # label -> (f_ride, f_handling) simulated means
+
+
+def design_means(results_csv) -> np.ndarray:
+    """(n, 2) f_ride and f_handling of each design point of a results file, mean over its noise levels."""
+    r = read_results(Path(results_csv), "f_ride")
+    h = read_results(Path(results_csv), "f_handling")
+    keys = [tuple(np.round(row[:-1], 9)) for row in r.X]
+    groups: dict[tuple, list[int]] = {}
+    for i, key in enumerate(keys):
+        groups.setdefault(key, []).append(i)
+    return np.array([[r.y[ix].mean(), h.y[ix].mean()] for ix in groups.values()])
+
+
+def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm: int = 6,
+           folder_name: str = "pareto", results_csv=None, anchors: dict | None = None) -> ParetoStage:
+    """Trade-off front of f_ride and f_handling on the surfaces; ``n_confirm`` of its points are
+    simulated, with the ``anchors`` (label -> coded design, e.g. baseline and optimum) for the plot."""
+    study = sctx.study
+    names = [f.name for f in study.factors]
+    fr = pareto_mod.front(surfs["f_ride"], surfs["f_handling"], study.noise_name, _levels(study), seed=study.seed)
+    if not fr.points:
+        raise SpecError("expected at least one non-dominated design, found an empty trade-off front", key="pareto")
+    chosen = pareto_mod.select(fr.points, n_confirm) if n_confirm > 0 else []
+    idx = [fr.points.index(p) for p in chosen]
+    anchors = dict(anchors or {})
+    pts = [[p.coded.get(n, 0.0) for n in names] for p in chosen]
+    pts += [[a.get(n, 0.0) for n in names] for a in anchors.values()]
+    sim = simulate(sctx, np.array(pts), Path(out) / folder_name, opts,
+                   purpose="confirmation of trade-off front points and anchors") if pts else None
+    by_name = {f.name: f for f in study.factors}
+    front_json = []
+    for i, p in enumerate(fr.points):
+        entry = {"weight_ride": p.weight, "coded": p.coded,
+                 "natural": {n: by_name[n].display(by_name[n].natural(v)) for n, v in p.coded.items()},
+                 "f_ride": p.f_ride, "f_handling": p.f_handling,
+                 "f_ride_per_noise": _per_noise(study, p.f_ride_per_noise.values()),
+                 "f_handling_per_noise": _per_noise(study, p.f_handling_per_noise.values())}
+        if i in idx:
+            j = idx.index(i)
+            r, h = sim["f_ride"][j], sim["f_handling"][j]
+            entry["confirmed"] = {"f_ride": float(np.mean(r)), "f_handling": float(np.mean(h)),
+                                  "f_ride_per_noise": _per_noise(study, r),
+                                  "f_handling_per_noise": _per_noise(study, h)}
+        front_json.append(entry)
+    n_conf = sum(1 for e in front_json if "confirmed" in e and all(
+        math.isfinite(v) for v in (e["confirmed"]["f_ride"], e["confirmed"]["f_handling"])))
+    anchor_sim = {}
+    for j, label in enumerate(anchors):
+        r, h = sim["f_ride"][len(idx) + j], sim["f_handling"][len(idx) + j]
+        anchor_sim[label] = (float(np.mean(r)), float(np.mean(h)))
+    record = {"front": front_json, "method": "weight sweep of eq. 13 on the surfaces (mean over the noise levels)",
+              "weights": list(fr.weights), "gap": fr.gap, "gap_samples": fr.samples, "confirmed_points": n_conf,
+              "anchors": {label: {"coded": anchors[label], "f_ride": v[0], "f_handling": v[1]}
+                          for label, v in anchor_sim.items()}}
+    designs = design_means(results_csv) if results_csv is not None else None
+    return ParetoStage(front=fr, record=record, designs=designs, anchors=anchor_sim)
+
+
+# ------------------------------------------------------------------------ sensitivity
+
+
+def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | None = None) -> dict:
+    """``sensitivity.<response>.<factor>``: S1, ST and intervals (mean over the noise levels), per noise level."""
+    out = {}
+    for r in RESPONSES:
+        res = sens_mod.surface_sobol(surfs[r], study.noise_name, _levels(study), study.noise_levels, n=n,
+                                     seed=study.seed % (2 ** 31) if seed is None else seed)
+        entry = {}
+        for f, v in res["mean"].items():
+            entry[f] = dict(v, per_noise={lv: res["per_noise"][lv][f] for lv in res["per_noise"]})
+        out[r] = entry
+    return out
+
+
+# ------------------------------------------------------------------------- robustness
+
+
+@dataclass
+class RobustnessStage:
+    record: dict
+    distributions: dict  # design label -> robustness.Distribution
+    simulated: dict  # design label -> (n, L) simulated samples
+
+
+def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference: float, out,
+               opts: RunOptions = RunOptions(), *, n: int = 4000, n_simulated: int = 6,
+               folder_name: str = "robustness", robust_starts=()) -> RobustnessStage | None:
+    """Tolerance scatter at each design (label -> coded point) on the surface, plus ``n_simulated``
+    simulated samples of each as a check, and the robust optimum (mean - k std over the noise
+    levels and the scatter).  None when the study has no tolerances."""
+    study = sctx.study
+    tols = study.tolerances
+    if not tols:
+        return None
+    seed = study.seed % (2 ** 31)
+    dists = {label: robust_mod.distribution(surface, x, study.factors, tols, noise=study.noise_name,
+                                            levels=_levels(study), level_names=study.noise_levels,
+                                            reference=reference, n=n, seed=seed)
+             for label, x in designs.items()}
+    ropt = robust_mod.robust_optimum(surface, study.factors, tols, noise=study.noise_name, levels=_levels(study),
+                                     k=study.k, seed=seed, starts=list(designs.values()) + list(robust_starts))
+    controls = [f.name for f in study.factors]
+    simulated = {}
+    sim_rec = {}
+    if n_simulated > 0:
+        z = robust_mod.standard_sample(tols, n_simulated, seed + 1)
+        blocks, labels = [], list(designs)
+        for label in labels:
+            x = np.array([designs[label].get(c, 0.0) for c in controls])
+            blocks.append(robust_mod.scattered(x, controls, study.factors, tols, z))
+        res = simulate(sctx, np.vstack(blocks), Path(out) / folder_name, opts,
+                       purpose="simulated tolerance samples")[study.response]
+        for b, label in enumerate(labels):
+            vals = res[b * n_simulated:(b + 1) * n_simulated]
+            simulated[label] = vals
+            ok = vals[np.all(np.isfinite(vals), axis=1)]
+            sim_rec[label] = {"n": int(len(ok)), "failed": int(n_simulated - len(ok)),
+                              "mean_over_noise": robust_mod.stats(ok.mean(axis=1), reference) if len(ok) else None,
+                              "per_noise": {lv: robust_mod.stats(ok[:, j], reference) for j, lv in
+                                            enumerate(study.noise_levels)} if len(ok) else None}
+    names = dict(zip([f.name for f in study.factors], study.factors))
+    nominal_opt = designs.get("optimum")
+    nominal_value = None
+    if nominal_opt is not None:
+        nominal_value = surface_at(surface, nominal_opt, study.noise_name).objective
+    record = {
+        "tolerances": [t.to_dict() for t in tols], "samples": n, "seed": seed, "reference": reference,
+        "reference_meaning": "baseline's nominal value (mean over the noise levels)",
+        "designs": {label: d.to_dict() for label, d in dists.items()},
+        "simulated_check": sim_rec, "simulated_samples": n_simulated,
+        "robust_optimum": {"criterion": f"mean - {study.k:g} std over the noise levels and the tolerances",
+                           "coded": ropt.coded,
+                           "natural": {c: names[c].display(names[c].natural(v)) for c, v in ropt.coded.items()},
+                           "value": ropt.value, "mean": ropt.mean, "std": ropt.std, "nominal": ropt.nominal,
+                           "nominal_optimum": nominal_value,
+                           "gives_up": None if nominal_value is None else nominal_value - ropt.nominal},
+    }
+    if nominal_opt is not None:
+        opt_val = robust_mod.robust_value(surface, np.array([nominal_opt.get(c, 0.0) for c in controls]), controls,
+                                          study.factors, tols, robust_mod.standard_sample(tols, 256, seed),
+                                          study.noise_name, _levels(study), study.k)
+        record["robust_optimum"]["nominal_optimum_robust_value"] = opt_val[0]
+    return RobustnessStage(record=record, distributions=dists, simulated=simulated)
+
+
+def check_simulated(values: np.ndarray, what: str) -> None:
+    """Raise SimulationError when every simulated run of a stage failed (no result to report)."""
+    if not np.any(np.isfinite(values)):
+        raise SimulationError(f"every simulated run of the {what} failed")

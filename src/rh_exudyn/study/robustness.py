@@ -1,0 +1,269 @@
+"""Robustness of a design to production tolerances, on the fitted surface.
+
+This module owns the study file's ``tolerances`` section and what follows from it: a
+built part is never the drawing.  Each tolerance scatters one factor around the
+design's value:
+
+- ``value`` in the factor's natural unit (``1 psi``, ``0.1 mm``) or in percent
+  (``5 %``) of the physical parameter at the design point (a spring rate, a damping
+  scale ``1 + x``);
+- ``distribution: normal`` (``value`` is the standard deviation) or ``uniform``
+  (``value`` is the half-width of +- value).
+
+Monte Carlo on the surface: ``n`` seeded samples of the scatter (the same standard
+sample for every design: common random numbers) give the distribution of the response
+at each noise level and over the noise levels pooled: mean, standard deviation, 5th
+percentile and the probability of falling below a reference (the baseline's nominal
+value).  A scattered design may leave the factor box; the surface is then extrapolated
+a little (the share of such samples is reported), which is why a stated number of
+simulated samples checks it.
+
+The robust optimum (:func:`robust_optimum`) maximises ``mean - k std`` over the noise
+levels and the tolerance scatter together (a sample-average over a fixed sample),
+by multi-start L-BFGS-B in the coded box.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from rh_exudyn.errors import SpecError
+
+DISTRIBUTIONS = ("normal", "uniform")
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Production scatter of one factor.
+
+    ``value`` is SI (the factor's natural unit in SI) or, with ``percent``, a fraction of
+    the physical parameter (0.05 for 5 %); ``distribution`` ``normal`` (value = sigma) or
+    ``uniform`` (+- value).
+    """
+
+    factor: str
+    value: float
+    percent: bool
+    distribution: str
+    text: str = ""  # as written in the file
+
+    def to_dict(self) -> dict:
+        return {"factor": self.factor, "value": self.text or self.value, "percent": self.percent,
+                "distribution": self.distribution}
+
+
+def parse_tolerances(raw, factors, file: str | None, dimension_of: Mapping[str, str]) -> tuple[Tolerance, ...]:
+    """The ``tolerances`` list of a study file, checked against the study's factors.
+
+    Parameters
+    ----------
+    raw : list or None
+        The YAML value: a list of mappings with ``factor``, ``value``, ``distribution``.
+    factors : sequence of Factor
+        The study's factors (natural SI ranges).
+    file : str
+        The study file (for the error messages).
+    dimension_of : mapping
+        Factor name -> unit dimension of its natural value (``"pressure"``...).
+
+    Raises
+    ------
+    SpecError
+        One line naming ``tolerances[i].<key>``: an unknown factor, a factor given twice,
+        an unknown distribution, a negative or non-numeric value, a tolerance wider than
+        the factor's range (sigma or half-width above half the range, percentages taken
+        at the factor's mid value), an unknown key.
+    """
+    from rh_exudyn import units
+
+    if raw is None:
+        return ()
+    if not isinstance(raw, list):
+        raise SpecError(f"expected a list of {{factor, value, distribution}}, found {type(raw).__name__}",
+                        file, "tolerances")
+    by_name = {f.name: f for f in factors}
+    out: list[Tolerance] = []
+    for i, item in enumerate(raw):
+        key = f"tolerances[{i}]"
+        if not isinstance(item, dict):
+            raise SpecError(f"expected a mapping with factor, value, distribution, found {item!r}", file, key)
+        unknown = [k for k in item if k not in ("factor", "value", "distribution")]
+        if unknown:
+            raise SpecError(f"expected one of ['distribution', 'factor', 'value'], found {unknown[0]!r}", file,
+                            f"{key}.{unknown[0]}")
+        name = item.get("factor")
+        if name not in by_name:
+            raise SpecError(f"expected one of the study's factors {list(by_name)}, found {name!r}", file,
+                            f"{key}.factor")
+        if any(t.factor == name for t in out):
+            raise SpecError(f"expected each factor once, found {name!r} again", file, f"{key}.factor")
+        dist = item.get("distribution", "normal")
+        if dist not in DISTRIBUTIONS:
+            raise SpecError(f"expected one of {list(DISTRIBUTIONS)}, found {dist!r}", file, f"{key}.distribution")
+        value = item.get("value")
+        if value is None:
+            raise SpecError("expected a tolerance value (a number with the factor's unit, or a percentage), "
+                            "found nothing", file, f"{key}.value")
+        factor = by_name[name]
+        text = str(value)
+        percent = isinstance(value, str) and value.strip().endswith("%")
+        if percent:
+            number = units.parse_quantity(value, "dimensionless", file=file, key=f"{key}.value")
+        else:
+            number = units.parse_quantity(value, dimension_of[name], file=file, key=f"{key}.value")
+        if not math.isfinite(number) or number < 0:
+            what = "sigma" if dist == "normal" else "half-width"
+            raise SpecError(f"expected a {what} >= 0, found {value!r}", file, f"{key}.value")
+        tol = Tolerance(factor=name, value=float(number), percent=percent, distribution=dist, text=text)
+        spread = float(scatter_natural(tol, factor, np.array([0.0]))[0])
+        if spread > factor.half_range * (1 + 1e-12):
+            lo, hi = factor.display(factor.low), factor.display(factor.high)
+            raise SpecError(f"expected a tolerance within the factor's range ({lo:g} to {hi:g} {factor.unit}: "
+                            f"sigma or half-width at most {factor.display(factor.half_range):g} {factor.unit}), "
+                            f"found {value!r} ({factor.display(spread):g} {factor.unit} at the mid value)", file,
+                            f"{key}.value")
+        out.append(tol)
+    return tuple(out)
+
+
+def scatter_natural(tol: Tolerance, factor, coded: np.ndarray) -> np.ndarray:
+    """Sigma or half-width of ``tol`` in the factor's natural SI unit at coded levels ``coded``."""
+    coded = np.asarray(coded, dtype=float)
+    if not tol.percent:
+        return np.full(coded.shape, tol.value)
+    natural = factor.natural(coded)
+    parameter = 1.0 + natural if factor.mode == "relative" else natural
+    return tol.value * np.abs(parameter)
+
+
+def standard_sample(tolerances: Sequence[Tolerance], n: int, seed: int = 0) -> np.ndarray:
+    """(n, len(tolerances)) standard draws: N(0, 1) for normal, U(-1, 1) for uniform (seeded)."""
+    rng = np.random.default_rng(seed)
+    cols = [rng.standard_normal(n) if t.distribution == "normal" else rng.uniform(-1.0, 1.0, n)
+            for t in tolerances]
+    return np.column_stack(cols) if cols else np.zeros((n, 0))
+
+
+def scattered(x: Sequence[float], controls: Sequence[str], factors, tolerances: Sequence[Tolerance],
+              z: np.ndarray) -> np.ndarray:
+    """Coded designs (n, k) of the design ``x`` (coded, order ``controls``) under the scatter ``z``."""
+    x = np.asarray(x, dtype=float)
+    by_name = {f.name: f for f in factors}
+    pts = np.repeat(x[None, :], z.shape[0], axis=0)
+    for j, tol in enumerate(tolerances):
+        i = list(controls).index(tol.factor)
+        f = by_name[tol.factor]
+        spread = scatter_natural(tol, f, x[i:i + 1])[0]
+        pts[:, i] = x[i] + z[:, j] * spread / f.half_range
+    return pts
+
+
+def _predict_levels(surface, pts: np.ndarray, noise, levels) -> np.ndarray:
+    """(n, L) surface predictions of control points ``pts`` at each noise level."""
+    if not noise:
+        return np.asarray(surface.predict(pts))[:, None]
+    j = list(surface.factors).index(noise)
+    return np.column_stack([np.asarray(surface.predict(np.insert(pts, j, lv, axis=1))) for lv in levels])
+
+
+def stats(values: np.ndarray, reference: float) -> dict[str, float]:
+    """Mean, std (ddof 0), 5th percentile and P(value < reference) of a sample."""
+    v = np.asarray(values, dtype=float).ravel()
+    return {"mean": float(v.mean()), "std": float(v.std()), "p5": float(np.percentile(v, 5)),
+            "prob_below": float(np.mean(v < reference)), "n": int(v.size)}
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """The response of one design under the tolerance scatter (surface Monte Carlo)."""
+
+    coded: dict[str, float]
+    nominal_per_noise: dict[str, float]
+    per_noise: dict[str, dict[str, float]]  # level -> stats
+    pooled: dict[str, float]  # stats over every level and sample
+    mean_over_noise: dict[str, float]  # stats of the per-sample mean over the levels
+    outside_box: float  # share of samples with a factor outside [-1, 1]
+    samples: np.ndarray  # (n,) per-sample mean over the levels (for the histogram)
+
+    def to_dict(self) -> dict:
+        return {"coded": self.coded, "nominal_per_noise": self.nominal_per_noise, "per_noise": self.per_noise,
+                "pooled": self.pooled, "mean_over_noise": self.mean_over_noise, "outside_box": self.outside_box}
+
+
+def distribution(surface, x: Mapping[str, float], factors, tolerances: Sequence[Tolerance], *, noise="ballast",
+                 levels=(-1.0, 1.0), level_names=None, reference: float, n: int = 4000, seed: int = 0
+                 ) -> Distribution:
+    """Surface Monte Carlo of the response at the coded design ``x`` under ``tolerances``."""
+    controls = [f for f in surface.factors if f != noise]
+    x_arr = np.array([float(x.get(f, 0.0)) for f in controls])
+    z = standard_sample(tolerances, n, seed)
+    pts = scattered(x_arr, controls, factors, tolerances, z)
+    P = _predict_levels(surface, pts, noise, levels)
+    nominal = _predict_levels(surface, x_arr[None, :], noise, levels)[0]
+    names = list(level_names or ([f"{noise}={v:g}" for v in levels] if noise else ["nominal"]))
+    return Distribution(coded=dict(zip(controls, x_arr.tolist())),
+                        nominal_per_noise=dict(zip(names, nominal.tolist())),
+                        per_noise={nm: stats(P[:, j], reference) for j, nm in enumerate(names)},
+                        pooled=stats(P, reference), mean_over_noise=stats(P.mean(axis=1), reference),
+                        outside_box=float(np.mean(np.any(np.abs(pts) > 1.0 + 1e-12, axis=1))),
+                        samples=P.mean(axis=1))
+
+
+@dataclass(frozen=True)
+class RobustOptimum:
+    """The design that maximises mean - k std over the noise levels and the tolerance scatter."""
+
+    coded: dict[str, float]
+    value: float  # mean - k std (surface, pooled sample)
+    mean: float
+    std: float
+    k: float
+    nominal: float  # its nominal value (mean over the levels, no scatter)
+
+
+def robust_value(surface, x: np.ndarray, controls, factors, tolerances, z, noise, levels, k: float):
+    """(mean - k std, mean, std) of the pooled predictions at the design ``x`` under the scatter ``z``."""
+    P = _predict_levels(surface, scattered(x, controls, factors, tolerances, z), noise, levels)
+    m, s = float(P.mean()), float(P.std())
+    return m - k * s, m, s
+
+
+def robust_optimum(surface, factors, tolerances: Sequence[Tolerance], *, noise="ballast", levels=(-1.0, 1.0),
+                   k: float = 1.0, n: int = 256, seed: int = 0, starts: Sequence[Mapping[str, float]] = (),
+                   n_random: int = 8) -> RobustOptimum:
+    """Maximise ``mean - k std`` over the noise levels and the tolerance scatter (fixed sample of ``n``).
+
+    Multi-start L-BFGS-B (finite-difference gradient) in the coded box, from the given
+    ``starts`` (e.g. the nominal optimum), the centre and ``n_random`` seeded points.
+    """
+    from scipy.optimize import minimize
+
+    if not (math.isfinite(k) and k >= 0):
+        raise SpecError(f"expected k >= 0, found {k!r}", key="k")
+    controls = [f for f in surface.factors if f != noise]
+    d = len(controls)
+    z = standard_sample(tolerances, n, seed)
+    rng = np.random.default_rng(seed)
+    x0s = [np.array([float(s.get(f, 0.0)) for f in controls]) for s in starts]
+    x0s += [np.zeros(d)] + list(rng.uniform(-1.0, 1.0, size=(n_random, d)))
+
+    def neg(x):
+        return -robust_value(surface, x, controls, factors, tolerances, z, noise, levels, k)[0]
+
+    best = None
+    for x0 in x0s:
+        res = minimize(neg, np.clip(x0, -1, 1), method="L-BFGS-B", bounds=[(-1.0, 1.0)] * d,
+                       options={"maxiter": 500})
+        x = np.clip(res.x, -1.0, 1.0)
+        val = -neg(x)
+        if best is None or val > best[0]:
+            best = (val, x)
+    val, x = best
+    v, m, s = robust_value(surface, x, controls, factors, tolerances, z, noise, levels, k)
+    nominal = float(_predict_levels(surface, x[None, :], noise, levels)[0].mean())
+    return RobustOptimum(coded=dict(zip(controls, x.tolist())), value=v, mean=m, std=s, k=float(k),
+                         nominal=nominal)

@@ -1,0 +1,103 @@
+"""Global, variance-based (Sobol) sensitivity of the responses over the factor box.
+
+This module owns the question "which factors matter" over the whole box, not at one
+point: for a response ``y = f(x)`` with the controlled factors independent and uniform
+on their coded range [-1, 1], the first-order index ``S1_i = V[E(y | x_i)] / V(y)`` is
+the share of the variance that ``x_i`` explains alone, and the total index ``ST_i =
+E[V(y | x_~i)] / V(y)`` the share it takes part in, interactions included
+(``ST_i >= S1_i``; ``sum S1 <= 1``).  They are estimated with SALib (Saltelli's
+sampling on Sobol' sequences, Jansen's total-effect estimator) on the fitted response
+surfaces, which cost microseconds, with bootstrap confidence intervals.  Per noise
+level the noise factor is held at that level; the ``mean`` is the surface's mean over
+the levels (the study's objective).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from rh_exudyn.errors import SpecError
+
+#: Base sample size of Saltelli's scheme: N (k + 2) evaluations (power of 2)
+DEFAULT_N = 2048
+
+
+def sobol_indices(func: Callable[[np.ndarray], np.ndarray], names: Sequence[str], *, n: int = DEFAULT_N,
+                  bounds: Sequence[tuple[float, float]] | None = None, seed: int = 0, num_resamples: int = 200,
+                  conf_level: float = 0.95) -> dict[str, dict[str, float]]:
+    """First-order and total Sobol indices of a vectorised ``func`` over a box.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(X)`` with ``X`` of shape (m, k) returns (m,) responses.
+    names : sequence of str
+        Factor names (k >= 2), the columns of ``X``.
+    n : int
+        Base sample size (a power of 2; Saltelli's scheme evaluates ``n (k + 2)`` points).
+    bounds : sequence of (low, high), optional
+        Uniform range of each factor; default the coded box [-1, 1].
+    seed, num_resamples, conf_level
+        Seed of the sample and of the bootstrap; bootstrap resamples; confidence level.
+
+    Returns
+    -------
+    dict
+        Factor -> ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (half-widths of the
+        ``conf_level`` bootstrap intervals, as SALib reports them), ``S1_interval`` and
+        ``ST_interval`` ([low, high]).  A response with no variance gives zeros.
+    """
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    names = list(names)
+    k = len(names)
+    if k < 2:
+        raise SpecError(f"Sobol indices need at least 2 factors, got {names}", key="factors")
+    if n < 2 or n & (n - 1):
+        raise SpecError(f"expected a sample size that is a power of 2, got {n}", key="n")
+    problem = {"num_vars": k, "names": names, "bounds": [list(b) for b in (bounds or [(-1.0, 1.0)] * k)]}
+    X = sobol_sample.sample(problem, int(n), calc_second_order=False, seed=seed)
+    Y = np.asarray(func(X), dtype=float).ravel()
+    if Y.shape[0] != X.shape[0] or not np.all(np.isfinite(Y)):
+        raise SpecError("the response must be finite at every sample point", key="response")
+    if np.ptp(Y) <= 1e-12 * max(1.0, float(np.max(np.abs(Y)))):
+        return {f: {"S1": 0.0, "S1_conf": 0.0, "ST": 0.0, "ST_conf": 0.0, "S1_interval": [0.0, 0.0],
+                    "ST_interval": [0.0, 0.0]} for f in names}
+    res = sobol_analyze.analyze(problem, Y, calc_second_order=False, num_resamples=int(num_resamples),
+                                conf_level=float(conf_level), seed=seed)
+    out = {}
+    for i, f in enumerate(names):
+        s1, c1, st, ct = (float(res[key][i]) for key in ("S1", "S1_conf", "ST", "ST_conf"))
+        out[f] = {"S1": s1, "S1_conf": c1, "ST": st, "ST_conf": ct, "S1_interval": [s1 - c1, s1 + c1],
+                  "ST_interval": [st - ct, st + ct]}
+    return out
+
+
+def surface_sobol(surface, noise: str | None = "ballast", levels: Sequence[float] = (-1.0, 1.0),
+                  level_names: Sequence[str] | None = None, **kwargs) -> dict:
+    """Sobol indices of a response surface over its controlled factors, per noise level and in the mean.
+
+    Returns ``{"mean": {factor: {...}}, "per_noise": {level name: {factor: {...}}}}``
+    (:func:`sobol_indices` entries; ``per_noise`` empty without a noise factor).
+    """
+    factors = list(surface.factors)
+    controls = [f for f in factors if f != noise]
+    if not noise or noise not in factors:
+        return {"mean": sobol_indices(lambda X: surface.predict(X), controls, **kwargs), "per_noise": {}}
+    j = factors.index(noise)
+    level_names = list(level_names or [f"{noise}={v:g}" for v in levels])
+
+    def at(level):
+        return lambda X: np.asarray(surface.predict(np.insert(X, j, level, axis=1)))
+
+    per = {name: sobol_indices(at(lv), controls, **kwargs) for name, lv in zip(level_names, levels)}
+    mean = sobol_indices(lambda X: np.mean([at(lv)(X) for lv in levels], axis=0), controls, **kwargs)
+    return {"mean": mean, "per_noise": per}
+
+
+def ranked(indices: dict[str, dict[str, float]]) -> list[str]:
+    """Factors by total index, largest first."""
+    return sorted(indices, key=lambda f: (-indices[f]["ST"], f))
