@@ -28,6 +28,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+@analyses.single_threaded_blas()
 def run(args) -> int:
     if args.confirm < 0:
         raise SpecError(f"expected --confirm >= 0, found {args.confirm}", key="--confirm")

@@ -28,6 +28,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+@analyses.single_threaded_blas()
 def run(args) -> int:
     if args.samples < 10:
         raise SpecError(f"expected --samples >= 10, found {args.samples}", key="--samples")

@@ -19,11 +19,12 @@ def register(sub) -> None:
                                    "f_optimisation, f_ride and f_handling over the factor box, per ballast and "
                                    "in the mean, on the surfaces fitted to RESULTS_DIR/results.csv.")
     add_folder_arguments(p, out_required=False, simulates=False)
-    p.add_argument("--samples", type=int, default=2048, metavar="N",
-                   help="base sample size (power of 2; N (k + 2) surface evaluations; default 2048)")
+    p.add_argument("--samples", type=int, default=1024, metavar="N",
+                   help="base sample size (power of 2; N (k + 2) surface evaluations; default 1024)")
     p.set_defaults(func=run)
 
 
+@analyses.single_threaded_blas()
 def run(args) -> int:
     if args.samples < 2 or args.samples & (args.samples - 1):
         raise SpecError(f"expected a power of 2, found {args.samples}", key="--samples")

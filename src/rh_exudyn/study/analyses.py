@@ -17,6 +17,7 @@ Each stage returns a JSON-able record (the ``study.json`` keys ``refinement``,
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import math
@@ -48,6 +49,22 @@ class RunOptions:
     scheduler: str | None = None
     resume: bool = False
     quiet: bool = False
+
+
+@contextlib.contextmanager
+def single_threaded_blas():
+    """BLAS on one thread inside the block.
+
+    The surfaces' linear algebra is tiny (tens of columns); a multi-threaded OpenBLAS
+    spends far longer starting and synchronising threads than computing, and on a shared
+    2-core machine it made each L-BFGS-B call of the front sweep about 6 times slower
+    (measured: 15.9 s against 2.4 s for 5 weights).  Parallelism comes from the batch's
+    processes instead.
+    """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
 
 
 # ------------------------------------------------------------------------ simulation
@@ -233,7 +250,7 @@ def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm
         raise SpecError("expected at least one non-dominated design, found an empty trade-off front", key="pareto")
     chosen = pareto_mod.select(fr.points, n_confirm) if n_confirm > 0 else []
     idx = [fr.points.index(p) for p in chosen]
-    anchors = dict(anchors or {})
+    anchors = dict(anchors or {}) if chosen else {}  # the anchors are simulated with the front points only
     pts = [[p.coded.get(n, 0.0) for n in names] for p in chosen]
     pts += [[a.get(n, 0.0) for n in names] for a in anchors.values()]
     sim = simulate(sctx, np.array(pts), Path(out) / folder_name, opts,

@@ -84,7 +84,7 @@ def nondominated(F: np.ndarray) -> np.ndarray:
 
 
 def front(ride: Surface, handling: Surface, noise: str | None = "ballast", levels: Sequence[float] = (-1.0, 1.0),
-          *, n_weights: int = 21, samples: int = 4000, seed: int = 0) -> Front:
+          *, n_weights: int = 21, samples: int = 4000, seed: int = 0, n_starts: int = 4) -> Front:
     """Non-dominated designs of (``ride``, ``handling``), both maximised, by a weight sweep.
 
     Parameters
@@ -99,6 +99,8 @@ def front(ride: Surface, handling: Surface, noise: str | None = "ballast", level
         Uniform random designs in the box for the completeness check (``Front.gap``).
     seed : int
         Seed of the maximiser and of the sample.
+    n_starts : int
+        Random starts of the maximiser per weight (besides the centre and the best vertex).
 
     Returns
     -------
@@ -110,7 +112,10 @@ def front(ride: Surface, handling: Surface, noise: str | None = "ballast", level
     weights = np.linspace(0.0, 1.0, int(n_weights))
     found: list[FrontPoint] = []
     for w in weights:
-        opt = maximise(weighted(ride, handling, float(w)), noise, levels, "mean", seed=seed)
+        # the end weights are nudged inside (0, 1) by 1e-4 so that a factor that only the other
+        # objective uses is not left at an arbitrary value (a weakly dominated end point)
+        w_eff = min(max(float(w), 1e-4), 1.0 - 1e-4)
+        opt = maximise(weighted(ride, handling, w_eff), noise, levels, "mean", seed=seed, n_starts=n_starts)
         r = surface_at(ride, opt.coded, noise, levels)
         h = surface_at(handling, opt.coded, noise, levels)
         found.append(FrontPoint(weight=float(w), coded=dict(opt.coded), f_ride=r.objective, f_handling=h.objective,

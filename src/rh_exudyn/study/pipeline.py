@@ -16,6 +16,7 @@ import numpy as np
 import time
 
 from rh_exudyn.sim import simulation
+from rh_exudyn.study import analyses as an
 from rh_exudyn.study import doe
 from rh_exudyn.metrics import ride
 from rh_exudyn.study import results
@@ -262,6 +263,7 @@ class StudyResult:
     robustness: object = None  # analyses.RobustnessStage, None without tolerances
 
 
+@an.single_threaded_blas()
 def run_study(study: Study, out, *, workers=None, executor="process", scheduler=None, resume=False,
               quiet=False, direct_evaluations: int = 0, refine_rounds: int = 2, analyses: bool = True
               ) -> StudyResult:
@@ -333,8 +335,6 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
         conf["direct"] = {"coded": dict(zip(names, direct.x.tolist())), "simulated_mean": direct.value,
                           "evaluations": direct.evaluations, "gain_over_baseline": direct.value - mean_base,
                           "wall_time": time.perf_counter() - t2}
-    from rh_exudyn.study import analyses as an
-
     opts = an.RunOptions(workers=workers, executor=executor, scheduler=scheduler, resume=resume, quiet=quiet)
     t3 = time.perf_counter()
     refinement = an.refinement(sctx, surface, opt, sim_opt, sim_base, out, opts, baseline_predicted=base.objective,

@@ -21,11 +21,11 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 
 #: Base sample size of Saltelli's scheme: N (k + 2) evaluations (power of 2)
-DEFAULT_N = 2048
+DEFAULT_N = 1024
 
 
 def sobol_indices(func: Callable[[np.ndarray], np.ndarray], names: Sequence[str], *, n: int = DEFAULT_N,
-                  bounds: Sequence[tuple[float, float]] | None = None, seed: int = 0, num_resamples: int = 200,
+                  bounds: Sequence[tuple[float, float]] | None = None, seed: int = 0, num_resamples: int = 100,
                   conf_level: float = 0.95) -> dict[str, dict[str, float]]:
     """First-order and total Sobol indices of a vectorised ``func`` over a box.
 

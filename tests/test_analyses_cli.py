@@ -1,0 +1,132 @@
+"""The analysis commands on a results folder, and bad input (no simulation: synthetic results)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from rh_exudyn.cli import main
+from rh_exudyn.study.batch import columns
+
+DATA = Path(__file__).resolve().parent / "data" / "mini"
+NAMES = ["x2", "x4", "x7"]
+
+
+def study_file(tmp_path, tolerances=None) -> Path:
+    """The mini study with absolute paths (and optional tolerances) in tmp_path."""
+    raw = yaml.safe_load((DATA / "study.yaml").read_text())
+    for key in ("vehicle", "targets", "grading"):
+        raw[key] = str((DATA / raw[key]).resolve())
+    raw["events"] = [str((DATA / e).resolve()) for e in raw["events"]]
+    if tolerances is not None:
+        raw["tolerances"] = tolerances
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(raw, sort_keys=False))
+    return path
+
+
+def results_folder(tmp_path, study: Path) -> Path:
+    """A results folder of planted responses on a 3^3 grid x 2 ballasts:
+    f_ride = 6 - (x7 - 0.5)^2 - 0.2 x2 - 0.3 b, f_handling = 7 - (x7 + 0.5)^2 + 0.4 x4 - 0.1 b,
+    f_optimisation their mean (eq. 13 with equal weights)."""
+    folder = tmp_path / "results"
+    folder.mkdir()
+    header = columns(NAMES, "ballast", ["f_optimisation", "f_ride", "f_handling"])
+    rows, rid = [], 1
+    for b, name in ((-1.0, "kerb_2front"), (1.0, "gvm")):
+        for x2 in (-1.0, 0.0, 1.0):
+            for x4 in (-1.0, 0.0, 1.0):
+                for x7 in (-1.0, 0.0, 1.0):
+                    r = 6 - (x7 - 0.5) ** 2 - 0.2 * x2 - 0.3 * b
+                    h = 7 - (x7 + 0.5) ** 2 + 0.4 * x4 - 0.1 * b
+                    row = {"run_id": rid, "std_order": rid, "ballast": name, "coded_x2": x2, "coded_x4": x4,
+                           "coded_x7": x7, "coded_ballast": b, "natural_x2": 20 + 2 * x2, "natural_x4": 20 + 2 * x4,
+                           "natural_x7": 20 * x7, "f_optimisation": (r + h) / 2, "f_ride": r, "f_handling": h,
+                           "status": "ok", "error": "", "wall_time": 0.0}
+                    rows.append(row)
+                    rid += 1
+    with open(folder / "results.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=header)
+        w.writeheader()
+        w.writerows(rows)
+    (folder / "manifest.json").write_text(json.dumps({"inputs": {"study": {"path": str(study)}}}))
+    (folder / "study.json").write_text(json.dumps({"confirmation": {"baseline": {"kerb_2front": 6.6, "gvm": 6.1}}}))
+    return folder
+
+
+def test_sensitivity_command_json(tmp_path, capsys):
+    folder = results_folder(tmp_path, study_file(tmp_path))
+    assert main(["sensitivity", str(folder), "--json", "--samples", "1024", "--out", str(tmp_path / "s")]) == 0
+    sens = json.loads(capsys.readouterr().out)["sensitivity"]
+    # f_handling = -(x7 + 0.5)^2 + 0.4 x4 (+ ballast): additive, so S1 = ST; on U(-1, 1):
+    # V[x7^2 + x7] = V[x7^2] + V[x7] = 4/45 + 1/3, V[0.4 x4] = 0.16/3 -> S1_x4 = 0.0533 / 0.4756 = 0.112
+    h = sens["f_handling"]
+    assert h["x4"]["S1"] == pytest.approx(0.16 / 3 / (4 / 45 + 1 / 3 + 0.16 / 3), abs=0.03)
+    assert h["x2"]["ST"] == pytest.approx(0.0, abs=1e-6)
+    for resp in ("f_optimisation", "f_ride", "f_handling"):
+        for f in NAMES:
+            entry = sens[resp][f]
+            assert {"S1", "ST", "S1_conf", "ST_conf", "S1_interval", "ST_interval", "per_noise"} <= set(entry)
+            assert entry["ST"] + entry["ST_conf"] >= entry["S1"] - entry["S1_conf"]
+    assert (tmp_path / "s" / "sensitivity.json").is_file() and (tmp_path / "s" / "sobol_indices.png").is_file()
+
+
+def test_pareto_command_front_json(tmp_path, capsys):
+    folder = results_folder(tmp_path, study_file(tmp_path))
+    out = tmp_path / "p"
+    assert main(["pareto", str(folder), "--out", str(out), "--confirm", "0", "--json", "--no-plots"]) == 0
+    front = json.loads(capsys.readouterr().out)["front"]
+    assert len(front) >= 5
+    for p in front:
+        assert set(NAMES) == set(p["coded"]) == set(p["natural"])
+        assert "confirmed" not in p  # nothing simulated with --confirm 0
+        # planted truth: x2 = -1 and x4 = +1 are best for both objectives; x7 trades them off in [-0.5, 0.5]
+        assert p["coded"]["x2"] == pytest.approx(-1.0, abs=1e-6)
+        assert p["coded"]["x4"] == pytest.approx(1.0, abs=1e-6)
+        assert -0.5 - 1e-6 <= p["coded"]["x7"] <= 0.5 + 1e-6
+        assert p["natural"]["x2"] == pytest.approx(18.0, abs=1e-6)  # N/mm
+    assert (out / "pareto.json").is_file() and (out / "pareto.md").is_file()
+
+
+@pytest.mark.parametrize("tolerance, words", [
+    ({"factor": "x9", "value": "1 %"}, "tolerances[0].factor: expected one of the study's factors"),
+    ({"factor": "x2", "value": "-1 N/mm", "distribution": "normal"}, "tolerances[0].value: expected a sigma >= 0"),
+    ({"factor": "x4", "value": "3 mm", "distribution": "uniform"}, "tolerances[0].value: expected a tolerance within"),
+])
+def test_bad_tolerances_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, tolerance, words):
+    study = study_file(tmp_path, [tolerance])
+    folder = results_folder(tmp_path, study)
+    out = tmp_path / "r"
+    assert main(["robustness", str(folder), "--out", str(out), "--simulate", "0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert words in err and len(err.splitlines()) == 1
+    assert not out.exists()
+    assert main(["design", str(study)]) == 2  # every loader of the study refuses it
+
+
+def test_robustness_command_without_tolerances_is_bad_input(tmp_path, capsys):
+    folder = results_folder(tmp_path, study_file(tmp_path))
+    assert main(["robustness", str(folder), "--out", str(tmp_path / "r")]) == 2
+    assert "expected a tolerances section" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
+def test_robustness_command_on_the_surface(tmp_path, capsys):
+    study = study_file(tmp_path, [{"factor": "x7", "value": "10 %", "distribution": "uniform"}])
+    folder = results_folder(tmp_path, study)
+    out = tmp_path / "r"
+    assert main(["robustness", str(folder), "--out", str(out), "--simulate", "0", "--json", "--samples", "2000"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["reference"] == pytest.approx(6.35)  # the baseline's simulated mean in study.json
+    base = rec["designs"]["baseline"]["mean_over_noise"]
+    # f_optimisation = (13 - (x7 - .5)^2 - (x7 + .5)^2 - .2 x2 + .4 x4 - .4 b) / 2 = 6.25 - x7^2 + ... at the
+    # centre; x7 scatters +-10 % of the damping scale 1 + 0 = +-0.1 (natural) = +-0.5 coded (half range 0.2)
+    # -> mean 6.25 - E[d^2] = 6.25 - 0.25/3
+    assert base["mean"] == pytest.approx(6.25 - 0.25 / 3, abs=0.005)
+    assert rec["robust_optimum"]["gives_up"] >= -1e-6
+    assert (out / "robustness.json").is_file() and (out / "tolerance_histogram.png").is_file()

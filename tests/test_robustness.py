@@ -1,0 +1,93 @@
+"""Production tolerances: parsing with one-line errors, surface Monte Carlo against closed forms,
+and the robust optimum on a planted surface (no simulation)."""
+
+import numpy as np
+import pytest
+
+from rh_exudyn.errors import SpecError
+from rh_exudyn.study.factors import Factor
+from rh_exudyn.study.robustness import distribution, parse_tolerances, robust_optimum
+from rh_exudyn.study.rsm import fit_surface
+
+# a spring 18-22 N/mm (SI: N/m) and a pressure 26-34 psi (SI: Pa), as in the paper's Table 2
+PSI = 6894.757293168361
+FACTORS = (Factor(name="u", parameter="front.spring.rate", low=18e3, high=22e3, unit="N/mm", display_scale=1e3),
+           Factor(name="v", parameter="front.tyre.pressure", low=26 * PSI, high=34 * PSI, unit="psi",
+                  display_scale=PSI))
+DIMS = {"u": "stiffness", "v": "pressure"}
+
+
+def parse(raw):
+    return parse_tolerances(raw, FACTORS, "study.yaml", DIMS)
+
+
+def test_parse_percent_and_units():
+    tols = parse([{"factor": "u", "value": "5 %", "distribution": "uniform"},
+                  {"factor": "v", "value": "1 psi", "distribution": "normal"}])
+    assert tols[0].percent and tols[0].value == pytest.approx(0.05)
+    assert not tols[1].percent and tols[1].value == pytest.approx(PSI)
+
+
+@pytest.mark.parametrize("raw, key, words", [
+    ([{"factor": "w", "value": "1 psi"}], "tolerances[0].factor", "expected one of the study's factors"),
+    ([{"factor": "v", "value": "-1 psi", "distribution": "normal"}], "tolerances[0].value", "sigma >= 0"),
+    ([{"factor": "v", "value": "5 psi", "distribution": "uniform"}], "tolerances[0].value",
+     "within the factor's range"),  # +-5 psi on a 26-34 psi range (half-range 4 psi)
+    ([{"factor": "u", "value": "20 %"}], "tolerances[0].value", "within the factor's range"),  # 4 N/mm at 20 N/mm
+    ([{"factor": "u", "value": "1 %", "distribution": "lognormal"}], "tolerances[0].distribution", "expected one of"),
+    ([{"factor": "u", "value": "1 %"}, {"factor": "u", "value": "2 %"}], "tolerances[1].factor", "once"),
+    ([{"factor": "u", "value": "1 %", "sigma": 2}], "tolerances[0].sigma", "expected one of"),
+])
+def test_bad_tolerances_are_one_line_errors(raw, key, words):
+    with pytest.raises(SpecError) as exc:
+        parse(raw)
+    text = str(exc.value)
+    assert text.startswith(f"study.yaml: {key}: ") and words in text and "\n" not in text
+
+
+def linear_surface():
+    # exact y = 5 + 0.5 u - 0.2 v + 0.3 n (n the noise at +-1)
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1, 1, (30, 3))
+    X[:, 2] = np.sign(X[:, 2])
+    return fit_surface((X, 5 + 0.5 * X[:, 0] - 0.2 * X[:, 1] + 0.3 * X[:, 2]), "y", ["u", "v", "ballast"])
+
+
+def test_surface_monte_carlo_matches_the_closed_form():
+    s = linear_surface()
+    tols = parse([{"factor": "u", "value": "5 %", "distribution": "uniform"},
+                  {"factor": "v", "value": "1 psi", "distribution": "normal"}])
+    d = distribution(s, {"u": 0.0, "v": 0.0}, FACTORS, tols, level_names=["kerb", "gvm"], reference=5.0, n=200000)
+    # at the centre: u = 20 N/mm +- 1 N/mm uniform = +-0.5 coded -> std 0.5 * 0.5 / sqrt(3);
+    # v sigma 1 psi = 0.25 coded -> std 0.2 * 0.25; independent, so they add in variance
+    std = np.hypot(0.5 * 0.5 / np.sqrt(3), 0.2 * 0.25)
+    m = d.mean_over_noise
+    assert m["mean"] == pytest.approx(5.0, abs=0.003)
+    assert m["std"] == pytest.approx(std, rel=0.01)
+    assert m["prob_below"] == pytest.approx(0.5, abs=0.01)  # symmetric about the reference
+    assert d.per_noise["gvm"]["mean"] == pytest.approx(5.3, abs=0.003)
+    assert d.per_noise["kerb"]["std"] == pytest.approx(std, rel=0.01)
+    # only the normal scatter of v (sigma 0.25 coded) leaves the box: P(|z| > 4) = 6.3e-5
+    assert d.outside_box < 3e-4
+
+
+def test_robust_optimum_matches_the_closed_form():
+    # y = 6 - 4 u^2 + 2 u + 0.1 v (nominal peak at u = 0.25); u scatters uniformly by +-10 % of the
+    # spring rate 20 + 2u N/mm, i.e. +-h coded with h = 1 + 0.1 u.  With d ~ U(-h, h):
+    # y(u + d) = y(u) + (2 - 8u) d - 4 d^2, E[d^2] = h^2/3, Var d = h^2/3, Var d^2 = 4 h^4/45,
+    # Cov(d, d^2) = 0, so mean - std = y(u) - 4h^2/3 - sqrt((2 - 8u)^2 h^2/3 + 64 h^4/45)
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1, 1, (40, 3))
+    X[:, 2] = np.sign(X[:, 2])
+    s = fit_surface((X, 6 - 4 * X[:, 0] ** 2 + 2 * X[:, 0] + 0.1 * X[:, 1]), "y", ["u", "v", "ballast"],
+                    quadratic=True)
+    tols = parse([{"factor": "u", "value": "10 %", "distribution": "uniform"}])
+    ro = robust_optimum(s, FACTORS, tols, k=1.0, n=20000)
+    u = np.linspace(-1, 1, 20001)
+    h = 1 + 0.1 * u
+    exact = 6 - 4 * u ** 2 + 2 * u + 0.1 - 4 * h ** 2 / 3 - np.sqrt((2 - 8 * u) ** 2 * h ** 2 / 3 + 64 * h ** 4 / 45)
+    assert ro.coded["u"] == pytest.approx(u[np.argmax(exact)], abs=0.03)  # Monte Carlo of 20000 samples
+    assert ro.value == pytest.approx(exact.max(), abs=0.02)
+    assert ro.coded["v"] == pytest.approx(1.0, abs=1e-6)  # linear and free of scatter: its bound
+    assert ro.coded["u"] < 0.25  # it gives up the nominal peak
+    assert ro.nominal < 6.25 + 0.1

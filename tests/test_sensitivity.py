@@ -1,0 +1,69 @@
+"""Sobol indices against closed forms (no simulation)."""
+
+import numpy as np
+import pytest
+
+from rh_exudyn.errors import SpecError
+from rh_exudyn.report.analyses import sobol_checks
+from rh_exudyn.study.rsm import fit_surface
+from rh_exudyn.study.sensitivity import ranked, sobol_indices, surface_sobol
+
+
+def test_linear_additive_model():
+    # y = sum a_i x_i, x_i ~ U(-1, 1): V_i = a_i^2 / 3, no interactions, so S1_i = ST_i = a_i^2 / sum a_j^2
+    a = np.array([3.0, 2.0, 1.0, 0.0])
+    ind = sobol_indices(lambda X: X @ a, ["a", "b", "c", "d"], n=4096)
+    expect = a ** 2 / np.sum(a ** 2)
+    for f, e in zip(ind, expect):
+        assert ind[f]["S1"] == pytest.approx(e, abs=0.03)
+        assert ind[f]["ST"] == pytest.approx(e, abs=0.03)
+    assert ranked(ind)[:3] == ["a", "b", "c"]
+
+
+def test_polynomial_with_an_interaction():
+    # y = x1 + x2 + x1 x2 on U(-1, 1)^3: V = 1/3 + 1/3 + 1/9 = 7/9;
+    # S1_1 = S1_2 = (1/3) / (7/9) = 3/7, ST_1 = ST_2 = (1/3 + 1/9) / (7/9) = 4/7, x3 inert
+    ind = sobol_indices(lambda X: X[:, 0] + X[:, 1] + X[:, 0] * X[:, 1], ["x1", "x2", "x3"], n=4096)
+    for f in ("x1", "x2"):
+        assert ind[f]["S1"] == pytest.approx(3 / 7, abs=0.03)
+        assert ind[f]["ST"] == pytest.approx(4 / 7, abs=0.03)
+        # the bootstrap interval covers the exact value
+        lo, hi = ind[f]["ST_interval"]
+        assert lo - 0.01 <= 4 / 7 <= hi + 0.01
+    assert ind["x3"]["ST"] == pytest.approx(0.0, abs=1e-9)
+    chk = sobol_checks(ind)
+    assert chk["total_ge_first"] and chk["sum_S1_le_1"]
+    assert chk["sum_S1"] == pytest.approx(6 / 7, abs=0.05)
+
+
+def test_ishigami():
+    # Ishigami (a = 7, b = 0.1) on U(-pi, pi)^3, closed form (Saltelli et al. 2008, Global Sensitivity
+    # Analysis: The Primer, section 4.9): S1 = 0.3139, 0.4424, 0; ST = 0.5576, 0.4424, 0.2437
+    def ish(X):
+        return np.sin(X[:, 0]) + 7 * np.sin(X[:, 1]) ** 2 + 0.1 * X[:, 2] ** 4 * np.sin(X[:, 0])
+    ind = sobol_indices(ish, ["x1", "x2", "x3"], bounds=[(-np.pi, np.pi)] * 3, n=8192)
+    for f, s1, st in (("x1", 0.3139, 0.5576), ("x2", 0.4424, 0.4424), ("x3", 0.0, 0.2437)):
+        assert ind[f]["S1"] == pytest.approx(s1, abs=0.04)
+        assert ind[f]["ST"] == pytest.approx(st, abs=0.04)
+        assert ind[f]["ST"] + ind[f]["ST_conf"] >= ind[f]["S1"] - ind[f]["S1_conf"]
+
+
+def test_surface_indices_per_noise_level():
+    # exact surface y = 2 u + v + n u (n the noise at +-1): at n = +1 y = 3u + v -> S1_u = 9/10;
+    # at n = -1 y = u + v -> S1_u = 1/2; in the mean over n, y = 2u + v -> S1_u = 4/5
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1, 1, (40, 3))
+    X[:, 2] = np.sign(X[:, 2])
+    y = 2 * X[:, 0] + X[:, 1] + X[:, 2] * X[:, 0]
+    s = fit_surface((X, y), "y", ["u", "v", "ballast"])
+    res = surface_sobol(s, "ballast", level_names=["kerb", "gvm"], n=4096)
+    assert res["per_noise"]["gvm"]["u"]["S1"] == pytest.approx(0.9, abs=0.03)
+    assert res["per_noise"]["kerb"]["u"]["S1"] == pytest.approx(0.5, abs=0.03)
+    assert res["mean"]["u"]["S1"] == pytest.approx(0.8, abs=0.03)
+
+
+def test_constant_response_and_bad_sample_size():
+    ind = sobol_indices(lambda X: np.full(len(X), 3.0), ["a", "b"], n=256)
+    assert all(v["S1"] == 0.0 and v["ST"] == 0.0 for v in ind.values())
+    with pytest.raises(SpecError):
+        sobol_indices(lambda X: X[:, 0], ["a", "b"], n=1000)
