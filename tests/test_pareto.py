@@ -34,8 +34,9 @@ def test_front_matches_the_closed_form(surfaces):
         assert v == pytest.approx(0.0, abs=1e-6)
         assert p.f_ride == pytest.approx(5 - (u - A) ** 2, abs=1e-6)
         assert p.f_handling == pytest.approx(5 - (u - B) ** 2, abs=1e-6)
-        # maximiser of w f1 + (1 - w) f2: u = w A + (1 - w) B (derivative set to 0)
-        assert u == pytest.approx(p.weight * A + (1 - p.weight) * B, abs=1e-6)
+        # maximiser of w f1 + (1 - w) f2: u = w A + (1 - w) B (derivative set to 0); the end weights
+        # are nudged 1e-4 inside [0, 1], which moves u by 1e-4 (B - A)
+        assert u == pytest.approx(p.weight * A + (1 - p.weight) * B, abs=1.01e-4)
     # per noise level: f_ride moves by +-0.2 with the noise
     p = fr.points[0]
     assert p.f_ride_per_noise["ballast=1"] - p.f_ride_per_noise["ballast=-1"] == pytest.approx(0.4, abs=1e-9)

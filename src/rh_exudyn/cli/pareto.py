@@ -23,8 +23,8 @@ def register(sub) -> None:
                                    "non-dominated designs by a sweep of eq. 13's weights, simulate some of them "
                                    "and write DIR/pareto.json, DIR/pareto.md and the plot.")
     add_folder_arguments(p, out_required=True, simulates=True)
-    p.add_argument("--confirm", type=int, default=6, metavar="N",
-                   help="front points to simulate (default 6, at least 5 for the report)")
+    p.add_argument("--confirm", type=int, default=5, metavar="N",
+                   help="front points to simulate, with the baseline and the optimum (default 5; 0: none)")
     p.set_defaults(func=run)
 
 

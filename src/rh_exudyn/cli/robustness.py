@@ -13,6 +13,7 @@ from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as text
 from rh_exudyn.study import analyses
+from rh_exudyn.study.optimize import maximise
 
 
 def register(sub) -> None:
@@ -23,8 +24,9 @@ def register(sub) -> None:
                                    "optimum (mean - k std over ballast and tolerances).")
     add_folder_arguments(p, out_required=True, simulates=True)
     p.add_argument("--samples", type=int, default=4000, metavar="N", help="Monte Carlo samples (default 4000)")
-    p.add_argument("--simulate", type=int, default=6, metavar="N",
-                   help="scattered samples of each design to simulate as a check (default 6)")
+    p.add_argument("--simulate", type=int, default=4, metavar="N",
+                   help="scattered samples of each design to simulate as a check (default 4); the robust "
+                        "optimum's nominal design is simulated as well")
     p.set_defaults(func=run)
 
 
@@ -43,13 +45,12 @@ def run(args) -> int:
     surface = analyses.surfaces(study, results, responses=())[study.response]
     best = refined_optimum(args.results_dir)
     if best is None:
-        from rh_exudyn.study.optimize import maximise
-
         best = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
     with atomic_output_dir(args.out) as tmp:
         reference = float(np.mean(analyses.baseline_values(sctx, args.results_dir, tmp, opts)))
+        nominal = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
         stage = analyses.robustness(sctx, surface, {"baseline": {}, "optimum": best}, reference, tmp, opts,
-                                    n=args.samples, n_simulated=args.simulate)
+                                    nominal_optimum=nominal, n=args.samples, n_simulated=args.simulate)
         plot = None if args.no_plots else text.tolerance_plot(tmp, study, stage)
         (tmp / "robustness.json").write_text(dumps(stage.record) + "\n")
         (tmp / "robustness.md").write_text("\n".join(text.robustness_section(study, stage.record, plot)))

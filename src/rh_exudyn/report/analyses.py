@@ -227,12 +227,15 @@ def robustness_section(study, rec: dict, plot_file: str | None = None) -> list[s
         lines.append(markdown_table(["design", "samples", "simulated mean", "surface mean", "simulated std",
                                      "surface std"], srows))
     ro = rec["robust_optimum"]
-    lines += ["", f"Robust optimum ({ro['criterion']}, on the surface): value {_f(ro['value'])} (mean {_f(ro['mean'])}, "
-                  f"std {_f(ro['std'], 4)}); nominally {_f(ro['nominal'])}."]
+    lines += ["", f"Robust optimum ({ro['criterion']}, found on the surface): value {_f(ro['value'])} (mean "
+                  f"{_f(ro['mean'])}, std {_f(ro['std'], 4)}); nominally {_f(ro['nominal'])} on the surface"
+                  + (f", {_f(ro['nominal_simulated'])} simulated" if ro.get("nominal_simulated") is not None else "")
+                  + "."]
     if ro.get("gives_up") is not None:
-        lines.append(f"Against the optimum's nominal prediction {_f(ro['nominal_optimum'])} (same surface) it gives "
-                     f"up {_f(ro['gives_up'])} of nominal performance; the optimum's own robust value is "
-                     f"{_f(ro.get('nominal_optimum_robust_value'))}.")
+        no = ro["nominal_optimum"]
+        lines.append(f"The surface's nominal optimum predicts {_f(no['nominal'])} nominally and {_f(no['robust_value'])} "
+                     f"under the tolerances; the robust optimum gives up {_f(ro['gives_up'])} of nominal performance "
+                     f"for {_g(ro['robust_gain'])} in the robust criterion (both on the same surface).")
     lines += ["", markdown_table(["factor", "coded", "natural"],
                                  [[c, f"{v:+.3f}", f"{ro['natural'][c]:.4g}"] for c, v in ro["coded"].items()])]
     if plot_file:
@@ -251,6 +254,8 @@ def robustness_console(rec: dict) -> str:
         if m:
             lines.append(f"  simulated {label}: {c['n']} samples, mean {m['mean']:.3f}, std {m['std']:.4f}")
     ro = rec["robust_optimum"]
-    lines.append(f"robust optimum ({ro['criterion']}): {ro['value']:.3f}, nominal {ro['nominal']:.3f}"
-                 + (f", gives up {ro['gives_up']:.3f} nominal" if ro.get("gives_up") is not None else ""))
+    lines.append(f"robust optimum ({ro['criterion']}): {ro['value']:.3f}, nominal {ro['nominal']:.3f} on the surface"
+                 + (f" ({ro['nominal_simulated']:.3f} simulated)" if ro.get("nominal_simulated") is not None else "")
+                 + (f", gives up {ro['gives_up']:.3f} of the nominal optimum's {ro['nominal_optimum']['nominal']:.3f}"
+                    if ro.get("gives_up") is not None else ""))
     return "\n".join(lines)

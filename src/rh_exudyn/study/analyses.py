@@ -239,7 +239,7 @@ def design_means(results_csv) -> np.ndarray:
     return np.array([[r.y[ix].mean(), h.y[ix].mean()] for ix in groups.values()])
 
 
-def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm: int = 6,
+def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm: int = 5,
            folder_name: str = "pareto", results_csv=None, anchors: dict | None = None) -> ParetoStage:
     """Trade-off front of f_ride and f_handling on the surfaces; ``n_confirm`` of its points are
     simulated, with the ``anchors`` (label -> coded design, e.g. baseline and optimum) for the plot."""
@@ -311,63 +311,65 @@ class RobustnessStage:
 
 
 def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference: float, out,
-               opts: RunOptions = RunOptions(), *, n: int = 4000, n_simulated: int = 6,
-               folder_name: str = "robustness", robust_starts=()) -> RobustnessStage | None:
-    """Tolerance scatter at each design (label -> coded point) on the surface, plus ``n_simulated``
+               opts: RunOptions = RunOptions(), *, nominal_optimum: dict[str, float] | None = None, n: int = 4000,
+               n_simulated: int = 4, folder_name: str = "robustness") -> RobustnessStage | None:
+    """Tolerance scatter at each design (label -> coded point) on the surface, ``n_simulated``
     simulated samples of each as a check, and the robust optimum (mean - k std over the noise
-    levels and the scatter).  None when the study has no tolerances."""
+    levels and the scatter), whose nominal design is simulated too.  ``nominal_optimum`` is the
+    surface's own (nominal) optimum, against which the robust one's loss of nominal performance
+    is stated.  None when the study has no tolerances."""
     study = sctx.study
     tols = study.tolerances
     if not tols:
         return None
     seed = study.seed % (2 ** 31)
+    levels = _levels(study)
     dists = {label: robust_mod.distribution(surface, x, study.factors, tols, noise=study.noise_name,
-                                            levels=_levels(study), level_names=study.noise_levels,
+                                            levels=levels, level_names=study.noise_levels,
                                             reference=reference, n=n, seed=seed)
              for label, x in designs.items()}
-    ropt = robust_mod.robust_optimum(surface, study.factors, tols, noise=study.noise_name, levels=_levels(study),
-                                     k=study.k, seed=seed, starts=list(designs.values()) + list(robust_starts))
+    starts = list(designs.values()) + ([nominal_optimum] if nominal_optimum else [])
+    ropt = robust_mod.robust_optimum(surface, study.factors, tols, noise=study.noise_name, levels=levels,
+                                     k=study.k, seed=seed, starts=starts)
     controls = [f.name for f in study.factors]
-    simulated = {}
-    sim_rec = {}
-    if n_simulated > 0:
-        z = robust_mod.standard_sample(tols, n_simulated, seed + 1)
-        blocks, labels = [], list(designs)
-        for label in labels:
-            x = np.array([designs[label].get(c, 0.0) for c in controls])
-            blocks.append(robust_mod.scattered(x, controls, study.factors, tols, z))
+    labels = list(designs)
+    z = robust_mod.standard_sample(tols, n_simulated, seed + 1)
+    blocks = [robust_mod.scattered(np.array([designs[label].get(c, 0.0) for c in controls]), controls,
+                                   study.factors, tols, z) for label in labels] if n_simulated > 0 else []
+    if blocks:  # the robust optimum's nominal design is simulated with the samples
+        blocks.append(np.array([[ropt.coded[c] for c in controls]]))
         res = simulate(sctx, np.vstack(blocks), Path(out) / folder_name, opts,
-                       purpose="simulated tolerance samples")[study.response]
-        for b, label in enumerate(labels):
-            vals = res[b * n_simulated:(b + 1) * n_simulated]
-            simulated[label] = vals
-            ok = vals[np.all(np.isfinite(vals), axis=1)]
-            sim_rec[label] = {"n": int(len(ok)), "failed": int(n_simulated - len(ok)),
-                              "mean_over_noise": robust_mod.stats(ok.mean(axis=1), reference) if len(ok) else None,
-                              "per_noise": {lv: robust_mod.stats(ok[:, j], reference) for j, lv in
-                                            enumerate(study.noise_levels)} if len(ok) else None}
-    names = dict(zip([f.name for f in study.factors], study.factors))
-    nominal_opt = designs.get("optimum")
-    nominal_value = None
-    if nominal_opt is not None:
-        nominal_value = surface_at(surface, nominal_opt, study.noise_name).objective
-    record = {
-        "tolerances": [t.to_dict() for t in tols], "samples": n, "seed": seed, "reference": reference,
-        "reference_meaning": "baseline's nominal value (mean over the noise levels)",
-        "designs": {label: d.to_dict() for label, d in dists.items()},
-        "simulated_check": sim_rec, "simulated_samples": n_simulated,
-        "robust_optimum": {"criterion": f"mean - {study.k:g} std over the noise levels and the tolerances",
-                           "coded": ropt.coded,
-                           "natural": {c: names[c].display(names[c].natural(v)) for c, v in ropt.coded.items()},
-                           "value": ropt.value, "mean": ropt.mean, "std": ropt.std, "nominal": ropt.nominal,
-                           "nominal_optimum": nominal_value,
-                           "gives_up": None if nominal_value is None else nominal_value - ropt.nominal},
-    }
-    if nominal_opt is not None:
-        opt_val = robust_mod.robust_value(surface, np.array([nominal_opt.get(c, 0.0) for c in controls]), controls,
-                                          study.factors, tols, robust_mod.standard_sample(tols, 256, seed),
-                                          study.noise_name, _levels(study), study.k)
-        record["robust_optimum"]["nominal_optimum_robust_value"] = opt_val[0]
+                       purpose="simulated tolerance samples, then the robust optimum's nominal design")[study.response]
+    else:
+        res = np.full((1, len(study.noise_levels)), np.nan)
+    simulated, sim_rec = {}, {}
+    for b, label in enumerate(labels if n_simulated > 0 else []):
+        vals = res[b * n_simulated:(b + 1) * n_simulated]
+        simulated[label] = vals
+        ok = vals[np.all(np.isfinite(vals), axis=1)]
+        sim_rec[label] = {"n": int(len(ok)), "failed": int(n_simulated - len(ok)),
+                          "mean_over_noise": robust_mod.stats(ok.mean(axis=1), reference) if len(ok) else None,
+                          "per_noise": {lv: robust_mod.stats(ok[:, j], reference) for j, lv in
+                                        enumerate(study.noise_levels)} if len(ok) else None}
+    robust_sim = res[-1]
+    by_name = {f.name: f for f in study.factors}
+    ro = {"criterion": f"mean - {study.k:g} std over the noise levels and the tolerances",
+          "coded": ropt.coded, "natural": {c: by_name[c].display(by_name[c].natural(v)) for c, v in ropt.coded.items()},
+          "value": ropt.value, "mean": ropt.mean, "std": ropt.std, "nominal": ropt.nominal,
+          "nominal_simulated": float(np.mean(robust_sim)) if np.all(np.isfinite(robust_sim)) else None,
+          "nominal_simulated_per_noise": _per_noise(study, robust_sim)}
+    if nominal_optimum is not None:
+        x = np.array([nominal_optimum.get(c, 0.0) for c in controls])
+        value, _, _ = robust_mod.robust_value(surface, x, controls, study.factors, tols,
+                                              robust_mod.standard_sample(tols, 256, seed), study.noise_name, levels,
+                                              study.k)
+        nominal_value = surface_at(surface, nominal_optimum, study.noise_name).objective
+        ro.update(nominal_optimum={"coded": dict(nominal_optimum), "nominal": nominal_value, "robust_value": value},
+                  gives_up=nominal_value - ropt.nominal, robust_gain=ropt.value - value)
+    record = {"tolerances": [t.to_dict() for t in tols], "samples": n, "seed": seed, "reference": reference,
+              "reference_meaning": "baseline's simulated nominal value (mean over the noise levels)",
+              "designs": {label: d.to_dict() for label, d in dists.items()},
+              "simulated_check": sim_rec, "simulated_samples": n_simulated, "robust_optimum": ro}
     return RobustnessStage(record=record, distributions=dists, simulated=simulated)
 
 
