@@ -6,8 +6,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from rh_exudyn.cli._analysis import add_folder_arguments, refined_optimum, run_options
 from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
@@ -47,7 +45,7 @@ def run(args) -> int:
     if best is None:
         best = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
     with atomic_output_dir(args.out) as tmp:
-        reference = float(np.mean(analyses.baseline_values(sctx, args.results_dir, tmp, opts)))
+        reference = analyses.baseline_values(sctx, args.results_dir, tmp, opts)
         nominal = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
         stage = analyses.robustness(sctx, surface, {"baseline": {}, "optimum": best}, reference, tmp, opts,
                                     nominal_optimum=nominal, n=args.samples, n_simulated=args.simulate)

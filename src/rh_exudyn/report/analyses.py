@@ -117,6 +117,14 @@ def pareto_section(study, rec: dict, plot_file: str | None = None) -> list[str]:
              f"none lies more than {rec['gap']:.3f} above the front's polyline"
              f"{' (the chord error of the sweep)' if rec['gap'] < 0.02 else ': the front may have non-convex parts the sweep misses'}.",
              ""]
+    conf = [p for p in front if p.get("confirmed")]
+    if conf:
+        dr = [p["confirmed"]["f_ride"] - p["f_ride"] for p in conf]
+        dh = [p["confirmed"]["f_handling"] - p["f_handling"] for p in conf]
+        lines += [f"Simulated against the surfaces at the {len(conf)} simulated points: f_ride {min(dr):+.3f} to "
+                  f"{max(dr):+.3f}, f_handling {min(dh):+.3f} to {max(dh):+.3f}"
+                  + (": the surfaces' front is optimistic; read the simulated points as the achievable front."
+                     if min(min(dr), min(dh)) < -0.1 else "."), ""]
     if plot_file:
         lines += [f"![Trade-off front]({plot_file})", ""]
     names = [f.name for f in study.factors]
@@ -200,7 +208,8 @@ def tolerance_plot(out: Path, study, stage) -> str:
     return TOLERANCE_PLOT
 
 
-def robustness_section(study, rec: dict, plot_file: str | None = None) -> list[str]:
+def robustness_section(study, rec: dict, plot_file: str | None = None, optimum_simulated: float | None = None
+                       ) -> list[str]:
     tol_rows = [[t["factor"], t["value"], t["distribution"]] for t in rec["tolerances"]]
     lines = ["## Robustness to production tolerances", "",
              markdown_table(["factor", "tolerance", "distribution (normal: value = sigma; uniform: +- value)"],
@@ -230,7 +239,8 @@ def robustness_section(study, rec: dict, plot_file: str | None = None) -> list[s
     lines += ["", f"Robust optimum ({ro['criterion']}, found on the surface): value {_f(ro['value'])} (mean "
                   f"{_f(ro['mean'])}, std {_f(ro['std'], 4)}); nominally {_f(ro['nominal'])} on the surface"
                   + (f", {_f(ro['nominal_simulated'])} simulated" if ro.get("nominal_simulated") is not None else "")
-                  + "."]
+                  + (f" (the refined optimum simulates {_f(optimum_simulated)})" if optimum_simulated is not None
+                     else "") + "."]
     if ro.get("gives_up") is not None:
         no = ro["nominal_optimum"]
         lines.append(f"The surface's nominal optimum predicts {_f(no['nominal'])} nominally and {_f(no['robust_value'])} "

@@ -208,7 +208,8 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     if res.sensitivity is not None:
         lines += sections.sensitivity_section(study, res.sensitivity, plot_files.get("sobol"))
     if res.robustness is not None:
-        lines += sections.robustness_section(study, res.robustness.record, plot_files.get("tolerance"))
+        best = res.refinement.record["best"]["confirmed"] if res.refinement is not None else None
+        lines += sections.robustness_section(study, res.robustness.record, plot_files.get("tolerance"), best)
     if plot_files:
         lines += ["## Plots", ""]
         for title, key in (("Pareto of coefficients", "pareto"), ("Surface vs simulation", "fit"),

@@ -310,23 +310,27 @@ class RobustnessStage:
     simulated: dict  # design label -> (n, L) simulated samples
 
 
-def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference: float, out,
+def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference, out,
                opts: RunOptions = RunOptions(), *, nominal_optimum: dict[str, float] | None = None, n: int = 4000,
                n_simulated: int = 4, folder_name: str = "robustness") -> RobustnessStage | None:
     """Tolerance scatter at each design (label -> coded point) on the surface, ``n_simulated``
     simulated samples of each as a check, and the robust optimum (mean - k std over the noise
     levels and the scatter), whose nominal design is simulated too.  ``nominal_optimum`` is the
     surface's own (nominal) optimum, against which the robust one's loss of nominal performance
-    is stated.  None when the study has no tolerances."""
+    is stated.  ``reference``: the baseline's simulated nominal value at each noise level (a
+    sequence; their mean is the reference of the mean over the levels).  None when the study
+    has no tolerances."""
     study = sctx.study
     tols = study.tolerances
     if not tols:
         return None
     seed = study.seed % (2 ** 31)
     levels = _levels(study)
+    refs = np.broadcast_to(np.asarray(reference, dtype=float), (len(study.noise_levels),))
+    reference = float(refs.mean())
     dists = {label: robust_mod.distribution(surface, x, study.factors, tols, noise=study.noise_name,
                                             levels=levels, level_names=study.noise_levels,
-                                            reference=reference, n=n, seed=seed)
+                                            reference=refs, n=n, seed=seed)
              for label, x in designs.items()}
     starts = list(designs.values()) + ([nominal_optimum] if nominal_optimum else [])
     ropt = robust_mod.robust_optimum(surface, study.factors, tols, noise=study.noise_name, levels=levels,
@@ -349,7 +353,7 @@ def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference: f
         ok = vals[np.all(np.isfinite(vals), axis=1)]
         sim_rec[label] = {"n": int(len(ok)), "failed": int(n_simulated - len(ok)),
                           "mean_over_noise": robust_mod.stats(ok.mean(axis=1), reference) if len(ok) else None,
-                          "per_noise": {lv: robust_mod.stats(ok[:, j], reference) for j, lv in
+                          "per_noise": {lv: robust_mod.stats(ok[:, j], float(refs[j])) for j, lv in
                                         enumerate(study.noise_levels)} if len(ok) else None}
     robust_sim = res[-1]
     by_name = {f.name: f for f in study.factors}
@@ -367,7 +371,9 @@ def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference: f
         ro.update(nominal_optimum={"coded": dict(nominal_optimum), "nominal": nominal_value, "robust_value": value},
                   gives_up=nominal_value - ropt.nominal, robust_gain=ropt.value - value)
     record = {"tolerances": [t.to_dict() for t in tols], "samples": n, "seed": seed, "reference": reference,
-              "reference_meaning": "baseline's simulated nominal value (mean over the noise levels)",
+              "reference_per_noise": _per_noise(study, refs),
+              "reference_meaning": "baseline's simulated nominal value (mean over the noise levels; per noise "
+                                   "level for the per-level figures)",
               "designs": {label: d.to_dict() for label, d in dists.items()},
               "simulated_check": sim_rec, "simulated_samples": n_simulated, "robust_optimum": ro}
     return RobustnessStage(record=record, distributions=dists, simulated=simulated)

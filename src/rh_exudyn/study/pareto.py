@@ -16,9 +16,9 @@ genetic multi-objective search (NSGA-II):
   handling costs in ride;
 - it is deterministic, needs no new dependency, and reuses the tested maximiser;
 - its limit is stated and checked: only the *supported* (convex-hull) part of the front
-  is found.  :func:`front` therefore also samples the box and reports how far any
-  sampled design lies beyond the swept front (``gap``), so a non-convex bulge would be
-  seen.
+  is found.  :func:`front` therefore also samples the box (uniformly, and around each
+  front point) and reports how far any sampled design lies beyond the swept front
+  (``gap``), so a non-convex bulge would be seen.
 
 The objectives are the surfaces' mean over the noise levels (per-level values are kept
 for the report).
@@ -153,7 +153,13 @@ def _gap(ride, handling, noise, levels, points, samples, seed) -> float:
     if samples <= 0:
         return 0.0
     controls = [f for f in ride.factors if f != noise]
-    X = np.random.default_rng(seed).uniform(-1.0, 1.0, size=(int(samples), len(controls)))
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(-1.0, 1.0, size=(int(samples), len(controls)))
+    # uniform designs rarely come near the front: add designs scattered around each front point
+    # (normal, 0.1 coded, clipped to the box), where a missed non-convex stretch would show
+    near = np.array([[p.coded.get(f, 0.0) for f in controls] for p in points])
+    local = np.repeat(near, max(1, int(samples) // (4 * len(points))), axis=0)
+    X = np.vstack([X, np.clip(local + rng.normal(0.0, 0.1, size=local.shape), -1.0, 1.0)])
     r = _mean_over(ride, X, noise, levels)
     h = _mean_over(handling, X, noise, levels)
     pr = np.array([p.f_ride for p in points])

@@ -350,7 +350,8 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
         t5 = time.perf_counter()
         sensitivity = an.sensitivity(study, surfaces)
         t6_ = time.perf_counter()
-        robustness = an.robustness(sctx, surface, {"baseline": {}, "optimum": best}, mean_base, out, opts,
+        robustness = an.robustness(sctx, surface, {"baseline": {}, "optimum": best},
+                                   [sim_base[lv] for lv in study.noise_levels], out, opts,
                                    nominal_optimum=dict(opt.coded))
         times_extra.update(pareto=t5 - t4, sensitivity=t6_ - t5, robustness=time.perf_counter() - t6_)
     times = {"batch": t_batch, "confirmation": t_conf, **times_extra, "total": time.perf_counter() - t0}

@@ -195,9 +195,13 @@ class Distribution:
 
 
 def distribution(surface, x: Mapping[str, float], factors, tolerances: Sequence[Tolerance], *, noise="ballast",
-                 levels=(-1.0, 1.0), level_names=None, reference: float, n: int = 4000, seed: int = 0
+                 levels=(-1.0, 1.0), level_names=None, reference, n: int = 4000, seed: int = 0
                  ) -> Distribution:
-    """Surface Monte Carlo of the response at the coded design ``x`` under ``tolerances``."""
+    """Surface Monte Carlo of the response at the coded design ``x`` under ``tolerances``.
+
+    ``reference`` is one value, or one per noise level (then their mean is the reference of
+    the mean over the levels and of the pooled sample).
+    """
     controls = [f for f in surface.factors if f != noise]
     x_arr = np.array([float(x.get(f, 0.0)) for f in controls])
     z = standard_sample(tolerances, n, seed)
@@ -205,10 +209,12 @@ def distribution(surface, x: Mapping[str, float], factors, tolerances: Sequence[
     P = _predict_levels(surface, pts, noise, levels)
     nominal = _predict_levels(surface, x_arr[None, :], noise, levels)[0]
     names = list(level_names or ([f"{noise}={v:g}" for v in levels] if noise else ["nominal"]))
+    refs = np.broadcast_to(np.asarray(reference, dtype=float), (P.shape[1],))
+    ref = float(refs.mean())
     return Distribution(coded=dict(zip(controls, x_arr.tolist())),
                         nominal_per_noise=dict(zip(names, nominal.tolist())),
-                        per_noise={nm: stats(P[:, j], reference) for j, nm in enumerate(names)},
-                        pooled=stats(P, reference), mean_over_noise=stats(P.mean(axis=1), reference),
+                        per_noise={nm: stats(P[:, j], float(refs[j])) for j, nm in enumerate(names)},
+                        pooled=stats(P, ref), mean_over_noise=stats(P.mean(axis=1), ref),
                         outside_box=float(np.mean(np.any(np.abs(pts) > 1.0 + 1e-12, axis=1))),
                         samples=P.mean(axis=1))
 
