@@ -44,7 +44,8 @@ def run(args) -> int:
                         seed=study.seed).coded
     with atomic_output_dir(args.out) as tmp:
         stage = analyses.pareto(sctx, surfs, tmp, opts, n_confirm=args.confirm, results_csv=results,
-                                anchors={"baseline": {}, "optimum": best})
+                                anchors={"baseline": {}, "optimum": best},
+                                known={"baseline": analyses.centre_means(results)})
         plot = None if args.no_plots else text.front_plot(tmp, study, stage.record, stage.designs,
                                                           stage.anchors.get("baseline"), stage.anchors.get("optimum"))
         (tmp / "pareto.json").write_text(dumps(stage.record) + "\n")

@@ -177,6 +177,8 @@ class RefinementStage:
     refinement: refine_mod.Refinement
     baseline_confirmed: dict[str, float]
     record: dict = field(default_factory=dict)
+    #: mean over the noise levels of every response at the best point, when a round simulated it
+    best_responses: dict | None = None
 
 
 def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_confirmed: dict[str, float], out,
@@ -187,11 +189,15 @@ def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_con
     names = [f.name for f in study.factors]
     folder = Path(out) / "refinement"
 
+    confirmed_responses = {}
+
     def sim(points, index, purpose):
         sub = folder / f"round_{index}"
         first = 1 if purpose == "design" else 100001
         res = simulate(sctx, points, sub, opts, first_id=first, purpose=f"refinement round {index} {purpose}",
                        continue_folder=purpose != "design")
+        if purpose == "confirm":
+            confirmed_responses[index] = {r: float(np.mean(v[0])) for r, v in res.items()}
         return res[study.response]
 
     start = [optimum.coded.get(n, 0.0) for n in names]
@@ -214,7 +220,9 @@ def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_con
     rec["predicted_gain"] = ref.best_predicted - base_pred
     rec["worse_than_baseline"] = [lv for lv, g in rec["gain_per_noise"].items() if g < 0]
     rec["natural"] = {f.name: f.display(f.natural(c)) for f, c in zip(study.factors, ref.best_point)}
-    return RefinementStage(refinement=ref, baseline_confirmed=baseline_confirmed, record=rec)
+    accepted = [r.index for r in ref.rounds if r.accepted]
+    best = confirmed_responses.get(accepted[-1]) if accepted else None
+    return RefinementStage(refinement=ref, baseline_confirmed=baseline_confirmed, record=rec, best_responses=best)
 
 
 # ----------------------------------------------------------------------------- pareto
@@ -226,6 +234,17 @@ class ParetoStage:
     record: dict
     designs: np.ndarray | None = None  # (n, 2) mean f_ride, f_handling of every design point run
     anchors: dict = field(default_factory=dict)  # label -> (f_ride, f_handling) simulated means
+
+
+def centre_means(results_csv) -> tuple[float, float] | None:
+    """(f_ride, f_handling) of the design's centre runs (every control at coded 0), mean over them,
+    or None without centre runs at every noise level."""
+    r = read_results(Path(results_csv), "f_ride")
+    h = read_results(Path(results_csv), "f_handling")
+    centre = np.all(np.abs(r.X[:, :-1]) < 1e-12, axis=1)
+    if not centre.any() or np.unique(r.X[centre, -1]).size < 2:
+        return None
+    return float(r.y[centre].mean()), float(h.y[centre].mean())
 
 
 def design_means(results_csv) -> np.ndarray:
@@ -240,9 +259,11 @@ def design_means(results_csv) -> np.ndarray:
 
 
 def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm: int = 5,
-           folder_name: str = "pareto", results_csv=None, anchors: dict | None = None) -> ParetoStage:
+           folder_name: str = "pareto", results_csv=None, anchors: dict | None = None,
+           known: dict | None = None) -> ParetoStage:
     """Trade-off front of f_ride and f_handling on the surfaces; ``n_confirm`` of its points are
-    simulated, with the ``anchors`` (label -> coded design, e.g. baseline and optimum) for the plot."""
+    simulated, with the ``anchors`` (label -> coded design, e.g. baseline and optimum) for the plot;
+    an anchor in ``known`` (label -> (f_ride, f_handling), already simulated) is not run again."""
     study = sctx.study
     names = [f.name for f in study.factors]
     fr = pareto_mod.front(surfs["f_ride"], surfs["f_handling"], study.noise_name, _levels(study), seed=study.seed)
@@ -250,9 +271,11 @@ def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm
         raise SpecError("expected at least one non-dominated design, found an empty trade-off front", key="pareto")
     chosen = pareto_mod.select(fr.points, n_confirm) if n_confirm > 0 else []
     idx = [fr.points.index(p) for p in chosen]
+    known = {k: v for k, v in (known or {}).items() if v is not None}
     anchors = dict(anchors or {}) if chosen else {}  # the anchors are simulated with the front points only
+    to_run = [label for label in anchors if label not in known]
     pts = [[p.coded.get(n, 0.0) for n in names] for p in chosen]
-    pts += [[a.get(n, 0.0) for n in names] for a in anchors.values()]
+    pts += [[anchors[label].get(n, 0.0) for n in names] for label in to_run]
     sim = simulate(sctx, np.array(pts), Path(out) / folder_name, opts,
                    purpose="confirmation of trade-off front points and anchors") if pts else None
     by_name = {f.name: f for f in study.factors}
@@ -273,9 +296,12 @@ def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm
     n_conf = sum(1 for e in front_json if "confirmed" in e and all(
         math.isfinite(v) for v in (e["confirmed"]["f_ride"], e["confirmed"]["f_handling"])))
     anchor_sim = {}
-    for j, label in enumerate(anchors):
-        r, h = sim["f_ride"][len(idx) + j], sim["f_handling"][len(idx) + j]
-        anchor_sim[label] = (float(np.mean(r)), float(np.mean(h)))
+    for label in anchors:
+        if label in known:
+            anchor_sim[label] = tuple(float(v) for v in known[label])
+            continue
+        j = len(idx) + to_run.index(label)
+        anchor_sim[label] = (float(np.mean(sim["f_ride"][j])), float(np.mean(sim["f_handling"][j])))
     record = {"front": front_json, "method": "weight sweep of eq. 13 on the surfaces (mean over the noise levels)",
               "weights": list(fr.weights), "gap": fr.gap, "gap_samples": fr.samples, "confirmed_points": n_conf,
               "anchors": {label: {"coded": anchors[label], "f_ride": v[0], "f_handling": v[1]}

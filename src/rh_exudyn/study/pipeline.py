@@ -345,8 +345,12 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
     if analyses:
         surfaces = an.surfaces(study, Path(out) / "results.csv")
         best = dict(zip([f.name for f in study.factors], refinement.refinement.best_point))
+        best_known = refinement.best_responses
         pareto = an.pareto(sctx, surfaces, out, opts, results_csv=Path(out) / "results.csv",
-                           anchors={"baseline": {}, "optimum": best})
+                           anchors={"baseline": {}, "optimum": best},
+                           known={"baseline": an.centre_means(Path(out) / "results.csv"),
+                                  "optimum": None if best_known is None else (best_known["f_ride"],
+                                                                              best_known["f_handling"])})
         t5 = time.perf_counter()
         sensitivity = an.sensitivity(study, surfaces)
         t6_ = time.perf_counter()
