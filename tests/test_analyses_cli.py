@@ -125,8 +125,8 @@ def test_robustness_command_on_the_surface(tmp_path, capsys):
     assert rec["reference"] == pytest.approx(6.35)  # the baseline's simulated mean in study.json
     base = rec["designs"]["baseline"]["mean_over_noise"]
     # f_optimisation = (13 - (x7 - .5)^2 - (x7 + .5)^2 - .2 x2 + .4 x4 - .4 b) / 2 = 6.25 - x7^2 + ... at the
-    # centre; x7 scatters +-10 % of the damping scale 1 + 0 = +-0.1 (natural) = +-0.5 coded (half range 0.2)
-    # -> mean 6.25 - E[d^2] = 6.25 - 0.25/3
+    # centre; x7 (a relative factor) scatters +-10 % of the nominal damping = +-0.1 natural = +-0.5 coded
+    # (half range 0.2) -> mean 6.25 - E[d^2] = 6.25 - 0.25/3
     assert base["mean"] == pytest.approx(6.25 - 0.25 / 3, abs=0.005)
     assert rec["robust_optimum"]["gives_up"] >= -1e-6
     assert (out / "robustness.json").is_file() and (out / "tolerance_histogram.png").is_file()

@@ -24,8 +24,9 @@ def parse(raw):
 def test_parse_percent_and_units():
     tols = parse([{"factor": "u", "value": "5 %", "distribution": "uniform"},
                   {"factor": "v", "value": "1 psi", "distribution": "normal"}])
-    assert tols[0].percent and tols[0].value == pytest.approx(0.05)
-    assert not tols[1].percent and tols[1].value == pytest.approx(PSI)
+    # 5 % of the centre value 20 N/mm = 1 N/mm (SI: 1000 N/m); 1 psi in Pa
+    assert tols[0].value == pytest.approx(1000.0) and tols[0].distribution == "uniform"
+    assert tols[1].value == pytest.approx(PSI) and tols[1].distribution == "normal"
 
 
 @pytest.mark.parametrize("raw, key, words", [
@@ -33,7 +34,7 @@ def test_parse_percent_and_units():
     ([{"factor": "v", "value": "-1 psi", "distribution": "normal"}], "tolerances[0].value", "sigma >= 0"),
     ([{"factor": "v", "value": "5 psi", "distribution": "uniform"}], "tolerances[0].value",
      "within the factor's range"),  # +-5 psi on a 26-34 psi range (half-range 4 psi)
-    ([{"factor": "u", "value": "20 %"}], "tolerances[0].value", "within the factor's range"),  # 4 N/mm at 20 N/mm
+    ([{"factor": "u", "value": "20 %"}], "tolerances[0].value", "within the factor's range"),  # 4 N/mm of 20 N/mm
     ([{"factor": "u", "value": "1 %", "distribution": "lognormal"}], "tolerances[0].distribution", "expected one of"),
     ([{"factor": "u", "value": "1 %"}, {"factor": "u", "value": "2 %"}], "tolerances[1].factor", "once"),
     ([{"factor": "u", "value": "1 %", "sigma": 2}], "tolerances[0].sigma", "expected one of"),
@@ -72,22 +73,19 @@ def test_surface_monte_carlo_matches_the_closed_form():
 
 
 def test_robust_optimum_matches_the_closed_form():
-    # y = 6 - 4 u^2 + 2 u + 0.1 v (nominal peak at u = 0.25); u scatters uniformly by +-10 % of the
-    # spring rate 20 + 2u N/mm, i.e. +-h coded with h = 1 + 0.1 u.  With d ~ U(-h, h):
-    # y(u + d) = y(u) + (2 - 8u) d - 4 d^2, E[d^2] = h^2/3, Var d = h^2/3, Var d^2 = 4 h^4/45,
-    # Cov(d, d^2) = 0, so mean - std = y(u) - 4h^2/3 - sqrt((2 - 8u)^2 h^2/3 + 64 h^4/45)
+    # y = 6 + u + 0.2 v + 0.8 u v: the nominal optimum is the vertex (1, 1) at 8.0.  u scatters
+    # uniformly by +-10 % of its centre 20 N/mm = +-2 N/mm = +-1 coded: y(u + d) = y(u) + (1 + 0.8 v) d,
+    # so mean = y(u, v) and std = |1 + 0.8 v| / sqrt(3) exactly.  With k = 3, at u = 1:
+    # mean - 3 std = 7 + v - sqrt(3) (1 + 0.8 v) = 5.268 - 0.386 v, largest at v = -1 (5.654):
+    # the robust optimum gives up 2.0 of nominal performance (8.0 -> 6.0) for less scatter
     rng = np.random.default_rng(0)
     X = rng.uniform(-1, 1, (40, 3))
     X[:, 2] = np.sign(X[:, 2])
-    s = fit_surface((X, 6 - 4 * X[:, 0] ** 2 + 2 * X[:, 0] + 0.1 * X[:, 1]), "y", ["u", "v", "ballast"],
-                    quadratic=True)
+    s = fit_surface((X, 6 + X[:, 0] + 0.2 * X[:, 1] + 0.8 * X[:, 0] * X[:, 1]), "y", ["u", "v", "ballast"])
     tols = parse([{"factor": "u", "value": "10 %", "distribution": "uniform"}])
-    ro = robust_optimum(s, FACTORS, tols, k=1.0, n=20000)
-    u = np.linspace(-1, 1, 20001)
-    h = 1 + 0.1 * u
-    exact = 6 - 4 * u ** 2 + 2 * u + 0.1 - 4 * h ** 2 / 3 - np.sqrt((2 - 8 * u) ** 2 * h ** 2 / 3 + 64 * h ** 4 / 45)
-    assert ro.coded["u"] == pytest.approx(u[np.argmax(exact)], abs=0.03)  # Monte Carlo of 20000 samples
-    assert ro.value == pytest.approx(exact.max(), abs=0.02)
-    assert ro.coded["v"] == pytest.approx(1.0, abs=1e-6)  # linear and free of scatter: its bound
-    assert ro.coded["u"] < 0.25  # it gives up the nominal peak
-    assert ro.nominal < 6.25 + 0.1
+    ro = robust_optimum(s, FACTORS, tols, k=3.0, n=20000, starts=[{"u": 1.0, "v": 1.0}])
+    assert ro.coded["u"] == pytest.approx(1.0, abs=1e-6)
+    assert ro.coded["v"] == pytest.approx(-1.0, abs=1e-6)
+    assert ro.value == pytest.approx(7 - 1 - np.sqrt(3) * 0.2, rel=0.01)  # Monte Carlo std of 20000 samples
+    assert ro.nominal == pytest.approx(6.0, abs=1e-9)
+    assert ro.std == pytest.approx(0.2 / np.sqrt(3), rel=0.01)

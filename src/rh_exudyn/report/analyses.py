@@ -210,7 +210,7 @@ def tolerance_plot(out: Path, study, stage) -> str:
 
 def robustness_section(study, rec: dict, plot_file: str | None = None, optimum_simulated: float | None = None
                        ) -> list[str]:
-    tol_rows = [[t["factor"], t["value"], t["distribution"]] for t in rec["tolerances"]]
+    tol_rows = [[t["factor"], f"{t['value']:.4g} {t['unit']}".strip(), t["distribution"]] for t in rec["tolerances"]]
     lines = ["## Robustness to production tolerances", "",
              markdown_table(["factor", "tolerance", "distribution (normal: value = sigma; uniform: +- value)"],
                             tol_rows), "",

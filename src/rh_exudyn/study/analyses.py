@@ -396,7 +396,7 @@ def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference, o
         nominal_value = surface_at(surface, nominal_optimum, study.noise_name).objective
         ro.update(nominal_optimum={"coded": dict(nominal_optimum), "nominal": nominal_value, "robust_value": value},
                   gives_up=nominal_value - ropt.nominal, robust_gain=ropt.value - value)
-    record = {"tolerances": [t.to_dict() for t in tols], "samples": n, "seed": seed, "reference": reference,
+    record = {"tolerances": [robust_mod.tolerance_record(t, by_name[t.factor]) for t in tols], "samples": n, "seed": seed, "reference": reference,
               "reference_per_noise": _per_noise(study, refs),
               "reference_meaning": "baseline's simulated nominal value (mean over the noise levels; per noise "
                                    "level for the per-level figures)",

@@ -5,8 +5,9 @@ built part is never the drawing.  Each tolerance scatters one factor around the
 design's value:
 
 - ``value`` in the factor's natural unit (``1 psi``, ``0.1 mm``) or in percent
-  (``5 %``) of the physical parameter at the design point (a spring rate, a damping
-  scale ``1 + x``);
+  (``5 %``) of the factor's centre value; for a ``relative`` factor (the dampers, whose
+  natural value is a fraction of the nominal curve) a percentage is that fraction
+  (``10 %`` = +-0.1 of the nominal damping).  The spread is the same at every design;
 - ``distribution: normal`` (``value`` is the standard deviation) or ``uniform``
   (``value`` is the half-width of +- value).
 
@@ -38,22 +39,21 @@ DISTRIBUTIONS = ("normal", "uniform")
 
 @dataclass(frozen=True)
 class Tolerance:
-    """Production scatter of one factor.
+    """Production scatter of one factor (the fields of ``files.spec.Tolerance``).
 
-    ``value`` is SI (the factor's natural unit in SI) or, with ``percent``, a fraction of
-    the physical parameter (0.05 for 5 %); ``distribution`` ``normal`` (value = sigma) or
-    ``uniform`` (+- value).
+    ``value``: in the factor's natural SI unit (for a ``relative`` factor a fraction);
+    ``distribution``: ``normal`` (value = sigma) or ``uniform`` (+- value).
     """
 
     factor: str
     value: float
-    percent: bool
-    distribution: str
-    text: str = ""  # as written in the file
+    distribution: str = "normal"
 
-    def to_dict(self) -> dict:
-        return {"factor": self.factor, "value": self.text or self.value, "percent": self.percent,
-                "distribution": self.distribution}
+
+def tolerance_record(tol, factor) -> dict:
+    """JSON-able record of a tolerance, its value in the factor's display unit."""
+    return {"factor": tol.factor, "value": factor.display(tol.value), "unit": factor.unit,
+            "distribution": tol.distribution}
 
 
 def parse_tolerances(raw, factors, file: str | None, dimension_of: Mapping[str, str]) -> tuple[Tolerance, ...]:
@@ -75,8 +75,7 @@ def parse_tolerances(raw, factors, file: str | None, dimension_of: Mapping[str, 
     SpecError
         One line naming ``tolerances[i].<key>``: an unknown factor, a factor given twice,
         an unknown distribution, a negative or non-numeric value, a tolerance wider than
-        the factor's range (sigma or half-width above half the range, percentages taken
-        at the factor's mid value), an unknown key.
+        the factor's range (sigma or half-width above half the range), an unknown key.
     """
     from rh_exudyn import units
 
@@ -109,35 +108,21 @@ def parse_tolerances(raw, factors, file: str | None, dimension_of: Mapping[str, 
             raise SpecError("expected a tolerance value (a number with the factor's unit, or a percentage), "
                             "found nothing", file, f"{key}.value")
         factor = by_name[name]
-        text = str(value)
-        percent = isinstance(value, str) and value.strip().endswith("%")
-        if percent:
-            number = units.parse_quantity(value, "dimensionless", file=file, key=f"{key}.value")
+        if isinstance(value, str) and value.strip().endswith("%"):
+            fraction = units.parse_quantity(value, "dimensionless", file=file, key=f"{key}.value")
+            number = fraction if factor.mode == "relative" else fraction * abs(factor.mid)
         else:
             number = units.parse_quantity(value, dimension_of[name], file=file, key=f"{key}.value")
         if not math.isfinite(number) or number < 0:
             what = "sigma" if dist == "normal" else "half-width"
             raise SpecError(f"expected a {what} >= 0, found {value!r}", file, f"{key}.value")
-        tol = Tolerance(factor=name, value=float(number), percent=percent, distribution=dist, text=text)
-        spread = float(scatter_natural(tol, factor, np.array([0.0]))[0])
-        if spread > factor.half_range * (1 + 1e-12):
+        if number > factor.half_range * (1 + 1e-12):
             lo, hi = factor.display(factor.low), factor.display(factor.high)
             raise SpecError(f"expected a tolerance within the factor's range ({lo:g} to {hi:g} {factor.unit}: "
                             f"sigma or half-width at most {factor.display(factor.half_range):g} {factor.unit}), "
-                            f"found {value!r} ({factor.display(spread):g} {factor.unit} at the mid value)", file,
-                            f"{key}.value")
-        out.append(tol)
+                            f"found {value!r} ({factor.display(number):g} {factor.unit})", file, f"{key}.value")
+        out.append(Tolerance(factor=name, value=float(number), distribution=dist))
     return tuple(out)
-
-
-def scatter_natural(tol: Tolerance, factor, coded: np.ndarray) -> np.ndarray:
-    """Sigma or half-width of ``tol`` in the factor's natural SI unit at coded levels ``coded``."""
-    coded = np.asarray(coded, dtype=float)
-    if not tol.percent:
-        return np.full(coded.shape, tol.value)
-    natural = factor.natural(coded)
-    parameter = 1.0 + natural if factor.mode == "relative" else natural
-    return tol.value * np.abs(parameter)
 
 
 def standard_sample(tolerances: Sequence[Tolerance], n: int, seed: int = 0) -> np.ndarray:
@@ -156,9 +141,7 @@ def scattered(x: Sequence[float], controls: Sequence[str], factors, tolerances: 
     pts = np.repeat(x[None, :], z.shape[0], axis=0)
     for j, tol in enumerate(tolerances):
         i = list(controls).index(tol.factor)
-        f = by_name[tol.factor]
-        spread = scatter_natural(tol, f, x[i:i + 1])[0]
-        pts[:, i] = x[i] + z[:, j] * spread / f.half_range
+        pts[:, i] = x[i] + z[:, j] * tol.value / by_name[tol.factor].half_range
     return pts
 
 

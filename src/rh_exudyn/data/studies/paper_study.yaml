@@ -78,7 +78,8 @@ optimisation:
   k: 1.0
 
 tolerances:                    # production scatter for the robustness analysis (optional section)
-  # value: natural unit of the factor or % of the part's value; normal: value = sigma, uniform: +- value
+  # value: natural unit of the factor or % of its centre value (dampers: of the nominal damping);
+  # normal: value = sigma, uniform: +- value
   - {factor: x2, value: 5 %, distribution: uniform}      # front spring rate +-5 %
   - {factor: x3, value: 5 %, distribution: uniform}      # rear spring rate +-5 %
   - {factor: x4, value: 0.05 mm, distribution: normal}   # front bar diameter, +-0.1 mm at 2 sigma
