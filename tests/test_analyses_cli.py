@@ -130,3 +130,23 @@ def test_robustness_command_on_the_surface(tmp_path, capsys):
     assert base["mean"] == pytest.approx(6.25 - 0.25 / 3, abs=0.005)
     assert rec["robust_optimum"]["gives_up"] >= -1e-6
     assert (out / "robustness.json").is_file() and (out / "tolerance_histogram.png").is_file()
+
+
+@pytest.mark.slow
+def test_study_carries_every_analysis(tmp_path, capsys):
+    # the mini study end to end (simulated): study.json and report.md carry every analysis
+    study = study_file(tmp_path, [{"factor": "x2", "value": "5 %", "distribution": "uniform"}])
+    out = tmp_path / "study"
+    assert main(["study", str(study), "--out", str(out), "--executor", "serial", "--quiet"]) == 0
+    s = json.loads((out / "study.json").read_text())
+    ref = s["refinement"]
+    assert ref["best"]["confirmed"] >= ref["start"]["confirmed"]  # refinement never returns a worse point
+    assert ref["gain"] == pytest.approx(ref["best"]["confirmed"] - ref["baseline_confirmed_value"])
+    assert s["pareto"]["confirmed_points"] == min(5, len(s["pareto"]["front"]))
+    assert set(s["sensitivity"]) == {"f_optimisation", "f_ride", "f_handling"}
+    assert s["robustness"]["simulated_check"]["optimum"]["n"] == 4
+    text = (out / "report.md").read_text()
+    for title in ("Headline", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
+        assert title in text, title
+    for png in ("tradeoff_front.png", "sobol_indices.png", "tolerance_histogram.png"):
+        assert (out / png).is_file(), png
