@@ -18,10 +18,9 @@ NAMES = ["x2", "x4", "x7"]
 
 
 def study_file(tmp_path, tolerances=None) -> Path:
-    """The mini study with absolute paths (and optional tolerances) in tmp_path."""
+    """The mini study (bundled files by name, its events by absolute path), with optional
+    tolerances, in tmp_path."""
     raw = yaml.safe_load((DATA / "study.yaml").read_text())
-    for key in ("vehicle", "targets", "grading"):
-        raw[key] = str((DATA / raw[key]).resolve())
     raw["events"] = [str((DATA / e).resolve()) for e in raw["events"]]
     if tolerances is not None:
         raw["tolerances"] = tolerances
@@ -94,8 +93,10 @@ def test_pareto_command_front_json(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("tolerance, words", [
-    ({"factor": "x9", "value": "1 %"}, "tolerances[0].factor: expected one of the study's factors"),
-    ({"factor": "x2", "value": "-1 N/mm", "distribution": "normal"}, "tolerances[0].value: expected a sigma >= 0"),
+    ({"factor": "x9", "value": "1 %"}, "tolerances[0].factor: expected the name of a factor"),
+    ({"factor": "x2", "value": "-1 N/mm", "distribution": "normal"},
+     "tolerances[0].value: expected a standard deviation >= 0"),
+    # +-3 mm on a bar of 18-22 mm: wider than the range
     ({"factor": "x4", "value": "3 mm", "distribution": "uniform"}, "tolerances[0].value: expected a tolerance within"),
 ])
 def test_bad_tolerances_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, tolerance, words):

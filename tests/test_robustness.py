@@ -1,12 +1,13 @@
-"""Production tolerances: parsing with one-line errors, surface Monte Carlo against closed forms,
-and the robust optimum on a planted surface (no simulation)."""
+"""Production tolerances: surface Monte Carlo against closed forms and the robust optimum on a
+planted surface (no simulation).  Reading and checking the ``tolerances`` section is the schema
+layer's (tests/test_schema.py); the one-line errors through the commands: tests/test_analyses_cli.py."""
 
 import numpy as np
 import pytest
 
-from rh_exudyn.errors import SpecError
+from rh_exudyn.files.spec import Tolerance
 from rh_exudyn.study.factors import Factor
-from rh_exudyn.study.robustness import distribution, parse_tolerances, robust_optimum
+from rh_exudyn.study.robustness import distribution, robust_optimum
 from rh_exudyn.study.rsm import fit_surface
 
 # a spring 18-22 N/mm (SI: N/m) and a pressure 26-34 psi (SI: Pa), as in the paper's Table 2
@@ -14,36 +15,20 @@ PSI = 6894.757293168361
 FACTORS = (Factor(name="u", parameter="front.spring.rate", low=18e3, high=22e3, unit="N/mm", display_scale=1e3),
            Factor(name="v", parameter="front.tyre.pressure", low=26 * PSI, high=34 * PSI, unit="psi",
                   display_scale=PSI))
-DIMS = {"u": "stiffness", "v": "pressure"}
 
 
 def parse(raw):
-    return parse_tolerances(raw, FACTORS, "study.yaml", DIMS)
-
-
-def test_parse_percent_and_units():
-    tols = parse([{"factor": "u", "value": "5 %", "distribution": "uniform"},
-                  {"factor": "v", "value": "1 psi", "distribution": "normal"}])
-    # 5 % of the centre value 20 N/mm = 1 N/mm (SI: 1000 N/m); 1 psi in Pa
-    assert tols[0].value == pytest.approx(1000.0) and tols[0].distribution == "uniform"
-    assert tols[1].value == pytest.approx(PSI) and tols[1].distribution == "normal"
-
-
-@pytest.mark.parametrize("raw, key, words", [
-    ([{"factor": "w", "value": "1 psi"}], "tolerances[0].factor", "expected one of the study's factors"),
-    ([{"factor": "v", "value": "-1 psi", "distribution": "normal"}], "tolerances[0].value", "sigma >= 0"),
-    ([{"factor": "v", "value": "5 psi", "distribution": "uniform"}], "tolerances[0].value",
-     "within the factor's range"),  # +-5 psi on a 26-34 psi range (half-range 4 psi)
-    ([{"factor": "u", "value": "20 %"}], "tolerances[0].value", "within the factor's range"),  # 4 N/mm of 20 N/mm
-    ([{"factor": "u", "value": "1 %", "distribution": "lognormal"}], "tolerances[0].distribution", "expected one of"),
-    ([{"factor": "u", "value": "1 %"}, {"factor": "u", "value": "2 %"}], "tolerances[1].factor", "once"),
-    ([{"factor": "u", "value": "1 %", "sigma": 2}], "tolerances[0].sigma", "expected one of"),
-])
-def test_bad_tolerances_are_one_line_errors(raw, key, words):
-    with pytest.raises(SpecError) as exc:
-        parse(raw)
-    text = str(exc.value)
-    assert text.startswith(f"study.yaml: {key}: ") and words in text and "\n" not in text
+    """Tolerances as the schema layer gives them (``Study.tolerances``): SI natural units."""
+    by = {f.name: f for f in FACTORS}
+    out = []
+    for t in raw:
+        value = t["value"]
+        if value.endswith("%"):
+            number = float(value[:-1]) / 100 * abs(by[t["factor"]].mid)  # % of the centre value
+        else:
+            number = float(value.split()[0]) * (PSI if value.endswith("psi") else 1e3)  # psi or N/mm
+        out.append(Tolerance(factor=t["factor"], value=number, distribution=t.get("distribution", "normal")))
+    return tuple(out)
 
 
 def linear_surface():

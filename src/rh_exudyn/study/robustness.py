@@ -1,6 +1,7 @@
 """Robustness of a design to production tolerances, on the fitted surface.
 
-This module owns the study file's ``tolerances`` section and what follows from it: a
+This module owns what follows from the study file's ``tolerances`` section (read by the
+schema layer into ``Study.tolerances``, :class:`rh_exudyn.files.spec.Tolerance`): a
 built part is never the drawing.  Each tolerance scatters one factor around the
 design's value:
 
@@ -33,96 +34,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from rh_exudyn.errors import SpecError
-
-DISTRIBUTIONS = ("normal", "uniform")
-
-
-@dataclass(frozen=True)
-class Tolerance:
-    """Production scatter of one factor (the fields of ``files.spec.Tolerance``).
-
-    ``value``: in the factor's natural SI unit (for a ``relative`` factor a fraction);
-    ``distribution``: ``normal`` (value = sigma) or ``uniform`` (+- value).
-    """
-
-    factor: str
-    value: float
-    distribution: str = "normal"
+from rh_exudyn.files.spec import Tolerance
 
 
 def tolerance_record(tol, factor) -> dict:
-    """JSON-able record of a tolerance, its value in the factor's display unit."""
+    """JSON-able record of a tolerance (``files.spec.Tolerance``), its value in the factor's display unit."""
     return {"factor": tol.factor, "value": factor.display(tol.value), "unit": factor.unit,
             "distribution": tol.distribution}
-
-
-def parse_tolerances(raw, factors, file: str | None, dimension_of: Mapping[str, str]) -> tuple[Tolerance, ...]:
-    """The ``tolerances`` list of a study file, checked against the study's factors.
-
-    Parameters
-    ----------
-    raw : list or None
-        The YAML value: a list of mappings with ``factor``, ``value``, ``distribution``.
-    factors : sequence of Factor
-        The study's factors (natural SI ranges).
-    file : str
-        The study file (for the error messages).
-    dimension_of : mapping
-        Factor name -> unit dimension of its natural value (``"pressure"``...).
-
-    Raises
-    ------
-    SpecError
-        One line naming ``tolerances[i].<key>``: an unknown factor, a factor given twice,
-        an unknown distribution, a negative or non-numeric value, a tolerance wider than
-        the factor's range (sigma or half-width above half the range), an unknown key.
-    """
-    from rh_exudyn import units
-
-    if raw is None:
-        return ()
-    if not isinstance(raw, list):
-        raise SpecError(f"expected a list of {{factor, value, distribution}}, found {type(raw).__name__}",
-                        file, "tolerances")
-    by_name = {f.name: f for f in factors}
-    out: list[Tolerance] = []
-    for i, item in enumerate(raw):
-        key = f"tolerances[{i}]"
-        if not isinstance(item, dict):
-            raise SpecError(f"expected a mapping with factor, value, distribution, found {item!r}", file, key)
-        unknown = [k for k in item if k not in ("factor", "value", "distribution")]
-        if unknown:
-            raise SpecError(f"expected one of ['distribution', 'factor', 'value'], found {unknown[0]!r}", file,
-                            f"{key}.{unknown[0]}")
-        name = item.get("factor")
-        if name not in by_name:
-            raise SpecError(f"expected one of the study's factors {list(by_name)}, found {name!r}", file,
-                            f"{key}.factor")
-        if any(t.factor == name for t in out):
-            raise SpecError(f"expected each factor once, found {name!r} again", file, f"{key}.factor")
-        dist = item.get("distribution", "normal")
-        if dist not in DISTRIBUTIONS:
-            raise SpecError(f"expected one of {list(DISTRIBUTIONS)}, found {dist!r}", file, f"{key}.distribution")
-        value = item.get("value")
-        if value is None:
-            raise SpecError("expected a tolerance value (a number with the factor's unit, or a percentage), "
-                            "found nothing", file, f"{key}.value")
-        factor = by_name[name]
-        if isinstance(value, str) and value.strip().endswith("%"):
-            fraction = units.parse_quantity(value, "dimensionless", file=file, key=f"{key}.value")
-            number = fraction if factor.mode == "relative" else fraction * abs(factor.mid)
-        else:
-            number = units.parse_quantity(value, dimension_of[name], file=file, key=f"{key}.value")
-        if not math.isfinite(number) or number < 0:
-            what = "sigma" if dist == "normal" else "half-width"
-            raise SpecError(f"expected a {what} >= 0, found {value!r}", file, f"{key}.value")
-        if number > factor.half_range * (1 + 1e-12):
-            lo, hi = factor.display(factor.low), factor.display(factor.high)
-            raise SpecError(f"expected a tolerance within the factor's range ({lo:g} to {hi:g} {factor.unit}: "
-                            f"sigma or half-width at most {factor.display(factor.half_range):g} {factor.unit}), "
-                            f"found {value!r} ({factor.display(number):g} {factor.unit})", file, f"{key}.value")
-        out.append(Tolerance(factor=name, value=float(number), distribution=dist))
-    return tuple(out)
 
 
 def standard_sample(tolerances: Sequence[Tolerance], n: int, seed: int = 0) -> np.ndarray:
