@@ -380,7 +380,9 @@ def test_tolerances_are_si_and_handling_defaults_to_analytic(tmp_path):
     assert t["x5"].value == pytest.approx(0.02 * 30 * PSI, rel=1e-12)
     assert t["x5"].distribution == "uniform"
     assert t["x7"].value == pytest.approx(0.05, rel=1e-12)
-    assert load_study("paper_study").tolerances == ()
+    # the bundled study declares its production tolerances (springs +-5 % of 20 N/mm = +-1 N/mm, ...)
+    bundled = {x.factor: x for x in load_study("paper_study").tolerances}
+    assert bundled["x2"].value == pytest.approx(1000.0, rel=1e-12) and bundled["x2"].distribution == "uniform"
 
 
 def test_study_paths_resolve_against_the_study_file(tmp_path):
