@@ -11,6 +11,7 @@ from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as text
 from rh_exudyn.study import analyses
+from rh_exudyn.study.threads import single_threaded_blas
 
 
 def register(sub) -> None:
@@ -24,7 +25,7 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-@analyses.single_threaded_blas()
+@single_threaded_blas()
 def run(args) -> int:
     if args.samples < 2 or args.samples & (args.samples - 1):
         raise SpecError(f"expected a power of 2, found {args.samples}", key="--samples")

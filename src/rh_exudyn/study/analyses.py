@@ -17,7 +17,6 @@ Each stage returns a JSON-able record (the ``study.json`` keys ``refinement``,
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import json
 import math
@@ -49,22 +48,6 @@ class RunOptions:
     scheduler: str | None = None
     resume: bool = False
     quiet: bool = False
-
-
-@contextlib.contextmanager
-def single_threaded_blas():
-    """BLAS on one thread inside the block.
-
-    The surfaces' linear algebra is tiny (tens of columns); a multi-threaded OpenBLAS
-    spends far longer starting and synchronising threads than computing, and on a shared
-    2-core machine it made each L-BFGS-B call of the front sweep about 6 times slower
-    (measured: 15.9 s against 2.4 s for 5 weights).  Parallelism comes from the batch's
-    processes instead.
-    """
-    from threadpoolctl import threadpool_limits
-
-    with threadpool_limits(limits=1, user_api="blas"):
-        yield
 
 
 # ------------------------------------------------------------------------ simulation

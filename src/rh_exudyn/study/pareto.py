@@ -32,6 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study.optimize import maximise
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.rsm import Surface
@@ -83,6 +84,7 @@ def nondominated(F: np.ndarray) -> np.ndarray:
     return keep
 
 
+@single_threaded_blas()
 def front(ride: Surface, handling: Surface, noise: str | None = "ballast", levels: Sequence[float] = (-1.0, 1.0),
           *, n_weights: int = 21, samples: int = 4000, seed: int = 0, n_starts: int = 4) -> Front:
     """Non-dominated designs of (``ride``, ``handling``), both maximised, by a weight sweep.

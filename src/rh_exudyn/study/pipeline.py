@@ -18,6 +18,7 @@ import time
 from rh_exudyn.sim import simulation
 from rh_exudyn.study import analyses as an
 from rh_exudyn.study import doe
+from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.metrics import ride
 from rh_exudyn.study import results
 from rh_exudyn.study.batch import Context, Task, capped_workers, run_batch
@@ -263,7 +264,7 @@ class StudyResult:
     robustness: object = None  # analyses.RobustnessStage, None without tolerances
 
 
-@an.single_threaded_blas()
+@single_threaded_blas()
 def run_study(study: Study, out, *, workers=None, executor="process", scheduler=None, resume=False,
               quiet=False, direct_evaluations: int = 0, refine_rounds: int = 2, analyses: bool = True
               ) -> StudyResult:

@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study import doe
 from rh_exudyn.study.optimize import ROBUST_MODES, maximise
 from rh_exudyn.study.rsm import Surface, fit_surface
@@ -145,6 +146,7 @@ class Refinement:
         }
 
 
+@single_threaded_blas()
 def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], start_predicted: float,
            start_confirmed_per_noise: Sequence[float], start_error: float, *,
            start_predicted_per_noise: Sequence[float] | None = None, noise: str | None = "ballast",

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.files.spec import Tolerance
 
 
@@ -139,6 +140,7 @@ def robust_value(surface, x: np.ndarray, controls, factors, tolerances, z, noise
     return m - k * s, m, s
 
 
+@single_threaded_blas()
 def robust_optimum(surface, factors, tolerances: Sequence[Tolerance], *, noise="ballast", levels=(-1.0, 1.0),
                    k: float = 1.0, n: int = 256, seed: int = 0, starts: Sequence[Mapping[str, float]] = (),
                    n_random: int = 8) -> RobustOptimum:
