@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from rh_exudyn.cli import main
-from rh_exudyn.study.batch import columns
+from rh_exudyn.study import results
 
 DATA = Path(__file__).resolve().parent / "data" / "mini"
 NAMES = ["x2", "x4", "x7"]
@@ -35,7 +35,11 @@ def results_folder(tmp_path, study: Path) -> Path:
     f_optimisation their mean (eq. 13 with equal weights)."""
     folder = tmp_path / "results"
     folder.mkdir()
-    header = columns(NAMES, "ballast", ["f_optimisation", "f_ride", "f_handling"])
+    from rh_exudyn.study.pipeline import load_study
+
+    factors = load_study(DATA / "study.yaml").factors  # the same factors, whatever the study's tolerances
+    header = results.header(factors, "ballast", ["f_optimisation", "f_ride", "f_handling"])
+    display = {f.name: results.display_column(f) for f in factors}
     rows, rid = [], 1
     for b, name in ((-1.0, "kerb_2front"), (1.0, "gvm")):
         for x2 in (-1.0, 0.0, 1.0):
@@ -44,8 +48,9 @@ def results_folder(tmp_path, study: Path) -> Path:
                     r = 6 - (x7 - 0.5) ** 2 - 0.2 * x2 - 0.3 * b
                     h = 7 - (x7 + 0.5) ** 2 + 0.4 * x4 - 0.1 * b
                     row = {"run_id": rid, "std_order": rid, "ballast": name, "coded_x2": x2, "coded_x4": x4,
-                           "coded_x7": x7, "coded_ballast": b, "natural_x2": 20 + 2 * x2, "natural_x4": 20 + 2 * x4,
-                           "natural_x7": 20 * x7, "f_optimisation": (r + h) / 2, "f_ride": r, "f_handling": h,
+                           "coded_x7": x7, "coded_ballast": b, display["x2"]: 20 + 2 * x2,
+                           display["x4"]: 20 + 2 * x4, display["x7"]: 20 * x7,
+                           "f_optimisation": (r + h) / 2, "f_ride": r, "f_handling": h,
                            "status": "ok", "error": "", "wall_time": 0.0}
                     rows.append(row)
                     rid += 1

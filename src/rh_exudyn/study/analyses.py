@@ -28,12 +28,13 @@ import numpy as np
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.study import pareto as pareto_mod
 from rh_exudyn.study import refine as refine_mod
+from rh_exudyn.study import results
 from rh_exudyn.study import robustness as robust_mod
 from rh_exudyn.study import sensitivity as sens_mod
 from rh_exudyn.study.batch import Task, run_batch
 from rh_exudyn.study.evaluate import response_names
 from rh_exudyn.study.optimize import predict as surface_at
-from rh_exudyn.study.rsm import fit, read_results
+from rh_exudyn.study.rsm import fit
 
 #: the three responses of the trade-off and the sensitivity analyses
 RESPONSES = ("f_optimisation", "f_ride", "f_handling")
@@ -72,21 +73,22 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
         for j, level in enumerate(study.noise_levels):
             rid = first_id + i * L + j
             tasks.append(Task(run_id=rid, std_order=rid, coded=tuple(float(v) for v in row), noise_level=level,
-                              noise_coded=-1.0 if j == 0 else 1.0))
-    info = {"factor_names": [f.name for f in study.factors], "noise_name": study.noise_name,
-            "response_names": response_names(sctx.targets)}
+                              coded_noise=-1.0 if j == 0 else 1.0))
+    layout = results.Layout(factors=study.factors, noise_name=study.noise_name,
+                            response_names=tuple(response_names(sctx.targets)))
     executor = "serial" if len(tasks) <= 2 and opts.executor == "process" else opts.executor
-    run_batch(_batch_context(sctx), tasks, Path(folder), header_info=info, executor=executor, workers=opts.workers,
-              scheduler=opts.scheduler, resume=opts.resume or continue_folder, quiet=opts.quiet,
-              inputs=study.inputs(), design_record={"purpose": purpose, "runs": pts.tolist()},
-              seeds={"design": study.seed})
-    rows = _rows(Path(folder) / "results.csv")
+    with results.FolderLock(folder):
+        run_batch(_batch_context(sctx), tasks, Path(folder), layout=layout, executor=executor,
+                  workers=opts.workers, scheduler=opts.scheduler, resume=opts.resume or continue_folder,
+                  quiet=opts.quiet, inputs=study.inputs(), design_record={"purpose": purpose, "runs": pts.tolist()},
+                  seeds={"design": study.seed})
+    rows = _rows(Path(folder) / results.RESULTS_FILE)
     wanted = list(dict.fromkeys([study.response, *RESPONSES]))
     out = {r: np.full((len(pts), L), np.nan) for r in wanted}
     for i in range(len(pts)):
         for j in range(L):
             row = rows.get(first_id + i * L + j)
-            if row is None or row.get("status") != "ok":
+            if row is None or row.get(results.STATUS) != results.STATUS_OK:
                 continue
             for r in wanted:
                 out[r][i, j] = float(row[r])
@@ -94,8 +96,10 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
 
 
 def _rows(path: Path) -> dict[int, dict[str, str]]:
+    """run id -> the row's cells (strings) of a results file."""
     with path.open(newline="") as fh:
-        return {int(r["run_id"]): r for r in csv.DictReader(fh) if r.get("run_id", "").strip().isdigit()}
+        return {int(r[results.RUN_ID]): r for r in csv.DictReader(fh)
+                if r.get(results.RUN_ID, "").strip().isdigit()}
 
 
 # ---------------------------------------------------------------------- results folder
@@ -123,7 +127,7 @@ def load_folder(results_dir):
 
 def surfaces(study, results_csv, responses=RESPONSES) -> dict:
     """Response -> fitted surface of a results file (the study's alpha)."""
-    return {r: fit(read_results(Path(results_csv), r), study.alpha) for r in dict.fromkeys([study.response,
+    return {r: fit(results.read_table(Path(results_csv), r), study.alpha) for r in dict.fromkeys([study.response,
                                                                                           *responses])}
 
 
@@ -222,8 +226,8 @@ class ParetoStage:
 def centre_means(results_csv) -> tuple[float, float] | None:
     """(f_ride, f_handling) of the design's centre runs (every control at coded 0), mean over them,
     or None without centre runs at every noise level."""
-    r = read_results(Path(results_csv), "f_ride")
-    h = read_results(Path(results_csv), "f_handling")
+    r = results.read_table(Path(results_csv), "f_ride")
+    h = results.read_table(Path(results_csv), "f_handling")
     centre = np.all(np.abs(r.X[:, :-1]) < 1e-12, axis=1)
     if not centre.any() or np.unique(r.X[centre, -1]).size < 2:
         return None
@@ -232,8 +236,8 @@ def centre_means(results_csv) -> tuple[float, float] | None:
 
 def design_means(results_csv) -> np.ndarray:
     """(n, 2) f_ride and f_handling of each design point of a results file, mean over its noise levels."""
-    r = read_results(Path(results_csv), "f_ride")
-    h = read_results(Path(results_csv), "f_handling")
+    r = results.read_table(Path(results_csv), "f_ride")
+    h = results.read_table(Path(results_csv), "f_handling")
     keys = [tuple(np.round(row[:-1], 9)) for row in r.X]
     groups: dict[tuple, list[int]] = {}
     for i, key in enumerate(keys):

@@ -293,11 +293,12 @@ def run_study(study: Study, out, *, workers=None, executor="process", scheduler=
     crossed_design(study)  # a bad design is refused before the folder is touched
     with results.FolderLock(out):
         return _run_study(study, out, workers=workers, executor=executor, scheduler=scheduler, resume=resume,
-                          quiet=quiet, direct_evaluations=direct_evaluations)
+                          quiet=quiet, direct_evaluations=direct_evaluations, refine_rounds=refine_rounds,
+                          analyses=analyses)
 
 
-def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet, direct_evaluations
-               ) -> StudyResult:
+def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet, direct_evaluations,
+               refine_rounds, analyses) -> StudyResult:
     t0 = time.perf_counter()
     sctx, design, batch = execute(study, out, workers=workers, executor=executor, scheduler=scheduler,
                                   resume=resume, quiet=quiet, locked=True)
@@ -344,12 +345,11 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
     surfaces = pareto = sensitivity = robustness = None
     times_extra = {"refinement": t4 - t3}
     if analyses:
-        surfaces = an.surfaces(study, Path(out) / "results.csv")
+        surfaces = an.surfaces(study, path)
         best = dict(zip([f.name for f in study.factors], refinement.refinement.best_point))
         best_known = refinement.best_responses
-        pareto = an.pareto(sctx, surfaces, out, opts, results_csv=Path(out) / "results.csv",
-                           anchors={"baseline": {}, "optimum": best},
-                           known={"baseline": an.centre_means(Path(out) / "results.csv"),
+        pareto = an.pareto(sctx, surfaces, out, opts, results_csv=path, anchors={"baseline": {}, "optimum": best},
+                           known={"baseline": an.centre_means(path),
                                   "optimum": None if best_known is None else (best_known["f_ride"],
                                                                               best_known["f_handling"])})
         t5 = time.perf_counter()
