@@ -40,7 +40,7 @@ def summary(res, surface_record: dict) -> dict:
                                                 "t": curv.t, "p_value": curv.p_value,
                                                 "significant": curv.significant},
         "batch_wall_time": res.times["batch"], "confirmation_wall_time": res.times["confirmation"],
-        "total_wall_time": res.times["total"], "stage_wall_times": dict(res.times),
+        "total_wall_time": res.times["total"], "stage_wall_time": dict(res.times),
         "surface": surface_record,
         "optimum": {"coded": opt.coded, "natural": natural, "robust": opt.robust, "predicted": opt.objective,
                     "predicted_per_noise": dict(zip(study.noise_levels, opt.per_noise.values()))},

@@ -77,9 +77,11 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
     layout = results.Layout(factors=study.factors, noise_name=study.noise_name,
                             response_names=tuple(response_names(sctx.targets)))
     executor = "serial" if len(tasks) <= 2 and opts.executor == "process" else opts.executor
+    # a stage folder is resumed only when it holds runs (a resumed study reaches new stages too)
+    resume = (opts.resume or continue_folder) and (Path(folder) / results.RESULTS_FILE).is_file()
     with results.FolderLock(folder):
         run_batch(_batch_context(sctx), tasks, Path(folder), layout=layout, executor=executor,
-                  workers=opts.workers, scheduler=opts.scheduler, resume=opts.resume or continue_folder,
+                  workers=opts.workers, scheduler=opts.scheduler, resume=resume,
                   quiet=opts.quiet, inputs=study.inputs(), design_record={"purpose": purpose, "runs": pts.tolist()},
                   seeds={"design": study.seed})
     rows = _rows(Path(folder) / results.RESULTS_FILE)
