@@ -83,7 +83,7 @@ def refinement_section(study, ref: dict) -> list[str]:
         return lines
     lines += ["Each round ran a face-centred composite on the smallest resolution-IV fraction (plus one centre) "
               "in a box around the best point so far, at every ballast, fitted a local quadratic surface and "
-              "simulated its optimum. Runs of round n: `refinement/round_<n>/results.csv`.", ""]
+              "simulated its optimum. Runs of round n: `refinement/round_<n>/results.csv`, its optimum's in `refinement/round_<n>_confirmation/`.", ""]
     rows = []
     for r in ref["rounds"]:
         rows.append([r["round"], f"{r['radius']:.3g}", r["runs"], _f(r["surface_sigma"], 4), _f(r["predicted"]),

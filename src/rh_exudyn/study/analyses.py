@@ -7,7 +7,8 @@ designs are simulated to confirm them and where those runs are recorded.  Every
 simulated stage goes through :func:`rh_exudyn.study.batch.run_batch` (a progress bar,
 the process pool, one ``results.csv`` and ``manifest.json`` per stage folder):
 
-- ``refinement/round_<n>/``: the design of refinement round n and its confirmation;
+- ``refinement/round_<n>/`` and ``refinement/round_<n>_confirmation/``: the design of
+  refinement round n and the simulation of its optimum;
 - ``pareto/``: the confirmation of the front points;
 - ``robustness/``: the simulated tolerance samples at the baseline and the optimum.
 
@@ -55,11 +56,11 @@ class RunOptions:
 
 
 def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, first_id: int = 1,
-             purpose: str = "", continue_folder: bool = False) -> dict[str, np.ndarray]:
+             purpose: str = "") -> dict[str, np.ndarray]:
     """Simulate coded control ``points`` (m, k) at every noise level into ``folder``.
 
     Runs are numbered ``first_id + i L + j`` (point i, level j of L); ``folder`` gets a
-    ``results.csv`` and ``manifest.json`` (appended to with ``continue_folder``).
+    ``results.csv`` and ``manifest.json`` (one batch per folder; a resumed study resumes it).
     Returns response -> (m, L) array (NaN where a run failed) for the study's response
     and :data:`RESPONSES`.
     """
@@ -78,7 +79,7 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
                             response_names=tuple(response_names(sctx.targets)))
     executor = "serial" if len(tasks) <= 2 and opts.executor == "process" else opts.executor
     # a stage folder is resumed only when it holds runs (a resumed study reaches new stages too)
-    resume = (opts.resume or continue_folder) and (Path(folder) / results.RESULTS_FILE).is_file()
+    resume = opts.resume and (Path(folder) / results.RESULTS_FILE).is_file()
     with results.FolderLock(folder):
         run_batch(_batch_context(sctx), tasks, Path(folder), layout=layout, executor=executor,
                   workers=opts.workers, scheduler=opts.scheduler, resume=resume,
@@ -181,10 +182,8 @@ def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_con
     confirmed_responses = {}
 
     def sim(points, index, purpose):
-        sub = folder / f"round_{index}"
-        first = 1 if purpose == "design" else 100001
-        res = simulate(sctx, points, sub, opts, first_id=first, purpose=f"refinement round {index} {purpose}",
-                       continue_folder=purpose != "design")
+        sub = folder / (f"round_{index}" if purpose == "design" else f"round_{index}_confirmation")
+        res = simulate(sctx, points, sub, opts, purpose=f"refinement round {index} {purpose}")
         if purpose == "confirm":
             confirmed_responses[index] = {r: float(np.mean(v[0])) for r, v in res.items()}
         return res[study.response]
