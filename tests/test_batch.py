@@ -279,6 +279,93 @@ def test_resume_refuses_a_folder_it_cannot_continue_exactly(copy_of, cli, damage
     assert after == before  # nothing rewritten, nothing run
 
 
+def _edit_cells(out, line, **cells):
+    """Set cells of one data line (file line number, header = 1) of results.csv."""
+    path = out / "results.csv"
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    head = rows[0]
+    for col, value in cells.items():
+        rows[line - 1][head.index(col)] = value(rows[line - 1][head.index(col)]) if callable(value) else value
+    with open(path, "w", newline="") as fh:
+        csv.writer(fh, lineterminator="\n").writerows(rows)
+
+
+def _as_centre_point(out):
+    """Line 4 rewritten as a centre point of another study, keeping its run id."""
+    _edit_cells(out, 4, coded_x2="0.0", coded_x4="0.0", coded_x7="0.0", x2_N_per_mm="20.0", x4_mm="20.0",
+                x7_percent="0.0")
+
+
+@pytest.mark.parametrize("damage, column, line", [
+    (_as_centre_point, "coded_x2", 4),
+    (lambda out: _edit_cells(out, 3, std_order=lambda v: str(int(v) % 16 + 1)), "std_order", 3),
+    (lambda out: _edit_cells(out, 5, ballast=lambda v: "gvm" if v == "kerb_2front" else "kerb_2front"),
+     "ballast", 5),
+    (lambda out: _edit_cells(out, 6, coded_x2=lambda v: repr(-float(v))), "coded_x2", 6),
+    (lambda out: _edit_cells(out, 7, coded_ballast=lambda v: repr(-float(v))), "coded_ballast", 7),
+    # 1e-6 of the 4 N/mm range: far above the stated tolerance (1e-9 of the range)
+    (lambda out: _edit_cells(out, 8, x2_N_per_mm=lambda v: repr(float(v) + 4e-6)), "x2_N_per_mm", 8),
+    (lambda out: _edit_cells(out, 9, f_optimisation="banana"), "f_optimisation", 9),
+])
+def test_resume_refuses_rows_that_contradict_the_design(copy_of, cli, damage, column, line):
+    # before: these rows were kept as finished runs; a resumed study then fitted a design it never ran
+    out = copy_of()
+    damage(out)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.name != "results.lock"}
+    code, _, err = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
+    assert code == 2
+    assert_one_line_error(err, "results.csv", f": {column}: line {line}:")
+    after = {p.name: p.read_bytes() for p in out.iterdir() if p.name != "results.lock"}
+    assert after == before
+
+
+def test_resume_accepts_display_values_within_the_tolerance(copy_of, cli):
+    # 1e-12 of the 4 N/mm range (a reformatted number) is inside the 1e-9-of-range tolerance
+    out = copy_of()
+    _edit_cells(out, 8, x2_N_per_mm=lambda v: repr(float(v) + 4e-12))
+    code, text, err = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
+    assert code == 0, err
+    assert f"0 run now, {N_RUNS} already done" in text
+
+
+def test_an_unreachable_scheduler_leaves_no_folder(tmp_path, cli):
+    # before: the --out folder was created with its results.lock, then the connection failed
+    for command in ("doe", "study"):
+        out = tmp_path / f"new_{command}"
+        code, _, err = cli(command, STUDY, "--out", out, "--executor", "dask", "--scheduler",
+                           "tcp://127.0.0.1:9", "--quiet")
+        assert code == 2
+        assert_one_line_error(err, "dask")
+        assert not out.exists()
+
+
+def test_rsm_and_optimise_refuse_a_folder_a_batch_is_writing(copy_of, cli):
+    # before: both printed a full report from the rows written so far, with exit 0
+    out = copy_of()
+    proc = subprocess.Popen([sys.executable, "-c", HOLD_BATCH, str(out)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "locked"
+        for command in ("rsm", "optimise"):
+            code, text, err = cli(command, out / "results.csv")
+            assert code == 2 and text == ""
+            assert_one_line_error(err, str(out), f"in use by a running batch (pid {proc.pid}")
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    code, _, err = cli("rsm", out / "results.csv")  # the lock died with its holder
+    assert code == 0 and err == ""
+
+
+def test_rsm_and_optimise_warn_about_an_incomplete_batch(copy_of, cli):
+    out = copy_of()
+    _edit_results(out, lambda ls: "".join(ls[:13]))  # header + 12 of the 16 runs
+    for command in ("rsm", "optimise"):
+        code, text, err = cli(command, out / "results.csv")
+        assert code == 0 and "Table 4" in text
+        assert f"12 of {N_RUNS} runs of the design" in err and "manifest.json" in err
+
+
 def test_resume_refuses_a_format_1_folder(copy_of, cli):
     out = copy_of()
     man = json.loads((out / "manifest.json").read_text())
@@ -318,8 +405,10 @@ def test_a_second_batch_on_a_locked_folder_is_refused(copy_of, cli):
             code, _, err = cli("doe", STUDY, "--out", out, "--executor", "serial", "--quiet", *extra)
             assert code == 2
             assert_one_line_error(err, str(out), f"in use by another batch (pid {proc.pid}")
-        code, _, err = cli("study", STUDY, "--out", out, "--executor", "serial", "--quiet", "--resume")
-        assert code == 2 and "in use by another batch" in err
+        for extra in ((), ("--resume",)):
+            code, _, err = cli("study", STUDY, "--out", out, "--executor", "serial", "--quiet", *extra)
+            assert code == 2
+            assert_one_line_error(err, str(out), f"in use by another batch (pid {proc.pid}")
     finally:
         os.kill(proc.pid, signal.SIGKILL)
         proc.wait()

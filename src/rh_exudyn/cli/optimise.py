@@ -12,6 +12,7 @@ CSV names, after checking that none of its input files changed since the batch.
 from __future__ import annotations
 
 import dataclasses
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -97,8 +98,12 @@ def run(args) -> int:
 
     if args.seed < 0:
         raise SpecError(f"expected an integer >= 0, found {args.seed}", key="--seed")
+    results.check_readable(args.file)
     table = results.read_table(Path(args.file), args.response, args.factors)
     surface = fit(table, args.alpha)
+    warning = results.missing_runs_warning(args.file, table.n_total)
+    if warning:
+        print(warning, file=sys.stderr)
     if args.noise is None:
         noise = (NOISE_FACTOR,) if NOISE_FACTOR in table.factors else ()
     elif args.noise.strip().lower() in ("none", ""):

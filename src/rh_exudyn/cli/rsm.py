@@ -10,8 +10,10 @@ reported without the ``coded_`` prefix.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
+from rh_exudyn.study import results
 from rh_exudyn.study.results import CODED_PREFIX, RESPONSE, STATUS, ResultsTable, read_table
 from rh_exudyn.study.rsm import fit
 from rh_exudyn.cli._common import dumps
@@ -48,8 +50,12 @@ def add_fit_arguments(parser) -> None:
 
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
+    results.check_readable(args.file)
     table = read_table(Path(args.file), args.response, args.factors)
     surface = fit(table, args.alpha)
+    warning = results.missing_runs_warning(args.file, table.n_total)
+    if warning:
+        print(warning, file=sys.stderr)
     if args.json:
         print(dumps(surface_json(surface, table)))
     else:

@@ -293,7 +293,8 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
         record["created"] = old.get("created", record["created"])
         record["resumed"] = list(old.get("resumed", [])) + [time.strftime("%Y-%m-%dT%H:%M:%S%z")]
         if results.exists():
-            fin = rf.read_finished(results, layout.columns, ids)
+            expected = {t.run_id: rf.expected_cells(layout, t) for t in tasks}
+            fin = rf.read_finished(results, layout.columns, ids, expected, layout.response_names)
     done = fin.rows if fin is not None else {}
     n_workers = capped_workers(workers, len(tasks) - len(done))
     client = cluster = None
@@ -400,6 +401,27 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
         if p.is_alive():  # pragma: no cover - a worker ignoring SIGTERM
             p.kill()
             p.join(timeout=5)
+
+
+def check_executor(executor: str, scheduler: str | None = None) -> None:
+    """Refuse a bad executor, a missing dask or an unreachable ``--scheduler`` (SpecError).
+
+    Called before the results folder and its lock are created, so that such a failure
+    leaves nothing behind; with a scheduler it connects once and closes the client.
+    """
+    if executor not in EXECUTORS:
+        raise SpecError(f"expected an executor in {list(EXECUTORS)}, got {executor!r}", key="executor")
+    if executor != "dask":
+        return
+    if not scheduler:
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            raise SpecError("the dask executor needs dask.distributed: pip install 'rh-exudyn[dask]'",
+                            key="executor") from None
+        return
+    client, _ = _dask_client(scheduler, 1)
+    client.close()
 
 
 def _dask_client(scheduler, workers):

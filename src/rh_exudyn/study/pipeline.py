@@ -21,7 +21,7 @@ from rh_exudyn.study import doe
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.metrics import ride
 from rh_exudyn.study import results
-from rh_exudyn.study.batch import Context, Task, capped_workers, run_batch
+from rh_exudyn.study.batch import Context, Task, capped_workers, check_executor, run_batch
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files import study as files_study
 from rh_exudyn.files.spec import Study
@@ -208,6 +208,7 @@ def execute(study: Study, out, *, workers=None, executor="process", scheduler=No
     sctx = sctx or load_context(study)
     design = crossed_design(study)  # a bad design is refused before the folder is touched
     if not locked:
+        check_executor(executor, scheduler)  # before the folder and its lock exist
         with results.FolderLock(out):
             return execute(study, out, workers=workers, executor=executor, scheduler=scheduler, resume=resume,
                            quiet=quiet, extra_rows=extra_rows, sctx=sctx, locked=True)
@@ -291,6 +292,7 @@ def run_study(study: Study, out, *, workers=None, executor="process", scheduler=
     baseline and the refined optimum.
     """
     crossed_design(study)  # a bad design is refused before the folder is touched
+    check_executor(executor, scheduler)  # a bad executor or unreachable scheduler, too
     with results.FolderLock(out):
         return _run_study(study, out, workers=workers, executor=executor, scheduler=scheduler, resume=resume,
                           quiet=quiet, direct_evaluations=direct_evaluations, refine_rounds=refine_rounds,

@@ -215,7 +215,46 @@ class Finished:
     torn: bool
 
 
-def read_finished(path: Path, columns: list[str], run_ids) -> Finished:
+#: Relative tolerance (of the factor's display range) of a display value on a resume.
+DISPLAY_RTOL = 1e-9
+
+
+def expected_cells(layout: Layout, task) -> dict[str, tuple]:
+    """The design cells a finished row of ``task`` must hold: column -> (value, tolerance).
+
+    ``task`` has ``std_order``, ``noise_level``, ``coded`` and ``coded_noise``; a string
+    value is compared exactly, a number within its tolerance: 0 for a coded value and the
+    standard order, :data:`DISPLAY_RTOL` of the factor's display range for a display value.
+    """
+    out: dict[str, tuple] = {STD_ORDER: (float(task.std_order), 0.0), layout.noise_name: (task.noise_level, 0.0)}
+    for f, c in zip(layout.factors, task.coded):
+        out[CODED_PREFIX + f.name] = (float(c), 0.0)
+        span = abs(f.display(f.high) - f.display(f.low))
+        out[display_column(f)] = (float(f.display(f.natural(float(c)))), DISPLAY_RTOL * span)
+    out[CODED_PREFIX + layout.noise_name] = (float(task.coded_noise), 0.0)
+    return out
+
+
+def _check_design_cells(cells: dict[str, str], expected: dict[str, tuple], n: int, rid: int, file: str) -> None:
+    for col, (want, tol) in expected.items():
+        cell = cells[col]
+        if isinstance(want, str):
+            ok = cell == want
+            shown = repr(want)
+        else:
+            try:
+                value = float(cell)
+            except ValueError:
+                value = math.nan
+            ok = math.isfinite(value) and abs(value - want) <= tol
+            shown = repr(want) + (f" (within {tol:.3g})" if tol else "")
+        if not ok:
+            raise SpecError(f"line {n}: run {rid} of this study's design has {col} = {shown}, found {cell!r} "
+                            "(a row of another design or an edited row); refusing to resume", file=file, key=col)
+
+
+def read_finished(path: Path, columns: list[str], run_ids, expected: dict | None = None,
+                  responses=()) -> Finished:
     """Check a results.csv before a resume and return its finished rows.
 
     Only one defect is repaired: a torn last line without its newline (what a kill in
@@ -223,7 +262,10 @@ def read_finished(path: Path, columns: list[str], run_ids) -> Finished:
     Anything else is refused with a SpecError naming the file and the line: an empty
     file, a missing or different header, a format-1 file, a line with the wrong number
     of cells, a run id that is not an integer, not a run of the study (``run_ids``) or
-    seen twice, a status other than ``ok``/``failed``.
+    seen twice, a status other than ``ok``/``failed``; with ``expected`` (run id ->
+    :func:`expected_cells`), a design cell (standard order, noise level, coded or display
+    value) that is not the design's for that run id; a cell of ``responses`` that is not a
+    number in an ``ok`` row.
     """
     file = str(path)
     data = path.read_bytes()
@@ -274,7 +316,17 @@ def read_finished(path: Path, columns: list[str], run_ids) -> Finished:
         if cells[si] not in (STATUS_OK, STATUS_FAILED):
             raise SpecError(f"line {n}: expected status {STATUS_OK!r} or {STATUS_FAILED!r}, found {cells[si]!r}",
                             file=file, key=STATUS)
-        rows[rid] = dict(zip(columns, cells))
+        row = dict(zip(columns, cells))
+        if expected is not None and rid in expected:
+            _check_design_cells(row, expected[rid], n, rid, file)
+        if cells[si] == STATUS_OK:
+            for col in responses:
+                try:
+                    float(row[col])
+                except ValueError:
+                    raise SpecError(f"line {n}: expected a number in an {STATUS_OK!r} row, found {row[col]!r}; "
+                                    "refusing to resume", file=file, key=col) from None
+        rows[rid] = row
         where[rid] = n
     return Finished(rows=rows, good_bytes=len(data) - len(tail.encode("utf-8")), torn=bool(tail))
 
@@ -614,3 +666,54 @@ class FolderLock:
         if self._fd is not None:
             os.close(self._fd)  # closing releases the lock
             self._fd = None
+
+
+def lock_holder(folder: str | os.PathLike) -> str | None:
+    """Who holds ``folder``'s lock (``"pid N on host since ..."``), or None when no live batch does.
+
+    Opens ``results.lock`` read-only and asks for a shared lock without waiting; never
+    creates a file.  Must not be called by a process that holds the folder's lock itself
+    (closing any descriptor of the file would release it: POSIX record locks).
+    """
+    import fcntl
+
+    path = Path(folder) / LOCK_FILE
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_CLOEXEC)
+    except OSError:
+        return None
+    try:
+        try:
+            fcntl.lockf(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except OSError:
+            return os.pread(fd, 200, 0).decode("utf-8", "replace").strip() or "another process"
+        return None
+    finally:
+        os.close(fd)
+
+
+def check_readable(results_csv: str | os.PathLike) -> None:
+    """Refuse to read a results CSV whose folder a running batch holds (SpecError naming the folder)."""
+    folder = Path(results_csv).parent
+    owner = lock_holder(folder)
+    if owner is not None:
+        raise SpecError(f"the folder is in use by a running batch ({owner}); its results.csv is still being "
+                        "written: wait for the batch to finish", file=str(folder))
+
+
+def missing_runs_warning(results_csv: str | os.PathLike, n_present: int) -> str | None:
+    """A warning when the design in the manifest beside ``results_csv`` has more runs than the file.
+
+    Returns None when there is no readable manifest with a design (any CSV may be fitted)
+    or every run is present.
+    """
+    man = Path(results_csv).parent / MANIFEST_FILE
+    try:
+        design = json.loads(man.read_text(encoding="utf-8")).get("design") or {}
+        n_design = len(design.get("runs") or []) + len(design.get("augmented_runs") or [])
+    except (OSError, ValueError, AttributeError, TypeError):
+        return None
+    if n_present >= n_design:
+        return None
+    return (f"warning: {results_csv}: {n_present} of {n_design} runs of the design recorded in {man} are "
+            "present (an incomplete batch: resume it to finish); the fit below uses a partial design")
