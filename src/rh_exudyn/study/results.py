@@ -226,7 +226,7 @@ def expected_cells(layout: Layout, task) -> dict[str, tuple]:
     value is compared exactly, a number within its tolerance: 0 for a coded value and the
     standard order, :data:`DISPLAY_RTOL` of the factor's display range for a display value.
     """
-    out: dict[str, tuple] = {STD_ORDER: (float(task.std_order), 0.0), layout.noise_name: (task.noise_level, 0.0)}
+    out: dict[str, tuple] = {STD_ORDER: (int(task.std_order), 0.0), layout.noise_name: (task.noise_level, 0.0)}
     for f, c in zip(layout.factors, task.coded):
         out[CODED_PREFIX + f.name] = (float(c), 0.0)
         span = abs(f.display(f.high) - f.display(f.low))
