@@ -127,7 +127,8 @@ def test_existing_results_need_resume(copy_of, capsys):
     out = copy_of()
     code = main(["doe", str(STUDY), "--out", str(out), "--executor", "serial", "--quiet"])
     assert code == 2
-    assert "results.csv exists" in capsys.readouterr().err
+    assert_one_line_error(capsys.readouterr().err, "results.csv exists; resume this batch or choose another "
+                          "output folder")
 
 
 def test_resume_after_sigkill_has_every_run_exactly_once(tmp_path, serial_rows):
