@@ -332,10 +332,11 @@ def test_resume_accepts_display_values_within_the_tolerance(copy_of, cli):
 
 def test_an_unreachable_scheduler_leaves_no_folder(tmp_path, cli):
     # before: the --out folder was created with its results.lock, then the connection failed
-    for command in ("doe", "study"):
+    # (without dask installed the refusal is "needs dask.distributed", also before the folder);
+    # a closed port times out after the client's 10 s, an unknown scheme fails at once
+    for command, address in (("doe", "tcp://127.0.0.1:9"), ("study", "nonsense://127.0.0.1:9")):
         out = tmp_path / f"new_{command}"
-        code, _, err = cli(command, STUDY, "--out", out, "--executor", "dask", "--scheduler",
-                           "tcp://127.0.0.1:9", "--quiet")
+        code, _, err = cli(command, STUDY, "--out", out, "--executor", "dask", "--scheduler", address, "--quiet")
         assert code == 2
         assert_one_line_error(err, "dask")
         assert not out.exists()
