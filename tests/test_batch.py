@@ -422,6 +422,19 @@ def test_a_second_batch_on_a_locked_folder_is_refused(copy_of, cli):
 # --------------------------------------------------------------------- failures and interrupts
 
 
+def _no_workers_left(timeout: float = 5.0) -> bool:
+    """True once no child process is alive (a terminated worker can take a moment to be
+    reaped on a loaded machine; a worker left computing would outlive this by far)."""
+    import time
+
+    end = time.monotonic() + timeout
+    while multiprocessing.active_children():
+        if time.monotonic() > end:
+            return False
+        time.sleep(0.05)
+    return True
+
+
 def test_a_batch_where_every_run_fails_exits_non_zero(tmp_path, monkeypatch, cli):
     # a study file cannot ask for a negative spring (its levels are range-checked at load time);
     # a study built in code still can: every level here gives a negative front spring
@@ -498,7 +511,7 @@ def test_workers_are_capped_to_the_tasks_and_cores(tmp_path, monkeypatch):
     summary = ns["run"](tmp_path / "out", workers=64)
     # before: 64 worker processes for 3 runs
     assert summary["workers"] == min(3, os.cpu_count()) and summary["run_now"] == 3
-    assert multiprocessing.active_children() == []
+    assert _no_workers_left()
 
 
 def test_a_write_error_stops_the_pool_at_once_and_keeps_the_finished_rows(tmp_path, monkeypatch):
@@ -520,7 +533,7 @@ def test_a_write_error_stops_the_pool_at_once_and_keeps_the_finished_rows(tmp_pa
                                         r"stopped and 2 of 40 runs are in the file"):
         ns["run"](tmp_path / "out")
     assert len(read_rows(tmp_path / "out" / "results.csv")) == 2
-    assert multiprocessing.active_children() == []  # workers terminated, not left computing
+    assert _no_workers_left()  # workers terminated, not left computing
     # before: the pool computed every remaining run (about 40 s of the paper study) first;
     # now nothing starts after the error (40 runs x 0.2 s on 2 workers would take 4 s)
     started = len(_started(marks))
@@ -533,7 +546,7 @@ def test_a_killed_pool_worker_is_one_clean_error(tmp_path, monkeypatch):
     # before: BrokenProcessPool traceback
     with pytest.raises(SimulationError, match="a pool worker process died .* resume the batch to continue"):
         ns["run"](tmp_path / "out")
-    assert multiprocessing.active_children() == []
+    assert _no_workers_left()
     assert 5 not in {int(r["run_id"]) for r in read_rows(tmp_path / "out" / "results.csv")}
 
 
