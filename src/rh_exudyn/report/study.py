@@ -126,6 +126,11 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
              f"Study file `{study.path}`; response `{study.response}`; {batch['runs']} runs "
              f"({batch['failures']} failed); batch {summ['batch_wall_time']:.1f} s, total "
              f"{summ['total_wall_time']:.1f} s wall.", ""]
+    handling = getattr(study, "handling", "analytic")
+    how = ("the analytic metrics of the paper's section 2.2" if handling == "analytic" else
+           "the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep) of every evaluated design")
+    per_run = summ["batch_wall_time"] / batch["runs"] if batch["runs"] else float("nan")
+    lines += [f"Handling: `{handling}`, {how}; the batch took {per_run:.2f} s of wall time per evaluation.", ""]
     if res.refinement is not None:
         lines += sections.headline(study, res.refinement.record)
     lines += ["## Factors", ""]
