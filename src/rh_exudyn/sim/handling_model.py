@@ -71,7 +71,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.resolve import ResolvedVehicle
 from rh_exudyn.files.spec import CORNERS, Vehicle
-from rh_exudyn.sim.model import _console_reason
+from rh_exudyn.sim.model import _console_reason, _points_expr as _curve_expr, _r
 
 _esym = exu.symbolic
 _ids = itertools.count()
@@ -184,24 +184,6 @@ class CornerGeometry:
     steer_stiffness: float  # N m/rad
     steer_damping: float  # N m s/rad
     trail: float  # m, kingpin ahead of the wheel centre
-
-
-def _r(v: float):
-    return _esym.Real(float(v))
-
-
-def _curve_expr(x, xs, ys):
-    """Symbolic piecewise-linear ``y(x)`` through (xs, ys) with linear extension (balanced
-    ``IfThenElse`` tree)."""
-
-    def tree(lo: int, hi: int):
-        if hi - lo == 1:
-            slope = (ys[hi] - ys[lo]) / (xs[hi] - xs[lo])
-            return _r(ys[lo]) + _r(slope) * (x - _r(xs[lo]))
-        mid = (lo + hi) // 2
-        return _esym.IfThenElse(x < _r(xs[mid]), tree(lo, mid), tree(mid, hi))
-
-    return tree(0, len(xs) - 1)
 
 
 def load_curve(table_row_loads, values) -> tuple[list[float], list[float]]:

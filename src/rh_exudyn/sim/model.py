@@ -115,10 +115,15 @@ def _r(v: float):
 
 
 def _curve_expr(x, curve: Curve):
-    """Symbolic ``curve(x)`` (piecewise linear, linear extension beyond both ends) as a
-    balanced ``IfThenElse`` tree over its segments: only the branch taken is evaluated,
-    log2(segments) comparisons per call.  Equal to :meth:`Curve.__call__` to rounding."""
-    xs, ys = curve.x, curve.y
+    """Symbolic ``curve(x)`` (piecewise linear, linear extension beyond both ends).  Equal
+    to :meth:`Curve.__call__` to rounding."""
+    return _points_expr(x, curve.x, curve.y)
+
+
+def _points_expr(x, xs, ys):
+    """Symbolic piecewise-linear ``y(x)`` through (xs, ys), linear extension beyond both
+    ends, as a balanced ``IfThenElse`` tree over its segments: only the branch taken is
+    evaluated, log2(segments) comparisons per call."""
 
     def tree(lo: int, hi: int):
         if hi - lo == 1:
