@@ -55,7 +55,6 @@ returns named time histories (SI) at every step.
 from __future__ import annotations
 
 import contextlib
-import io
 import itertools
 import math
 import signal
@@ -71,7 +70,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.resolve import ResolvedVehicle
 from rh_exudyn.files.spec import CORNERS, Vehicle
-from rh_exudyn.sim.model import _console_reason, _points_expr as _curve_expr, _r
+from rh_exudyn.sim.model import _console_reason, _points_expr as _curve_expr, _r, _solve_dynamic
 
 _esym = exu.symbolic
 _ids = itertools.count()
@@ -584,19 +583,9 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
 
     set_delta(rows[0])
     model.mbs.SetPreStepUserFunction(pre_step)
-    console = io.StringIO()  # Exudyn prints its solver banners through Python's stdout
     try:
-        try:
-            with contextlib.redirect_stdout(console), _sigint_stops(interrupted):
-                ok = model.mbs.SolveDynamic(_settings(solver, steps))
-        except KeyboardInterrupt:
-            raise
-        except Exception as exc:  # exudyn raises RuntimeError subclasses
-            if interrupted:
-                raise KeyboardInterrupt from None
-            text = str(exc).strip()
-            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
-                                  f"{_console_reason(console.getvalue())}", test) from None
+        with _sigint_stops(interrupted):
+            ok, console = _solve_dynamic(model.mbs, _settings(solver, steps), test, interrupted)
         if interrupted:
             raise KeyboardInterrupt
         if spun:
@@ -608,7 +597,7 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
             raise SimulationError(f"the car spins (sideslip beyond {MAX_SIDESLIP:g} rad at t = {spun[0]:.1f} s): "
                                   f"{cause}", test)
         if ok is False:
-            raise SimulationError(f"the solver did not converge{_console_reason(console.getvalue())}", test)
+            raise SimulationError(f"the solver did not converge{_console_reason(console)}", test)
         q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
     finally:
         model.close()
@@ -749,19 +738,9 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
     integ[0] = 0.0
     set_delta(delta[0])
     model.mbs.SetPreStepUserFunction(pre_step)
-    console = io.StringIO()  # Exudyn prints its solver banners through Python's stdout
     try:
-        try:
-            with contextlib.redirect_stdout(console), _sigint_stops(interrupted):
-                ok = model.mbs.SolveDynamic(_settings(solver, steps))
-        except KeyboardInterrupt:
-            raise
-        except Exception as exc:  # exudyn raises RuntimeError subclasses
-            if interrupted:
-                raise KeyboardInterrupt from None
-            text = str(exc).strip()
-            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
-                                  f"{_console_reason(console.getvalue())}", test) from None
+        with _sigint_stops(interrupted):
+            ok, console = _solve_dynamic(model.mbs, _settings(solver, steps), test, interrupted)
         if interrupted:
             raise KeyboardInterrupt
         if lost:

@@ -329,20 +329,42 @@ def simulate(rv: ResolvedVehicle, road_z: np.ndarray, road_v: np.ndarray, time_s
     pre_step(model.mbs, 0.0)
     model.mbs.SetPreStepUserFunction(pre_step)
     settings = _settings(time_step, steps, solver)
-    console = io.StringIO()  # Exudyn prints its solver banners through Python's stdout
     try:
-        try:
-            with contextlib.redirect_stdout(console):
-                ok = model.mbs.SolveDynamic(settings)
-        except Exception as exc:  # exudyn raises its own error types (RuntimeError subclasses)
-            text = str(exc).strip()
-            raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
-                                  f"{_console_reason(console.getvalue())}", scenario) from None
+        ok, console = _solve_dynamic(model.mbs, settings, scenario)
         if ok is False:
-            raise SimulationError(f"the solver did not converge{_console_reason(console.getvalue())}", scenario)
+            raise SimulationError(f"the solver did not converge{_console_reason(console)}", scenario)
         return _collect(model, road_z, road_v, time_step, scenario)
     finally:
         model.close()
+
+
+def _solve_dynamic(mbs, settings, where: str, interrupted: list | None = None) -> tuple[bool, str]:
+    """Run Exudyn's dynamic solver with its console banners captured (it prints them
+    through Python's stdout).
+
+    Returns
+    -------
+    ok, console : tuple
+        The solver's return value and the text it printed.
+
+    Raises
+    ------
+    SimulationError
+        When the solver raises (the message names its last line and the console's reason).
+    KeyboardInterrupt
+        Instead, when the solver raised after ``interrupted`` was appended to.
+    """
+    console = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(console):
+            ok = mbs.SolveDynamic(settings)
+    except Exception as exc:  # exudyn raises its own error types (RuntimeError subclasses)
+        if interrupted:
+            raise KeyboardInterrupt from None
+        text = str(exc).strip()
+        raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
+                              f"{_console_reason(console.getvalue())}", where) from None
+    return ok, console.getvalue()
 
 
 def _console_reason(text: str) -> str:
