@@ -17,6 +17,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from rh_exudyn.errors import SpecError, quote
+from rh_exudyn.files import schema
 from rh_exudyn.units import UNITS, parse_quantity
 
 #: Default largest sample spacing of generated roads, m.  1 kHz at 100 km/h advances
@@ -98,21 +99,12 @@ class ParamSpec:
 
     def allows(self, number) -> bool:
         """True when ``number`` (SI) lies in the declared range."""
-        if self.lo is not None and (number < self.lo or (self.lo_open and number == self.lo)):
-            return False
-        if self.hi is not None and (number > self.hi or (self.hi_open and number == self.hi)):
-            return False
-        return True
+        return schema.in_range(number, self.lo, self.hi, self.lo_open, self.hi_open)
 
     def range_text(self) -> str:
         """``"a value > 0 and <= 5000 m"`` (SI)."""
-        parts = []
-        if self.lo is not None:
-            parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
-        if self.hi is not None:
-            parts.append(f"{'<' if self.hi_open else '<='} {self.hi:g}")
-        unit = {"length": " m", "dimensionless": ""}.get(self.dimension or "", "")
-        return f"a value {' and '.join(parts)}{unit}" if parts else "any value"
+        unit = {"length": "m"}.get(self.dimension or "", "")
+        return schema.range_text(self.lo, self.hi, self.lo_open, self.hi_open, unit)
 
     def convert(self, value, *, name: str = "", file: str | None = None, key: str | None = None):
         """Check and convert a raw value (number, unit string, ...) to its SI/Python value.

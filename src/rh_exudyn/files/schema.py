@@ -117,6 +117,25 @@ def si_unit(dimension: str) -> str:
     return ""
 
 
+def in_range(number, lo, hi, lo_open: bool = False, hi_open: bool = False) -> bool:
+    """True when ``number`` lies within ``lo``/``hi`` (``None``: unbounded; ``*_open``: strict)."""
+    if lo is not None and (number < lo or (lo_open and number == lo)):
+        return False
+    if hi is not None and (number > hi or (hi_open and number == hi)):
+        return False
+    return True
+
+
+def range_text(lo, hi, lo_open: bool = False, hi_open: bool = False, unit: str = "") -> str:
+    """``"a value > 0 and <= 5000 m"`` for the bounds of :func:`in_range`, or ``"any value"``."""
+    parts = []
+    if lo is not None:
+        parts.append(f"{'>' if lo_open else '>='} {lo:g}")
+    if hi is not None:
+        parts.append(f"{'<' if hi_open else '<='} {hi:g}")
+    return f"a value {' and '.join(parts)}{(' ' + unit) if unit else ''}" if parts else "any value"
+
+
 _REGEX_SPECIAL = set(".^$*+?()[]{}|\\")
 
 
@@ -158,21 +177,11 @@ class Quantity(Decl):
 
     def allows(self, number: float) -> bool:
         """True when the SI value lies in the declared range."""
-        if self.lo is not None and (number < self.lo or (self.lo_open and number == self.lo)):
-            return False
-        if self.hi is not None and (number > self.hi or (self.hi_open and number == self.hi)):
-            return False
-        return True
+        return in_range(number, self.lo, self.hi, self.lo_open, self.hi_open)
 
     def range_text(self) -> str:
         """``"a value >= 1000 and <= 1e+07 N/m"``."""
-        parts = []
-        if self.lo is not None:
-            parts.append(f"{'>' if self.lo_open else '>='} {self.lo:g}")
-        if self.hi is not None:
-            parts.append(f"{'<' if self.hi_open else '<='} {self.hi:g}")
-        si = self.unit
-        return f"a value {' and '.join(parts)}{(' ' + si) if si else ''}" if parts else "any value"
+        return range_text(self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
 
     def check(self, number: float, raw, at: At) -> None:
         """Raise if ``number`` (SI, read from ``raw``) is outside the declared range."""
