@@ -224,6 +224,19 @@ def _fit(x, y):
     return float(coef[0]), (1.0 - float(np.sum(resid**2)) / ss) if ss > 0 else 0.0
 
 
+def _fit_samples(ay, mask, lo: float, hi: float, ramp: str) -> np.ndarray:
+    """Indices of the samples fitted for the gradients: those in ``mask`` with
+    ``ay >= lo`` (m/s^2), up to the first that reaches ``hi`` (the caller checked that one
+    does).  Fewer than 10 raise :class:`SimulationError` naming ``ramp`` to slow."""
+    idx = np.nonzero(mask)[0]
+    top = idx[np.argmax(ay[idx] >= hi)]
+    sel = idx[(idx <= top) & (ay[idx] >= lo)]
+    if sel.size < 10:
+        raise SimulationError(f"only {sel.size} samples in the fit range {lo / G:.2f}-{hi / G:.2f} g; "
+                              f"slow the {ramp} or shorten the time step")
+    return sel
+
+
 def _instability_cause(speed: float, critical_speed: float | None) -> str:
     if critical_speed is not None and math.isfinite(critical_speed):
         rel = "above" if speed >= critical_speed else "close to"
@@ -268,12 +281,7 @@ def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
                               + (f": the response is not quasi-steady near its critical speed "
                                  f"{critical_speed * 3.6:.0f} km/h" if critical_speed is not None
                                  and math.isfinite(critical_speed) else ""))
-    idx = np.nonzero(moving)[0]
-    top = idx[np.argmax(ay[idx] >= hi)]
-    sel = idx[(idx <= top) & (ay[idx] >= lo)]
-    if sel.size < 10:
-        raise SimulationError(f"only {sel.size} samples in the fit range {lo / G:.2f}-{hi / G:.2f} g; "
-                              f"slow the ramp or shorten the time step")
+    sel = _fit_samples(ay, moving, lo, hi, "ramp")
     k_delta, r2 = _fit(ay[sel], delta[sel])
     k_roll, _ = _fit(ay[sel], roll[sel])
     v = float(np.mean(speed[sel]))
@@ -433,12 +441,7 @@ def constant_radius_metrics(h: dict, test: ConstantRadiusTest, steering_ratio: f
         raise SimulationError(f"the car reaches {ay_max / G:.3f} g on the {R:g} m circle, short of the {hi / G:.2f} g "
                               f"the gradients are fitted to (top speed {float(np.max(speed)) * 3.6:.0f} km/h); it "
                               f"cannot reach the lateral acceleration range")
-    idx = np.nonzero(run)[0]
-    top = idx[np.argmax(ay[idx] >= hi)]
-    sel = idx[(idx <= top) & (ay[idx] >= lo)]
-    if sel.size < 10:
-        raise SimulationError(f"only {sel.size} samples in the fit range {lo / G:.2f}-{hi / G:.2f} g; slow the "
-                              f"speed ramp or shorten the time step")
+    sel = _fit_samples(ay, run, lo, hi, "speed ramp")
     e_max = float(np.max(np.abs(err[sel])))
     if e_max > test.radius_tolerance * R:
         raise SimulationError(f"the driver holds the {R:g} m circle only within {e_max:.3f} m over the fit range "
