@@ -601,6 +601,13 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
         q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
     finally:
         model.close()
+    t, q, qd, qdd = _checked_outputs(q, qd, qdd, steps, test)
+    return histories(t, delta, q, qd, qdd)
+
+
+def _checked_outputs(q, qd, qdd, steps: int, test: str):
+    """Split the sensor arrays (time in column 0) into ``t, q, qd, qdd`` after checking
+    that the solver wrote ``steps + 1`` rows, all finite; else :class:`SimulationError`."""
     if q.shape[0] != steps + 1:
         raise SimulationError(f"expected {steps + 1} output rows, the solver produced {q.shape[0]}", test)
     t = q[:, 0]
@@ -608,7 +615,7 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd))):
         bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, qdd])), axis=1)))
         raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", test)
-    return histories(t, delta, q, qd, qdd)
+    return t, q, qd, qdd
 
 
 @contextlib.contextmanager
@@ -755,13 +762,7 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
         q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
     finally:
         model.close()
-    if q.shape[0] != steps + 1:
-        raise SimulationError(f"expected {steps + 1} output rows, the solver produced {q.shape[0]}", test)
-    t = q[:, 0]
-    q, qd, qdd = q[:, 1:], qd[:, 1:], qdd[:, 1:]
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd))):
-        bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, qdd])), axis=1)))
-        raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", test)
+    t, q, qd, qdd = _checked_outputs(q, qd, qdd, steps, test)
     out = histories(t, delta * ratio, q, qd, qdd)
     out["path_radius_error"] = np.hypot(q[:, 0] - xc, q[:, 1] - yc) - R
     out["target_speed"] = float(speed) + ramp.acceleration * np.clip(t - ramp.start, 0.0, ramp.duration)
