@@ -584,10 +584,7 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
     set_delta(rows[0])
     model.mbs.SetPreStepUserFunction(pre_step)
     try:
-        with _sigint_stops(interrupted):
-            ok, console = _solve_dynamic(model.mbs, _settings(solver, steps), test, interrupted)
-        if interrupted:
-            raise KeyboardInterrupt
+        ok, console = _solve(model, solver, steps, test, interrupted)
         if spun:
             cause = (f"it is unstable at {speed * 3.6:.0f} km/h, above its critical speed "
                      f"{critical_speed * 3.6:.0f} km/h" if critical_speed is not None
@@ -603,6 +600,17 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
         model.close()
     t, q, qd, qdd = _checked_outputs(q, qd, qdd, steps, test)
     return histories(t, delta, q, qd, qdd)
+
+
+def _solve(model, solver: HandlingSolver, steps: int, test: str, interrupted: list) -> tuple[bool, str]:
+    """Run the solver with SIGINT routed to ``interrupted`` (see :func:`_sigint_stops`);
+    an interrupt propagates as :class:`KeyboardInterrupt`.  Returns ``(ok, console)``
+    of :func:`rh_exudyn.sim.model._solve_dynamic`."""
+    with _sigint_stops(interrupted):
+        ok, console = _solve_dynamic(model.mbs, _settings(solver, steps), test, interrupted)
+    if interrupted:
+        raise KeyboardInterrupt
+    return ok, console
 
 
 def _checked_outputs(q, qd, qdd, steps: int, test: str):
@@ -746,10 +754,7 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
     set_delta(delta[0])
     model.mbs.SetPreStepUserFunction(pre_step)
     try:
-        with _sigint_stops(interrupted):
-            ok, console = _solve_dynamic(model.mbs, _settings(solver, steps), test, interrupted)
-        if interrupted:
-            raise KeyboardInterrupt
+        ok, console = _solve(model, solver, steps, test, interrupted)
         if lost:
             t_l, e_l, b_l = lost[0]
             v_l = float(speed) + ramp.acceleration * min(ramp.duration, max(0.0, t_l - ramp.start))
