@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from rh_exudyn.cli import main
+from rh_exudyn.errors import SpecError
 from rh_exudyn.study import results
 
 DATA = Path(__file__).resolve().parent / "data" / "mini"
@@ -58,7 +59,14 @@ def results_folder(tmp_path, study: Path) -> Path:
         w = csv.DictWriter(fh, fieldnames=header)
         w.writeheader()
         w.writerows(rows)
-    (folder / "manifest.json").write_text(json.dumps({"inputs": {"study": {"path": str(study)}}}))
+    from rh_exudyn.study.batch import input_hashes
+    from rh_exudyn.study.pipeline import load_study
+
+    try:
+        inputs = input_hashes(load_study(study).inputs())
+    except SpecError:  # a bad study file: the command must refuse it when it loads the study
+        inputs = {"study": {"path": str(study)}}
+    (folder / "manifest.json").write_text(json.dumps({"inputs": inputs}))
     (folder / "study.json").write_text(json.dumps({"confirmation": {"baseline": {"kerb_2front": 6.6, "gvm": 6.1}}}))
     return folder
 
@@ -156,3 +164,35 @@ def test_study_carries_every_analysis(tmp_path, capsys):
         assert title in text, title
     for png in ("tradeoff_front.png", "sobol_indices.png", "tolerance_histogram.png"):
         assert (out / png).is_file(), png
+
+
+def test_sample_counts_outside_their_bounds_are_refused(tmp_path, capsys):
+    """Found by a hostile test: 2**30 Sobol samples allocated 48 GiB (a traceback); 2 or 4 gave
+    ST < S1 and sum S1 > 1 with exit 0; 1e9 Monte Carlo samples allocated 7.5 GiB."""
+    folder = results_folder(tmp_path, study_file(tmp_path))
+    for n in ("4", str(2**30)):
+        assert main(["sensitivity", str(folder), "--samples", n]) == 2
+        assert "--samples: expected a power of 2 in [64, 65536]" in capsys.readouterr().err
+    assert main(["robustness", str(folder), "--out", str(tmp_path / "q"), "--samples", "1000000000"]) == 2
+    assert "--samples: expected a number of samples in [10, 1000000]" in capsys.readouterr().err
+    assert not (tmp_path / "q").exists()
+
+
+def test_a_study_edited_after_the_batch_is_refused(tmp_path, capsys):
+    """Found by a hostile test: a factor range edited after the batch gave a front in the new
+    units (x2 = 30 N/mm, never simulated) with exit 0."""
+    study = study_file(tmp_path)
+    folder = results_folder(tmp_path, study)
+    study.write_text(study.read_text() + "\n# edited\n")
+    assert main(["pareto", str(folder), "--out", str(tmp_path / "p"), "--confirm", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "changed since the batch ran" in err and err.count("\n") == 1
+    assert not (tmp_path / "p").exists()
+
+
+def test_a_manifest_that_is_not_json_says_so(tmp_path, capsys):
+    folder = results_folder(tmp_path, study_file(tmp_path))
+    (folder / "manifest.json").write_text("{broken")
+    assert main(["sensitivity", str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert "manifest.json" in err and "JSON" in err and err.count("\n") == 1

@@ -31,8 +31,8 @@ def register(sub) -> None:
 
 @single_threaded_blas()
 def run(args) -> int:
-    if args.samples < 10:
-        raise SpecError(f"expected --samples >= 10, found {args.samples}", key="--samples")
+    if not 10 <= args.samples <= 1_000_000:
+        raise SpecError(f"expected a number of samples in [10, 1000000], found {args.samples}", key="--samples")
     if args.simulate < 0:
         raise SpecError(f"expected --simulate >= 0, found {args.simulate}", key="--simulate")
     opts = run_options(args)

@@ -32,7 +32,7 @@ from rh_exudyn.study import refine as refine_mod
 from rh_exudyn.study import results
 from rh_exudyn.study import robustness as robust_mod
 from rh_exudyn.study import sensitivity as sens_mod
-from rh_exudyn.study.batch import Task, run_batch
+from rh_exudyn.study.batch import Task, input_hashes, run_batch
 from rh_exudyn.study.evaluate import response_names
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.rsm import fit
@@ -117,14 +117,18 @@ def load_folder(results_dir):
     if not (folder / "results.csv").is_file():
         raise SpecError("expected a results folder with results.csv (from 'rh-exudyn study' or 'doe')",
                         str(folder / "results.csv"))
-    if not man.is_file():
-        raise SpecError("expected the batch's manifest.json beside results.csv", str(man))
-    try:
-        study_path = json.loads(man.read_text())["inputs"]["study"]["path"]
-    except (ValueError, KeyError, TypeError):
-        raise SpecError("expected inputs.study.path (the study file), found none", str(man),
-                        "inputs.study.path") from None
+    results.check_readable(folder / "results.csv")
+    old = results.read_manifest(man, "reading the results folder")
+    entry = (old.get("inputs") or {}).get("study") if isinstance(old.get("inputs"), dict) else None
+    study_path = entry.get("path") if isinstance(entry, dict) else None
+    if not isinstance(study_path, str):
+        raise SpecError("expected inputs.study.path (the study file), found none", str(man), "inputs.study.path")
     study = load_study(study_path)
+    now = {role: v["sha256"] for role, v in input_hashes(study.inputs()).items()}
+    changed = results.changed_inputs(old, now, str(man))
+    if changed:  # the surfaces would be read in another study's units and ranges
+        raise SpecError(f"input file(s) {changed} changed since the batch ran; the results belong to another "
+                        "study (run the batch again)", file=str(man), key=f"inputs.{changed[0]}.sha256")
     return study, load_context(study)
 
 
