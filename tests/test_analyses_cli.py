@@ -196,3 +196,20 @@ def test_a_manifest_that_is_not_json_says_so(tmp_path, capsys):
     assert main(["sensitivity", str(folder)]) == 2
     err = capsys.readouterr().err
     assert "manifest.json" in err and "JSON" in err and err.count("\n") == 1
+
+
+def test_an_existing_output_folder_never_mixes_two_runs(tmp_path, capsys):
+    """Found by a hostile test: a re-run with --confirm 0 left the earlier run's simulated
+    pareto/ folder beside a pareto.json saying no point was confirmed; --out equal to the
+    results folder wrote into the input."""
+    folder = results_folder(tmp_path, study_file(tmp_path))
+    out = tmp_path / "p"
+    (out / "pareto").mkdir(parents=True)
+    (out / "pareto" / "results.csv").write_text("stale\n")
+    (out / "notes.txt").write_text("the user's own file\n")
+    assert main(["pareto", str(folder), "--out", str(out), "--confirm", "0", "--no-plots"]) == 0
+    assert not (out / "pareto").exists() and (out / "pareto.json").is_file()
+    assert (out / "notes.txt").read_text() == "the user's own file\n"
+    capsys.readouterr()
+    assert main(["pareto", str(folder), "--out", str(folder), "--confirm", "0"]) == 2
+    assert "--out: expected an output folder other than the results folder" in capsys.readouterr().err

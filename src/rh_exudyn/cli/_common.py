@@ -72,12 +72,14 @@ def _as_target(exc: OSError, target: Path, tmp: Path | None) -> OSError:
 
 
 @contextlib.contextmanager
-def atomic_output_dir(target: str | os.PathLike, option: str = "--out"):
+def atomic_output_dir(target: str | os.PathLike, option: str = "--out", owned: tuple[str, ...] = ()):
     """Yield a temporary folder that replaces ``target`` only if the block succeeds.
 
     Nothing partial is left behind on failure: the temporary folder is removed and an
     existing ``target`` is untouched.  An empty ``target`` is a :class:`SpecError` naming
-    ``option``; errors name ``target``, never the temporary folder.
+    ``option``; errors name ``target``, never the temporary folder.  ``owned``: the names
+    the command writes; those an earlier run left in ``target`` and this run did not write
+    are removed, so an existing folder never mixes two runs' outputs.
     """
     target = output_path(target, option)
     try:
@@ -95,6 +97,10 @@ def atomic_output_dir(target: str | os.PathLike, option: str = "--out"):
     try:
         if target.exists():
             if target.is_dir():
+                for name in owned:
+                    stale = target / name
+                    if not (tmp / name).exists() and (stale.exists() or stale.is_symlink()):
+                        shutil.rmtree(stale) if stale.is_dir() and not stale.is_symlink() else stale.unlink()
                 for item in tmp.iterdir():
                     dest = target / item.name
                     if dest.is_dir():

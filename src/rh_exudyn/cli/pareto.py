@@ -43,7 +43,9 @@ def run(args) -> int:
 
         best = maximise(surfs[study.response], study.noise_name, robust=study.robust, k=study.k,
                         seed=study.seed).coded
-    with atomic_output_dir(args.out) as tmp:
+    if Path(args.out).resolve() == Path(args.results_dir).resolve():
+        raise SpecError("expected an output folder other than the results folder it reads", key="--out")
+    with atomic_output_dir(args.out, owned=("pareto", "pareto.json", "pareto.md", text.FRONT_PLOT)) as tmp:
         stage = analyses.pareto(sctx, surfs, tmp, opts, n_confirm=args.confirm, results_csv=results,
                                 anchors={"baseline": {}, "optimum": best},
                                 known={"baseline": analyses.centre_means(results)})

@@ -45,7 +45,9 @@ def run(args) -> int:
     best = refined_optimum(args.results_dir)
     if best is None:
         best = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
-    with atomic_output_dir(args.out) as tmp:
+    if Path(args.out).resolve() == Path(args.results_dir).resolve():
+        raise SpecError("expected an output folder other than the results folder it reads", key="--out")
+    with atomic_output_dir(args.out, owned=("robustness", "baseline", "robustness.json", "robustness.md", text.TOLERANCE_PLOT)) as tmp:
         reference = analyses.baseline_values(sctx, args.results_dir, tmp, opts)
         nominal = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
         stage = analyses.robustness(sctx, surface, {"baseline": {}, "optimum": best}, reference, tmp, opts,
