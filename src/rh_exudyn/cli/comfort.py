@@ -12,7 +12,6 @@ import numpy as np
 
 from rh_exudyn.metrics.comfort import (REST_RTOL, WEIGHTINGS, ComfortResult, comfort_metrics, sample_rate_warning,
                                        settling_time, starts_at_rest)
-from rh_exudyn.sim.model import column_names
 from rh_exudyn.errors import SpecError
 from rh_exudyn.cli._common import dumps
 
@@ -103,6 +102,10 @@ def is_ride_output(path: Path, t: np.ndarray, a: np.ndarray, column: str) -> boo
             header = [h.strip() for h in next(csv.reader(handle), [])]
     except (OSError, UnicodeDecodeError):
         return False
+    if not header or header[0] != "t":
+        return False
+    from rh_exudyn.sim.model import column_names  # loads Exudyn: only for a file that may be ride's
+
     if header != column_names() or column not in header:
         return False
     rms = float(np.sqrt(np.mean(a * a)))
