@@ -136,3 +136,16 @@ def assert_one_line_error(err: str, *fragments: str) -> str:
     for fragment in fragments:
         assert fragment in lines[0], f"{fragment!r} not in {lines[0]!r}"
     return lines[0]
+
+
+def set_key(data: dict, key: str, value) -> dict:
+    """Set ``key`` (dotted, list indices as numbers: ``ballasts.gvm.masses.0.mass``) in ``data``."""
+    *parents, last = key.split(".")
+    node = data
+    for part in parents:
+        node = node[int(part)] if isinstance(node, list) else node[part]
+    if isinstance(node, list):
+        node[int(last)] = value
+    else:
+        node[last] = value
+    return data

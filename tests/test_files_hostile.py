@@ -17,6 +17,7 @@ import pytest
 import yaml
 
 from conftest import assert_one_line_error
+from conftest import set_key as _set
 from rh_exudyn.cli._common import atomic_output_dir
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files import bundled, io, resolve
@@ -30,16 +31,6 @@ def _data(name: str) -> dict:
     return yaml.safe_load(bundled.find(name).read_text(encoding="utf-8"))
 
 
-def _set(data: dict, key: str, value) -> dict:
-    *parents, last = key.split(".")
-    node = data
-    for part in parents:
-        node = node[int(part)] if isinstance(node, list) else node[part]
-    if isinstance(node, list):
-        node[int(last)] = value
-    else:
-        node[last] = value
-    return data
 
 
 def _copy(tmp_path: Path, name: str, key: str | None = None, value=None, file: str | None = None) -> Path:

@@ -18,6 +18,7 @@ import pytest
 import yaml
 
 from conftest import assert_one_line_error
+from conftest import set_key as _set
 from rh_exudyn.errors import QUOTE_LIMIT, SpecError
 from rh_exudyn.files import bundled
 from rh_exudyn.files import io
@@ -50,16 +51,6 @@ def _write(tmp_path: Path, kind: str, data: dict, name: str | None = None) -> Pa
     return path
 
 
-def _set(data: dict, key: str, value) -> dict:
-    *parents, last = key.split(".")
-    node = data
-    for part in parents:
-        node = node[int(part)] if isinstance(node, list) else node[part]
-    if isinstance(node, list):
-        node[int(last)] = value
-    else:
-        node[last] = value
-    return data
 
 
 # --------------------------------------------------------------------------------------
