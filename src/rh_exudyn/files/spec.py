@@ -479,6 +479,9 @@ class Factor:
     unit: str = ""  # display unit of the natural value, e.g. "N/mm"
     display_scale: float = 1.0  # SI value / display_scale = value in ``unit``
     mode: str = "set"
+    #: hard engineering limits (natural, SI; relative: a fraction), at or beyond low/high; None: the box
+    limit_low: float | None = None
+    limit_high: float | None = None
 
     def __post_init__(self):
         if self.mode not in FACTOR_MODES:
@@ -505,6 +508,19 @@ class Factor:
     def display(self, natural: float) -> float:
         """Natural value in the factor's display unit."""
         return natural / self.display_scale
+
+    @property
+    def has_limits(self) -> bool:
+        """The study may leave the box for this factor (a limit beyond low or high)."""
+        return ((self.limit_low is not None and self.limit_low < self.low)
+                or (self.limit_high is not None and self.limit_high > self.high))
+
+    @property
+    def coded_limits(self) -> tuple[float, float]:
+        """(low, high) engineering limits in coded units (-1, 1 without limits)."""
+        lo = -1.0 if self.limit_low is None else min(-1.0, self.coded(self.limit_low))
+        hi = 1.0 if self.limit_high is None else max(1.0, self.coded(self.limit_high))
+        return lo, hi
 
 
 TOLERANCE_DISTRIBUTIONS = ("normal", "uniform")
@@ -552,6 +568,8 @@ class Study:
     handling: str = "analytic"
     tolerances: tuple[Tolerance, ...] = ()
     description: str = ""
+    #: most simulations the study may spend beyond the box (factors with limits only)
+    excursion_budget: int = 0
 
     def inputs(self) -> dict[str, str]:
         """Every input file by role (for the manifest's hashes)."""

@@ -54,6 +54,9 @@ HANDLING_MODES = ("analytic", "simulated")
 MAX_FACTORS = 15
 #: most centre points per noise level
 MAX_CENTER_POINTS = 100
+#: simulations beyond the box, by default and at most (factors with limits only)
+DEFAULT_EXCURSION_BUDGET = 200
+MAX_EXCURSION_BUDGET = 4096
 
 _LEVEL_JSON = {"anyOf": [{"type": "number"}, {"type": "string"}]}
 
@@ -82,10 +85,37 @@ def _factor(v, at: At) -> Factor:
                               f"got {quote(v[key])}")
     if not levels["high"] > levels["low"]:
         raise at.child("high").error(f"expected high > low, got low {quote(v['low'])}, high {quote(v['high'])}")
+    limits = _limits(v["limits"], levels, q, dim, relative, at.child("limits"))
     unit, scale = _display(v["low"], dim)
     return Factor(name=v["name"], parameter=v["parameter"], low=levels["low"], high=levels["high"],
                   label=v["label"] if v["label"] is not None else v["name"], unit=unit, display_scale=scale,
-                  mode=v["mode"])
+                  mode=v["mode"], limit_low=limits[0], limit_high=limits[1])
+
+
+def _limits(raw, levels: dict, q, dim: str, relative: bool, at: At) -> tuple[float | None, float | None]:
+    """(low, high) engineering limits of a factor (SI), each at or beyond the factor's low / high."""
+    if raw is None:
+        return None, None
+    if not isinstance(raw, list) or len(raw) != 2:
+        raise at.error(f"expected a list of two values [lowest, highest] (null: the factor's low or high), "
+                       f"got {quote(raw)}")
+    out = []
+    for i, (value, side) in enumerate(zip(raw, ("low", "high"))):
+        where = at.item(i)
+        if value is None:
+            out.append(None)
+            continue
+        x = units.parse_quantity(value, dim, file=where.file, key=where.path)
+        if not relative:
+            q.check(x, value, where)
+        elif x <= -1.0:
+            raise where.error(f"expected a relative change > -100 % (the parameter times 1 + value), "
+                              f"got {quote(value)}")
+        if (side == "low" and x > levels["low"]) or (side == "high" and x < levels["high"]):
+            word = "at or below the factor's low" if side == "low" else "at or above the factor's high"
+            raise where.error(f"expected an engineering limit {word} (the limits widen the box), got {quote(value)}")
+        out.append(x)
+    return out[0], out[1]
 
 
 class _ParameterPath(Text):
@@ -114,6 +144,11 @@ _FACTOR = Obj({
     "low": Any_("coded -1: a value in the parameter's dimension (relative: a fraction or %), inside the "
                 "vehicle file's range for that parameter", json_schema=_LEVEL_JSON),
     "high": Any_("coded +1 (> low)", json_schema=_LEVEL_JSON),
+    "limits": Any_("[lowest, highest]: hard engineering limits, at or beyond low and high, inside the vehicle "
+                   "file's range; the study may leave the box up to them when its optimum sits on a bound "
+                   "(null for a side: that bound is hard)", default=None,
+                   json_schema={"type": "array", "minItems": 2, "maxItems": 2,
+                                "items": {"anyOf": [{"type": "number"}, {"type": "string"}, {"type": "null"}]}}),
 }, "a two-level design factor", build=_factor)
 
 _TOLERANCE = Obj({
@@ -165,6 +200,10 @@ STUDY = Obj({
     "optimisation": Obj({
         "robust": Text("robust criterion over the noise levels", default="mean", choices=ROBUST),
         "k": Quantity("dimensionless", "k of mean-kstd", default=1.0, lo=0),
+        "excursion_budget": Integer("most simulations (runs at one noise level) the study spends beyond the "
+                                    "box, along the path of steepest ascent and in local designs, when factors "
+                                    "declare limits", default=DEFAULT_EXCURSION_BUDGET, lo=0,
+                                    hi=MAX_EXCURSION_BUDGET),
     }, "optimisation options", default=None),
     "tolerances": ListOf(_TOLERANCE, "manufacturing tolerances of factors", default=None, what="tolerances"),
 }, "a DOE / response-surface study for rh-exudyn", title="rh-exudyn study")
@@ -233,7 +272,7 @@ def read_study(path: str | os.PathLike) -> Study:
         raise at.child("noise").child("name").error(f"expected a name that is not a factor's, got {noise['name']!r}")
     design = v["design"]
     rsm = v["rsm"] or {"alpha": 0.05}
-    opt = v["optimisation"] or {"robust": "mean", "k": 1.0}
+    opt = v["optimisation"] or {"robust": "mean", "k": 1.0, "excursion_budget": DEFAULT_EXCURSION_BUDGET}
     tolerances = _tolerances(v["tolerances"] or [], factors, at.child("tolerances"))
     return Study(name=v["name"], path=path, vehicle_path=rel(v["vehicle"], "vehicle", "vehicle"),
                  targets_path=rel(v["targets"], "targets", "targets"),
@@ -243,7 +282,8 @@ def read_study(path: str | os.PathLike) -> Study:
                  resolution=design["resolution"], generators=design["generators"],
                  center_points=design["center_points"], seed=design["seed"], augment=design["augment"],
                  response=v["response"], alpha=rsm["alpha"], robust=opt["robust"], k=opt["k"],
-                 handling=v["handling"], tolerances=tolerances, description=v["description"])
+                 handling=v["handling"], tolerances=tolerances, description=v["description"],
+                 excursion_budget=opt["excursion_budget"])
 
 
 def check_factor_levels(study: Study, vehicle: Vehicle) -> None:
@@ -254,7 +294,9 @@ def check_factor_levels(study: Study, vehicle: Vehicle) -> None:
         where = At(study.path, f"factors[{i}]")
         q = vehicle_file.PARAMETERS[f.parameter]
         nominal = _get(vehicle, f.parameter)
-        for key, level in (("low", f.low), ("high", f.high)):
+        ends = [("low", f.low), ("high", f.high)]
+        ends += [(f"limits[{i}]", lim) for i, lim in enumerate((f.limit_low, f.limit_high)) if lim is not None]
+        for key, level in ends:
             value = nominal * (1.0 + level) if f.mode == "relative" else level
             if f.mode == "relative" and not q.allows(value):
                 raise where.child(key).error(f"{f.parameter} = {nominal:g} x (1 + {level:g}) = {value:g} (SI); "

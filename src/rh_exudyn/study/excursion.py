@@ -1,0 +1,296 @@
+"""Leaving the factor box within engineering limits: sequential RSM by steepest ascent.
+
+When the study's confirmed optimum sits on a bound of the factor box and the study
+declares per-factor ``limits`` (hard engineering limits, wider than the DOE range), the
+best car probably lies outside the box.  Response-surface methodology's answer is
+sequential experimentation (Myers and Montgomery, *Response Surface Methodology*, ch. 5
+and 6): follow the path of steepest ascent of the current surface, confirm each step
+by simulation, and where the simulated response stops improving run a new local
+design and fit a new surface there.
+
+One move (all coordinates are coded units of the study's box; the box is
+``[-1, 1]^k``, the limits ``[lo_i, hi_i]`` with ``lo_i <= -1`` and ``hi_i >= 1``):
+
+1. The *outward set*: the factors at a bound of the current region (the box at first,
+   then the last local design's region) whose surface gradient points outward and
+   whose limit lies further out.  Empty: stop (``interior`` when the optimum is
+   inside the region or the surface points inward; ``at_limit`` when every factor that
+   the surface would push further already sits at its limit).
+2. The path: from the current best point, steps of ``step`` coded units along the
+   gradient restricted to the outward set (the largest component moves ``step``),
+   clipped to the limits.  Each step is simulated at every noise level; the path ends
+   at the first step that does not improve the robust criterion, at a limit, or after
+   ``max_path`` steps.  No improving step: stop (``no_gain``).
+3. A local face-centred composite (:func:`rh_exudyn.study.refine.local_design`) of
+   half-width ``radius`` around the best path point, slid to stay inside the limits, is
+   simulated; a local surface is fitted (:func:`rh_exudyn.study.rsm.fit_surface`) and
+   maximised in its region, and that optimum is confirmed.  The better of it and the
+   best path point is the new best; the local region becomes the current region.
+
+Stop also when the next simulation would exceed the run ``budget`` (``budget``).  Every
+point reported as best was simulated: the excursion never returns a prediction as a
+result.  Everything here is pure (the simulation comes in as a callback), so the
+algorithm is tested on planted functions.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rh_exudyn.errors import SpecError
+from rh_exudyn.study.optimize import maximise
+from rh_exudyn.study.optimize import predict as surface_at
+from rh_exudyn.study.refine import combine, local_design
+from rh_exudyn.study.rsm import Surface, fit_surface
+from rh_exudyn.study.threads import single_threaded_blas
+
+#: simulate(points (m, k) coded study units, purpose "path" | "design" | "confirm") -> (m, L)
+Simulator = Callable[[np.ndarray, str], np.ndarray]
+
+#: a coordinate within this of a bound sits on it (coded units)
+ON_BOUND = 1e-6
+
+STOP_REASONS = {
+    "interior": "the confirmed optimum is inside the explored region, or the surface promises nothing further out",
+    "at_limit": "every factor the surface would push further already sits at its engineering limit",
+    "no_gain": "the first step along the path of steepest ascent did not improve the simulated objective",
+    "budget": "the next simulation would exceed the run budget",
+}
+
+
+@dataclass(frozen=True)
+class Point:
+    """A simulated point of the excursion (coded, study units)."""
+
+    kind: str  # "path" | "confirm"
+    move: int
+    coded: tuple[float, ...]
+    per_noise: tuple[float, ...]
+    value: float  # robust criterion (-inf when a run failed)
+    predicted: float | None = None
+
+
+@dataclass(frozen=True)
+class Move:
+    """One move: its path, the local region and surface, and the point it ended at."""
+
+    index: int
+    outward: tuple[str, ...]
+    direction: tuple[float, ...]
+    path: tuple[Point, ...]
+    low: tuple[float, ...] | None = None
+    high: tuple[float, ...] | None = None
+    design_runs: int = 0
+    design_failed: int = 0
+    confirm: Point | None = None
+    surface: Surface | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class Excursion:
+    factors: tuple[str, ...]
+    start_point: tuple[float, ...]
+    start_value: float
+    best_point: tuple[float, ...]
+    best_value: float
+    best_per_noise: tuple[float, ...]
+    moves: tuple[Move, ...]
+    stop: str
+    runs: int
+    budget: int
+    failed: int
+    at_limit: tuple[str, ...]  # factors of the best point sitting on a limit
+
+    @property
+    def gain(self) -> float:
+        """Simulated gain of the best point over the start (robust criterion)."""
+        return self.best_value - self.start_value
+
+    @property
+    def left_box(self) -> bool:
+        return bool(np.any(np.abs(np.asarray(self.best_point)) > 1.0 + ON_BOUND))
+
+    def to_dict(self, levels: Sequence[str]) -> dict:
+        def per(vals):
+            return dict(zip(levels, vals))
+
+        def pt(p: Point) -> dict:
+            return {"kind": p.kind, "move": p.move, "coded": dict(zip(self.factors, p.coded)),
+                    "simulated": per(p.per_noise), "value": p.value, "predicted": p.predicted}
+
+        return {"factors": list(self.factors), "stop": self.stop, "stop_reason": STOP_REASONS[self.stop],
+                "runs": self.runs, "budget": self.budget, "failed": self.failed,
+                "start": {"coded": dict(zip(self.factors, self.start_point)), "value": self.start_value},
+                "best": {"coded": dict(zip(self.factors, self.best_point)), "value": self.best_value,
+                         "simulated": per(self.best_per_noise)},
+                "gain": self.gain, "left_box": self.left_box, "at_limit": list(self.at_limit),
+                "moves": [{"move": m.index, "outward": list(m.outward),
+                           "direction": dict(zip(self.factors, m.direction)), "path": [pt(p) for p in m.path],
+                           "region": None if m.low is None else {"low": dict(zip(self.factors, m.low)),
+                                                                 "high": dict(zip(self.factors, m.high))},
+                           "design_runs": m.design_runs, "design_failed": m.design_failed,
+                           "confirm": None if m.confirm is None else pt(m.confirm)} for m in self.moves],
+                "points": [pt(p) for m in self.moves for p in (*m.path, *([m.confirm] if m.confirm else []))]}
+
+
+def region(centre: np.ndarray, radius: float, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Box of half-width ``radius`` around ``centre``, slid (then shrunk if needed) to stay in [lo, hi]."""
+    half = np.minimum(float(radius), 0.5 * (hi - lo))
+    low = np.clip(centre - half, lo, hi - 2.0 * half)
+    return low, low + 2.0 * half
+
+
+class _Model:
+    """A surface and the coding of the region it was fitted on (study coded -> local coded)."""
+
+    def __init__(self, surface: Surface, factors, noise, levels, robust, k, mid=None, half=None):
+        self.surface, self.factors, self.noise, self.levels = surface, tuple(factors), noise, levels
+        self.robust, self.k = robust, k
+        n = len(self.factors)
+        self.mid = np.zeros(n) if mid is None else np.asarray(mid, float)
+        self.half = np.ones(n) if half is None else np.asarray(half, float)
+
+    def value(self, x: np.ndarray) -> float:
+        u = (np.asarray(x, float) - self.mid) / self.half
+        return surface_at(self.surface, dict(zip(self.factors, u)), self.noise, self.levels, self.robust,
+                          self.k).objective
+
+    def gradient(self, x: np.ndarray, h: float = 1e-5) -> np.ndarray:
+        """Central differences of the robust criterion (exact for the polynomial surfaces up to round-off;
+        the worst-level criterion is piecewise smooth)."""
+        x = np.asarray(x, float)
+        g = np.zeros_like(x)
+        for i in range(len(x)):
+            e = np.zeros_like(x)
+            e[i] = h
+            g[i] = (self.value(x + e) - self.value(x - e)) / (2.0 * h)
+        return g
+
+
+@single_threaded_blas()
+def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float],
+              start_per_noise: Sequence[float], surface: Surface, lo: Sequence[float], hi: Sequence[float], *,
+              noise: str | None = "ballast", levels: Sequence[float] = (-1.0, 1.0), robust: str = "mean",
+              k: float = 1.0, alpha: float = 0.05, budget: int = 200, step: float = 0.5, radius: float = 0.5,
+              max_path: int = 8, seed: int = 0) -> Excursion:
+    """Sequential steepest ascent beyond the factor box within the limits (see the module docstring).
+
+    Parameters
+    ----------
+    simulate : callable
+        ``simulate(points, purpose)``: ``points`` (m, k) in the study's coded units (they
+        may lie outside [-1, 1], never outside the limits), returns (m, L) responses, one
+        column per noise level of ``levels`` (NaN for a failed run).
+    factors, start, start_per_noise
+        Controlled factor names, the confirmed optimum (coded) and its simulated response
+        per noise level.
+    surface : Surface
+        The study's surface (coded units of the box).
+    lo, hi : sequence of float
+        The engineering limits in the study's coded units (``lo <= -1``, ``hi >= 1``).
+    budget : int
+        Most simulations (runs at one noise level) the excursion may spend.
+    step, radius : float
+        Step along the path and half-width of a local design (coded units of the box).
+    max_path : int
+        Most steps of one path.
+    """
+    factors = tuple(factors)
+    n = len(factors)
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    if lo.shape != (n,) or hi.shape != (n,):
+        raise SpecError(f"expected limits for the {n} factors, got {lo.shape} and {hi.shape}", key="limits")
+    if np.any(lo > -1.0 + ON_BOUND) or np.any(hi < 1.0 - ON_BOUND):
+        raise SpecError("expected limits outside the factor box (coded lo <= -1, hi >= 1)", key="limits")
+    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 0:
+        raise SpecError(f"expected a run budget >= 0, got {budget!r}", key="budget")
+    if not (step > 0 and radius > 0 and max_path >= 1):
+        raise SpecError(f"expected step > 0, radius > 0, max_path >= 1, got {step}, {radius}, {max_path}", key="step")
+    lv = tuple(float(v) for v in levels) if noise else (0.0,)
+    L = len(lv)
+    names = list(factors) + ([noise] if noise else [])
+    x = np.clip(np.asarray(start, float), lo, hi)
+    y0 = np.asarray(start_per_noise, float)
+    val = float(combine(y0, robust, k)) if np.all(np.isfinite(y0)) else -math.inf
+    start_val, best_per = val, tuple(y0.tolist())
+    model = _Model(surface, factors, noise, lv, robust, k)
+    reg_lo, reg_hi = -np.ones(n), np.ones(n)
+    runs = failed = 0
+    moves: list[Move] = []
+    stop = "interior"
+
+    def run(points: np.ndarray, purpose: str) -> np.ndarray:
+        nonlocal runs, failed
+        y = np.asarray(simulate(np.atleast_2d(points), purpose), dtype=float).reshape(len(np.atleast_2d(points)), L)
+        runs += y.size
+        failed += int(np.sum(~np.isfinite(y)))
+        return y
+
+    def crit(y: np.ndarray) -> float:
+        return float(combine(y, robust, k)) if np.all(np.isfinite(y)) else -math.inf
+
+    for index in range(1, 10_000):
+        g = model.gradient(x)
+        up = (x >= reg_hi - ON_BOUND) & (g > 0)
+        down = (x <= reg_lo + ON_BOUND) & (g < 0)
+        room = (up & (x < hi - ON_BOUND)) | (down & (x > lo + ON_BOUND))
+        if not room.any():
+            stop = "at_limit" if (up | down).any() else "interior"
+            break
+        d = np.where(room, g, 0.0)
+        d = d / np.max(np.abs(d))
+        path: list[Point] = []
+        best_path = None
+        p_prev = x
+        for j in range(1, max_path + 1):
+            p = np.clip(x + j * step * d, lo, hi)
+            if np.allclose(p, p_prev, atol=ON_BOUND, rtol=0.0):
+                break  # the path has reached the limits
+            if runs + L > budget:
+                stop = "budget"
+                break
+            y = run(p[None, :], "path")[0]
+            v = crit(y)
+            path.append(Point("path", index, tuple(p.tolist()), tuple(y.tolist()), v, model.value(p)))
+            p_prev = p
+            if v > (best_path[2] if best_path else val):
+                best_path = (p, y, v)
+            else:
+                break  # the simulated objective stopped improving
+        if best_path is None:
+            moves.append(Move(index, tuple(f for f, r in zip(factors, room) if r), tuple(d.tolist()), tuple(path)))
+            if stop != "budget":
+                stop = "no_gain"
+            break
+        x, val, best_per = best_path[0], best_path[2], tuple(best_path[1].tolist())
+        local = local_design(factors)
+        low, high = region(x, radius, lo, hi)
+        if runs + (len(local) + 1) * L > budget:
+            moves.append(Move(index, tuple(f for f, r in zip(factors, room) if r), tuple(d.tolist()), tuple(path)))
+            stop = "budget"
+            break
+        mid, half = 0.5 * (low + high), 0.5 * (high - low)
+        yd = run(mid + local * half, "design")
+        X = np.vstack([np.column_stack([local, np.full(len(local), v)]) if noise else local for v in lv])
+        Y = np.concatenate([yd[:, j] for j in range(L)])
+        ok = np.isfinite(Y)
+        surf = fit_surface((X[ok], Y[ok]), "local", names, alpha=alpha)
+        opt = maximise(surf, noise, lv if noise else (-1.0, 1.0), robust=robust, k=k, seed=seed)
+        p = np.clip(mid + np.array([opt.coded[f] for f in factors]) * half, lo, hi)
+        yc = run(p[None, :], "confirm")[0]
+        conf = Point("confirm", index, tuple(p.tolist()), tuple(yc.tolist()), crit(yc), float(opt.objective))
+        moves.append(Move(index, tuple(f for f, r in zip(factors, room) if r), tuple(d.tolist()), tuple(path),
+                          tuple(low.tolist()), tuple(high.tolist()), int(yd.size), int(np.sum(~np.isfinite(yd))),
+                          conf, surf))
+        if conf.value > val:
+            x, val, best_per = p, conf.value, conf.per_noise
+        model = _Model(surf, factors, noise, lv, robust, k, mid=mid, half=half)
+        reg_lo, reg_hi = low, high
+    at_limit = tuple(f for f, xi, a, b in zip(factors, x, lo, hi) if xi <= a + ON_BOUND or xi >= b - ON_BOUND)
+    return Excursion(factors=factors, start_point=tuple(np.asarray(start, float).tolist()), start_value=start_val,
+                     best_point=tuple(x.tolist()), best_value=val, best_per_noise=tuple(best_per),
+                     moves=tuple(moves), stop=stop, runs=runs, budget=int(budget), failed=failed, at_limit=at_limit)

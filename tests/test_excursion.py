@@ -1,0 +1,122 @@
+"""Sequential steepest ascent beyond the factor box, on planted functions (no simulator).
+
+The planted objective is a quadratic with its maximum outside the box, so the study's
+surface (an exact fit on a face-centred composite) is the planted function itself and
+every expected point below is a closed form.
+"""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from rh_exudyn.errors import SpecError
+from rh_exudyn.study.excursion import excursion, region
+from rh_exudyn.study.optimize import maximise
+from rh_exudyn.study.rsm import fit_surface
+
+OPT = np.array([1.8, 0.3])  # the planted maximum (coded units of the box): x1 beyond the +1 bound
+
+
+def planted(x, noise):
+    """8 - (x1 - 1.8)^2 - 0.5 (x2 - 0.3)^2 + 0.1 noise x2: the noise term cancels in the mean."""
+    x = np.atleast_2d(x)
+    return 8.0 - (x[:, 0] - OPT[0]) ** 2 - 0.5 * (x[:, 1] - OPT[1]) ** 2 + 0.1 * noise * x[:, 1]
+
+
+def box_surface():
+    pts = np.array(list(itertools.product((-1.0, 0.0, 1.0), repeat=2)))
+    X = np.vstack([np.column_stack([pts, np.full(len(pts), v)]) for v in (-1.0, 1.0)])
+    y = planted(X[:, :2], X[:, 2])
+    return fit_surface((X, y), "f", ["x1", "x2", "ballast"], alpha=0.05)
+
+
+class Sim:
+    def __init__(self, fail=None):
+        self.points, self.fail = [], fail
+
+    def __call__(self, points, purpose):
+        pts = np.atleast_2d(points)
+        self.points.extend(pts.tolist())
+        y = np.column_stack([planted(pts, -1.0), planted(pts, 1.0)])
+        if self.fail is not None:
+            y[self.fail(pts)] = np.nan
+        return y
+
+
+def start():
+    surf = box_surface()
+    opt = maximise(surf, "ballast")
+    x0 = np.array([opt.coded["x1"], opt.coded["x2"]])
+    assert x0[0] == pytest.approx(1.0, abs=1e-9)  # the box optimum sits on the x1 = +1 bound
+    y0 = np.array([planted(x0, -1.0)[0], planted(x0, 1.0)[0]])
+    return surf, x0, y0
+
+
+def test_an_optimum_outside_the_box_is_reached_within_the_limits():
+    surf, x0, y0 = start()
+    sim = Sim()
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=200)
+    # the local quadratic fit is exact, so its confirmed optimum is the planted one (closed form)
+    np.testing.assert_allclose(ex.best_point, OPT, atol=1e-6)
+    assert ex.best_value == pytest.approx(8.0, abs=1e-9)
+    assert ex.gain == pytest.approx(8.0 - float(np.mean(y0)), rel=1e-9)
+    assert ex.stop == "interior" and ex.left_box
+    assert np.all(np.array(sim.points)[:, 0] <= 3.0 + 1e-12)
+    assert ex.runs == len(sim.points) * 2 <= 200
+    # the path went along +x1 only (x2 is interior at the box optimum)
+    assert ex.moves[0].outward == ("x1",)
+
+
+def test_the_limit_is_never_crossed_and_is_named_as_the_stop():
+    surf, x0, y0 = start()
+    sim = Sim()
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[1.4, 1.0], budget=200)
+    assert ex.best_point[0] == pytest.approx(1.4, abs=1e-9)  # the limit, below the planted 1.8
+    assert ex.best_point[1] == pytest.approx(OPT[1], abs=1e-6)
+    assert max(p[0] for p in sim.points) <= 1.4 + 1e-12
+    assert ex.stop == "at_limit" and ex.at_limit == ("x1",)
+    # the value at the limit, closed form: 8 - 0.4^2
+    assert ex.best_value == pytest.approx(8.0 - 0.16, abs=1e-9)
+
+
+def test_the_budget_stops_the_excursion_with_the_best_simulated_point():
+    surf, x0, y0 = start()
+    sim = Sim()
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=5)
+    assert ex.stop == "budget" and ex.runs <= 5
+    # two path steps of 0.5 fit the budget (2 runs each): x1 = 1.5, then 2.0
+    assert ex.best_point[0] == pytest.approx(2.0, abs=1e-9)
+    assert ex.best_value == pytest.approx(float(np.mean([planted(ex.best_point, v)[0] for v in (-1, 1)])), abs=1e-12)
+
+
+def test_without_room_or_with_an_interior_optimum_nothing_is_simulated():
+    surf, x0, y0 = start()
+    sim = Sim()
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[1.0, 1.0], budget=200)
+    assert ex.stop == "at_limit" and ex.runs == 0 and sim.points == []
+    ex = excursion(sim, ["x1", "x2"], [0.5, 0.3], y0, surf, lo=[-2.0, -2.0], hi=[3.0, 2.0], budget=200)
+    assert ex.stop == "interior" and ex.runs == 0
+
+
+def test_a_failed_path_run_ends_the_path_without_being_taken_for_a_gain():
+    surf, x0, y0 = start()
+    sim = Sim(fail=lambda pts: pts[:, 0] > 1.2)  # every run beyond x1 = 1.2 fails
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=200)
+    assert ex.stop == "no_gain" and ex.failed == 2
+    np.testing.assert_allclose(ex.best_point, x0, atol=0)
+    assert ex.gain == 0.0
+
+
+def test_limits_inside_the_box_are_refused():
+    surf, x0, y0 = start()
+    with pytest.raises(SpecError, match="limits outside the factor box"):
+        excursion(Sim(), ["x1", "x2"], x0, y0, surf, lo=[-0.5, -1.0], hi=[3.0, 1.0])
+
+
+def test_a_region_slides_inside_the_limits_and_shrinks_only_when_they_are_narrower():
+    low, high = region(np.array([2.9, 0.0]), 0.5, np.array([-1.0, -1.0]), np.array([3.0, 1.0]))
+    np.testing.assert_allclose(low, [2.0, -0.5])
+    np.testing.assert_allclose(high, [3.0, 0.5])
+    low, high = region(np.array([0.0]), 2.0, np.array([-1.0]), np.array([1.5]))
+    np.testing.assert_allclose([low[0], high[0]], [-1.0, 1.5])
