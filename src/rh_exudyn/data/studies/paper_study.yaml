@@ -22,26 +22,34 @@ factors:                       # Table 2; natural values with units; `parameter`
     parameter: rear.anti_roll.added_wheel_rate
     low: 0 N/mm                # no bar
     high: 10 N/mm
+    limits: [null, 18 N/mm]    # 0 is no bar (a hard floor); 18 N/mm: the stiffest bar the twist beam's
+                               # brackets take, about 2.5x the beam's own roll stiffness
   - name: x2
     label: front spring stiffness
     parameter: front.spring.rate
     low: 18 N/mm
     high: 22 N/mm
+    limits: [15 N/mm, 28 N/mm] # the strut's spring pocket and coil bind; 28 N/mm puts the front
+                               # ride frequency near 1.3 Hz at kerb, the top of the B-segment range
   - name: x3
     label: rear spring stiffness
     parameter: rear.spring.rate
     low: 18 N/mm
     high: 22 N/mm
+    limits: [15 N/mm, 28 N/mm] # the rear spring seat's packaging; a rear ride frequency that stays
+                               # above the front's (flat ride) across the range
   - name: x4
     label: front anti-roll bar diameter
     parameter: front.anti_roll.diameter
     low: 18 mm
     high: 22 mm
+    limits: [16 mm, 25 mm]     # the subframe's bar clamps and drop links take 16-25 mm solid bars;
+                               # beyond, a hollow bar or new bushes (a new part, not a tune)
   - name: x5
     label: front tyre inflation pressure
     parameter: front.tyre.pressure
     low: 26 psi
-    high: 34 psi
+    high: 34 psi                # no limits: the tyre tables span 26-34 psi only (the placard range)
   - name: x6
     label: rear tyre inflation pressure
     parameter: rear.tyre.pressure
@@ -53,12 +61,14 @@ factors:                       # Table 2; natural values with units; `parameter`
     mode: relative             # nominal curve x (1 + value)
     low: -20 %
     high: 20 %
+    limits: [-30 %, 40 %]      # the valving range of the same damper body (shim stack and piston)
   - name: x8
     label: rear shock damping
     parameter: rear.damper.scale
     mode: relative
     low: -20 %
     high: 20 %
+    limits: [-30 %, 40 %]      # as the front
 
 noise:
   name: ballast
@@ -76,6 +86,7 @@ rsm:
 optimisation:
   robust: mean                 # mean | worst | mean-kstd over the ballast levels
   k: 1.0
+  excursion_budget: 150        # simulations past the box (factors with limits) when the optimum sits on a bound
 
 tolerances:                    # production scatter for the robustness analysis (optional section)
   # value: natural unit of the factor or % of its centre value (dampers: of the nominal damping);
