@@ -2,19 +2,17 @@
 # resolution-V 2^(8-2) fractional factorial crossed with the ballast noise factor
 # (64 x 2 = 128 evaluations of the four ride events + the handling metrics), response
 # surface by backward elimination, robust optimum and a confirmation run.
-# Paths are relative to this file.
+# The vehicle, targets, grading and events are bundled files named by name, so a copy
+# (`rh-exudyn show paper_study > my_study.yaml`) works from any folder; a path instead
+# is relative to the study file.
 schema: rh-exudyn/study
 version: 1
 name: paper_study
 description: Table 2 factors, ballast as noise, RSM and optimisation of f(optimisation)
-vehicle: ../vehicles/compact_hatchback.yaml
-targets: ../vehicles/targets.yaml
-grading: ../scenarios/ride_grading.yaml
-events:
-  - ../scenarios/belgian_blocks.yaml
-  - ../scenarios/cats_eyes.yaml
-  - ../scenarios/potholes.yaml
-  - ../scenarios/cross_ditch.yaml
+vehicle: compact_hatchback
+targets: targets
+grading: ride_grading
+events: [belgian_blocks, cats_eyes, potholes, cross_ditch]
 
 factors:                       # Table 2; natural values with units; `parameter` is the vehicle path
   - name: x1
