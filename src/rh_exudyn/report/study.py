@@ -12,6 +12,7 @@ from pathlib import Path
 
 from rh_exudyn.report import analyses as sections
 from rh_exudyn.report import plots
+from rh_exudyn.report import recommendation as rec_text
 from rh_exudyn.report.plots import markdown_table
 from rh_exudyn.study.optimize import format_table6
 from rh_exudyn.study.pipeline import inner_design
@@ -44,8 +45,11 @@ def summary(res, surface_record: dict) -> dict:
         "surface": surface_record,
         "optimum": {"coded": opt.coded, "natural": natural, "robust": opt.robust, "predicted": opt.objective,
                     "predicted_per_noise": dict(zip(study.noise_levels, opt.per_noise.values()))},
-        "baseline": {"predicted": base.objective,
-                     "predicted_per_noise": dict(zip(study.noise_levels, base.per_noise.values()))},
+        "baseline": dict(res.baseline_record or {}, predicted=base.objective,
+                         predicted_per_noise=dict(zip(study.noise_levels, base.per_noise.values()))),
+        "recommendation": res.recommendation,
+        "flags": res.flags or [],
+        "runs_per_stage": res.runs_per_stage or {},
         "confirmation": res.confirmation,
         "refinement": None if res.refinement is None else res.refinement.record,
         "pareto": None if res.pareto is None else res.pareto.record,
@@ -78,20 +82,23 @@ def console_text(res, summ: dict, out: Path) -> str:
     labels = factor_labels(study)
     natural = summ["optimum"]["natural"]
     pred_levels = list(opt.per_noise.values())
-    lines = [format_table4(surface, labels), format_table5(surface), format_table6(res.table6, study.response)]
+    lines = []
+    if summ.get("recommendation"):
+        lines += rec_text.console_lines(summ, study) + [""]
+    lines += [format_table4(surface, labels), format_table5(surface), format_table6(res.table6, study.response)]
     if curv is not None:
         lines.append(f"curvature check (centre points): factorial - centre mean {curv.estimate:+.3f} "
                      f"(p = {curv.p_value:.3g}): {'significant' if curv.significant else 'not significant'}"
                      + ("; axial points added (face-centred composite) and quadratic terms fitted"
                         if res.augmented else ""))
     lines.append("")
-    lines.append(f"optimum ({opt.robust} over {study.noise_name}): " + ", ".join(
+    lines.append(f"surface optimum ({opt.robust} over {study.noise_name}): " + ", ".join(
         f"{f.name} = {opt.coded.get(f.name, 0.0):+.2f} ({natural[f.name]:.4g} {f.unit})" for f in study.factors))
     lines.append(f"confirmation (simulated {study.response}):")
     for i, level in enumerate(study.noise_levels):
-        lines.append(f"  {level:12s} baseline {conf['baseline'][level]:.3f}   optimum {conf['optimum'][level]:.3f} "
+        lines.append(f"  {level:12s} car {conf['baseline'][level]:.3f}   surface optimum {conf['optimum'][level]:.3f} "
                      f"(surface predicted {pred_levels[i]:.3f})")
-    lines.append(f"  mean         baseline {conf['baseline_mean']:.3f}   optimum {conf['optimum_mean']:.3f}   "
+    lines.append(f"  mean         car {conf['baseline_mean']:.3f}   surface optimum {conf['optimum_mean']:.3f}   "
                  f"gain {conf['gain']:+.3f} ({conf['gain_percent']:+.1f} %)")
     if res.direct is not None:
         d = conf["direct"]
@@ -112,7 +119,7 @@ def console_text(res, summ: dict, out: Path) -> str:
         lines.append(sections.sensitivity_console(res.sensitivity))
     if res.robustness is not None:
         lines.append(sections.robustness_console(res.robustness.record))
-    lines.append(f"{res.batch['runs']} runs ({res.batch['failures']} failed), batch {res.times['batch']:.1f} s, "
+    lines.append(f"{_runs_words(res, summ)}, batch {res.times['batch']:.1f} s, "
                  f"total {res.times['total']:.1f} s wall; report: {out / 'report.md'}")
     return "\n".join(lines)
 
@@ -122,17 +129,16 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     study, design, batch, surface, opt, t6 = res.study, res.design, res.batch, res.surface, res.optimum, res.table6
     labels = factor_labels(study)
     inner = inner_design(study)
-    lines = [f"# {study.name}: ride and handling study", "",
-             f"Study file `{study.path}`; response `{study.response}`; {batch['runs']} runs "
-             f"({batch['failures']} failed); batch {summ['batch_wall_time']:.1f} s, total "
-             f"{summ['total_wall_time']:.1f} s wall.", ""]
+    lines = [f"# {study.name}: ride and handling study", ""]
+    if summ.get("recommendation"):
+        lines += rec_text.markdown(summ, study)
+    lines += [f"Study file `{study.path}`; response `{study.response}`; {_runs_words(res, summ)}; "
+              f"batch {summ['batch_wall_time']:.1f} s, total {summ['total_wall_time']:.1f} s wall.", ""]
     handling = getattr(study, "handling", "analytic")
     how = ("the analytic metrics of the paper's section 2.2" if handling == "analytic" else
            "the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep) of every evaluated design")
     per_run = summ["batch_wall_time"] / batch["runs"] if batch["runs"] else float("nan")
     lines += [f"Handling: `{handling}`, {how}; the batch took {per_run:.2f} s of wall time per evaluation.", ""]
-    if res.refinement is not None:
-        lines += sections.headline(study, res.refinement.record)
     lines += ["## Factors", ""]
     lines.append(markdown_table(["factor", "description", "low", "high", "unit", "vehicle parameter"], [
         [f.name, f.label, f"{f.display(f.low):g}", f"{f.display(f.high):g}", f.unit, f"`{f.parameter}`"]
@@ -183,7 +189,7 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
                                 + ["mean", "worst"],
                                 [[r["design"]] + [r["per_noise"][lv] for lv in levels] + [r["mean"], r["worst"]]
                                  for r in t6]))
-    lines += ["", f"## Optimum ({opt.robust} over {study.noise_name}, found at a {opt.source})", ""]
+    lines += ["", f"## Surface optimum ({opt.robust} over {study.noise_name}, found at a {opt.source})", ""]
     lines.append(markdown_table(["factor", "coded", "natural", "unit"], [
         [f.name, opt.coded.get(f.name, 0.0), summ["optimum"]["natural"][f.name], f.unit] for f in study.factors]))
     conf = summ["confirmation"]
@@ -195,9 +201,9 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     crow.append(["mean", summ["baseline"]["predicted"] if opt.robust == "mean" else float("nan"),
                  conf["baseline_mean"], opt.objective if opt.robust == "mean" else float("nan"),
                  conf["optimum_mean"]])
-    lines.append(markdown_table(["ballast", "baseline predicted", "baseline simulated", "optimum predicted",
-                                 "optimum simulated"], crow))
-    lines += ["", f"Gain of the optimum over the baseline (simulated, mean over ballasts): {conf['gain']:+.3f} "
+    lines.append(markdown_table(["ballast", "car predicted", "car simulated", "surface optimum predicted",
+                                 "surface optimum simulated"], crow))
+    lines += ["", f"Gain of the surface optimum over the car (simulated, mean over ballasts): {conf['gain']:+.3f} "
                   f"({conf['gain_percent']:+.1f} %). The paper gained about 0.6 on 7.3 (+8 %).", ""]
     if "direct" in conf:
         d = conf["direct"]
@@ -224,6 +230,14 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     lines += ["Files: `results.csv` (one row per run), `manifest.json` (versions, input hashes, design), "
               "`study.json` (these numbers)."]
     return "\n".join(lines) + "\n"
+
+
+def _runs_words(res, summ: dict) -> str:
+    """The run count over every stage, failures per stage (never "0 failed" when a stage failed)."""
+    stages = summ.get("runs_per_stage") or {}
+    if not stages:
+        return f"{res.batch['runs']} runs ({res.batch['failures']} failed)"
+    return rec_text.run_count(stages)[2]
 
 
 def _describe(term: str, labels: dict[str, str]) -> str:

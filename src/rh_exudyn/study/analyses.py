@@ -56,13 +56,15 @@ class RunOptions:
 
 
 def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, first_id: int = 1,
-             purpose: str = "") -> dict[str, np.ndarray]:
+             purpose: str = "", stage: str | None = None, ledger: dict | None = None) -> dict[str, np.ndarray]:
     """Simulate coded control ``points`` (m, k) at every noise level into ``folder``.
 
     Runs are numbered ``first_id + i L + j`` (point i, level j of L); ``folder`` gets a
     ``results.csv`` and ``manifest.json`` (one batch per folder; a resumed study resumes it).
-    Returns response -> (m, L) array (NaN where a run failed) for the study's response
-    and :data:`RESPONSES`.
+    Returns response -> (m, L) array (NaN where a run failed) for every response column
+    of the runs (:func:`rh_exudyn.study.evaluate.response_names`).  With a ``ledger``
+    (stage name -> {"runs", "failed"}) the stage's run count and failures are added to
+    ``ledger[stage]``.
     """
     from rh_exudyn.study.pipeline import _batch_context
 
@@ -86,16 +88,42 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
                   quiet=opts.quiet, inputs=study.inputs(), design_record={"purpose": purpose, "runs": pts.tolist()},
                   seeds={"design": study.seed})
     rows = _rows(Path(folder) / results.RESULTS_FILE)
-    wanted = list(dict.fromkeys([study.response, *RESPONSES]))
+    wanted = list(dict.fromkeys([study.response, *RESPONSES, *layout.response_names]))
     out = {r: np.full((len(pts), L), np.nan) for r in wanted}
+    failed = 0
     for i in range(len(pts)):
         for j in range(L):
             row = rows.get(first_id + i * L + j)
             if row is None or row.get(results.STATUS) != results.STATUS_OK:
+                failed += 1
                 continue
             for r in wanted:
-                out[r][i, j] = float(row[r])
+                out[r][i, j] = _number(row.get(r))
+    if ledger is not None and stage:
+        entry = ledger.setdefault(stage, {"runs": 0, "failed": 0})
+        entry["runs"] += len(tasks)
+        entry["failed"] += failed
     return out
+
+
+def _number(cell) -> float:
+    try:
+        return float(cell)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def per_level(res: dict[str, np.ndarray], i: int, levels) -> dict[str, dict[str, float]]:
+    """Noise level -> response column -> value of point ``i`` of a :func:`simulate` result."""
+    return {lv: {r: float(v[i, j]) for r, v in res.items()} for j, lv in enumerate(levels)}
+
+
+def stage_counts(results_csv, run_ids=None) -> dict[str, int]:
+    """{"runs", "failed"} of a results file (only ``run_ids`` when given)."""
+    rows = _rows(Path(results_csv))
+    ids = set(int(r) for r in run_ids) if run_ids is not None else None
+    sel = [r for rid, r in rows.items() if ids is None or rid in ids]
+    return {"runs": len(sel), "failed": sum(1 for r in sel if r.get(results.STATUS) != results.STATUS_OK)}
 
 
 def _rows(path: Path) -> dict[int, dict[str, str]]:
@@ -171,14 +199,16 @@ class RefinementStage:
     refinement: refine_mod.Refinement
     baseline_confirmed: dict[str, float]
     record: dict = field(default_factory=dict)
-    #: mean over the noise levels of every response at the best point, when a round simulated it
+    #: noise level -> every response at the best point, when a round simulated it (else None:
+    #: the best point is the surface optimum the study confirmed)
     best_responses: dict | None = None
 
 
 def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_confirmed: dict[str, float], out,
                opts: RunOptions = RunOptions(), *, baseline_predicted: float | None = None, max_rounds: int = 2,
-               radius: float = 0.5) -> RefinementStage:
-    """Sequential trust-region refinement of the study's optimum, simulated into ``out/refinement``."""
+               radius: float = 0.5, ledger: dict | None = None) -> RefinementStage:
+    """Sequential trust-region refinement of the study's optimum, simulated into ``out/refinement``;
+    each round's design and confirmation are counted in ``ledger`` as their own stages."""
     study = sctx.study
     names = [f.name for f in study.factors]
     folder = Path(out) / "refinement"
@@ -187,9 +217,11 @@ def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_con
 
     def sim(points, index, purpose):
         sub = folder / (f"round_{index}" if purpose == "design" else f"round_{index}_confirmation")
-        res = simulate(sctx, points, sub, opts, purpose=f"refinement round {index} {purpose}")
+        what = "design" if purpose == "design" else "confirmation"
+        res = simulate(sctx, points, sub, opts, purpose=f"refinement round {index} {purpose}",
+                       stage=f"refinement round {index} {what}", ledger=ledger)
         if purpose == "confirm":
-            confirmed_responses[index] = {r: float(np.mean(v[0])) for r, v in res.items()}
+            confirmed_responses[index] = per_level(res, 0, study.noise_levels)
         return res[study.response]
 
     start = [optimum.coded.get(n, 0.0) for n in names]
@@ -252,7 +284,7 @@ def design_means(results_csv) -> np.ndarray:
 
 def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm: int = 5,
            folder_name: str = "pareto", results_csv=None, anchors: dict | None = None,
-           known: dict | None = None) -> ParetoStage:
+           known: dict | None = None, ledger: dict | None = None) -> ParetoStage:
     """Trade-off front of f_ride and f_handling on the surfaces; ``n_confirm`` of its points are
     simulated, with the ``anchors`` (label -> coded design, e.g. baseline and optimum) for the plot;
     an anchor in ``known`` (label -> (f_ride, f_handling), already simulated) is not run again."""
@@ -269,7 +301,8 @@ def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm
     pts = [[p.coded.get(n, 0.0) for n in names] for p in chosen]
     pts += [[anchors[label].get(n, 0.0) for n in names] for label in to_run]
     sim = simulate(sctx, np.array(pts), Path(out) / folder_name, opts,
-                   purpose="confirmation of trade-off front points and anchors") if pts else None
+                   purpose="confirmation of trade-off front points and anchors", stage="front",
+                   ledger=ledger) if pts else None
     by_name = {f.name: f for f in study.factors}
     front_json = []
     for i, p in enumerate(fr.points):
@@ -326,11 +359,16 @@ class RobustnessStage:
     record: dict
     distributions: dict  # design label -> robustness.Distribution
     simulated: dict  # design label -> (n, L) simulated samples
+    #: noise level -> every response of the robust optimum's simulated nominal design (None: not run)
+    robust_responses: dict | None = None
+    #: design label -> how many of its simulated tolerance samples lie outside the factor box
+    simulated_outside: dict = field(default_factory=dict)
 
 
 def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference, out,
                opts: RunOptions = RunOptions(), *, nominal_optimum: dict[str, float] | None = None, n: int = 4000,
-               n_simulated: int = 4, folder_name: str = "robustness") -> RobustnessStage | None:
+               n_simulated: int = 4, folder_name: str = "robustness", ledger: dict | None = None
+               ) -> RobustnessStage | None:
     """Tolerance scatter at each design (label -> coded point) on the surface, ``n_simulated``
     simulated samples of each as a check, and the robust optimum (mean - k std over the noise
     levels and the scatter), whose nominal design is simulated too.  ``nominal_optimum`` is the
@@ -360,16 +398,23 @@ def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference, o
                                    study.factors, tols, z) for label in labels] if n_simulated > 0 else []
     if blocks:  # the robust optimum's nominal design is simulated with the samples
         blocks.append(np.array([[ropt.coded[c] for c in controls]]))
-        res = simulate(sctx, np.vstack(blocks), Path(out) / folder_name, opts,
-                       purpose="simulated tolerance samples, then the robust optimum's nominal design")[study.response]
+        res_all = simulate(sctx, np.vstack(blocks), Path(out) / folder_name, opts,
+                           purpose="simulated tolerance samples, then the robust optimum's nominal design",
+                           stage="robustness", ledger=ledger)
+        res = res_all[study.response]
+        robust_responses = per_level(res_all, len(res) - 1, study.noise_levels)
     else:
         res = np.full((1, len(study.noise_levels)), np.nan)
+        robust_responses = None
+    outside = {label: int(np.sum(np.any(np.abs(blocks[b]) > 1.0 + 1e-12, axis=1)))
+               for b, label in enumerate(labels)} if blocks else {}
     simulated, sim_rec = {}, {}
     for b, label in enumerate(labels if n_simulated > 0 else []):
         vals = res[b * n_simulated:(b + 1) * n_simulated]
         simulated[label] = vals
         ok = vals[np.all(np.isfinite(vals), axis=1)]
         sim_rec[label] = {"n": int(len(ok)), "failed": int(n_simulated - len(ok)),
+                          "outside_box": outside.get(label, 0),
                           "mean_over_noise": robust_mod.stats(ok.mean(axis=1), reference) if len(ok) else None,
                           "per_noise": {lv: robust_mod.stats(ok[:, j], float(refs[j])) for j, lv in
                                         enumerate(study.noise_levels)} if len(ok) else None}
@@ -394,7 +439,8 @@ def robustness(sctx, surface, designs: dict[str, dict[str, float]], reference, o
                                    "level for the per-level figures)",
               "designs": {label: d.to_dict() for label, d in dists.items()},
               "simulated_check": sim_rec, "simulated_samples": n_simulated, "robust_optimum": ro}
-    return RobustnessStage(record=record, distributions=dists, simulated=simulated)
+    return RobustnessStage(record=record, distributions=dists, simulated=simulated,
+                           robust_responses=robust_responses, simulated_outside=outside)
 
 
 def check_simulated(values: np.ndarray, what: str) -> None:

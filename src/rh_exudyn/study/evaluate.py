@@ -66,7 +66,8 @@ class BallastEvaluation:
                 "handling": self.handling, "features": self.features}
 
 
-FEATURE_RESPONSES = ("seat_aw", "seat_peak", "bumper_force_peak_front", "bumper_force_peak_rear")
+FEATURE_RESPONSES = ("seat_aw", "seat_peak", "bumper_force_peak_front", "bumper_force_peak_rear",
+                     "liftoff_time_front", "liftoff_time_rear", "pitch_rate_peak_after", "pitch_settling_time")
 EXTRA_HANDLING = ("roll_gradient_gravity_deg_per_g", "steering_sensitivity_constant_speed_g_per_100deg",
                   "null_gain_frequency_hz")
 

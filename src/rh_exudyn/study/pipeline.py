@@ -8,6 +8,7 @@ every noise level -> ``report.md`` with tables and plots.
 from __future__ import annotations
 
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,7 +18,9 @@ import time
 
 from rh_exudyn.sim import simulation
 from rh_exudyn.study import analyses as an
+from rh_exudyn.study import baseline as baseline_mod
 from rh_exudyn.study import doe
+from rh_exudyn.study import recommend as rec_mod
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.metrics import ride
 from rh_exudyn.study import results
@@ -25,8 +28,8 @@ from rh_exudyn.study.batch import Context, Task, capped_workers, check_executor,
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files import study as files_study
 from rh_exudyn.files.spec import Study
-from rh_exudyn.study.evaluate import evaluate_ballast, response_names
-from rh_exudyn.study.factors import Factor, apply, check_parameter  # noqa: F401 - Factor re-exported
+from rh_exudyn.study.evaluate import FEATURE_RESPONSES, evaluate_ballast, response_names
+from rh_exudyn.study.factors import Factor, apply, check_parameter, get_parameter  # noqa: F401 - Factor re-exported
 from rh_exudyn.files.io import load_scenario, load_vehicle
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.optimize import direct_search, maximise, noise_table
@@ -241,6 +244,135 @@ def confirm(sctx: StudyContext, coded: dict[str, float]) -> dict[str, float]:
         study.response] for level in study.noise_levels}
 
 
+def warn_outside_box(sctx: StudyContext, stream=None) -> list:
+    """One warning on stderr per factor whose value on the vehicle file lies outside its range
+    (the study still runs; the report flags it).  Returns the ``baseline.OutsideBox`` list."""
+    outside = baseline_mod.outside_box(sctx.vehicle, sctx.study.factors)
+    for o in outside:
+        print(f"warning: {sctx.study.path}: factors.{o.factor}: {o.sentence()}", file=stream or sys.stderr)
+    return outside
+
+
+def baseline_point(sctx: StudyContext) -> dict[str, float]:
+    """The car's coded point, checked to give back the vehicle file exactly.
+
+    ``factors.apply`` at this point must reproduce every factor's parameter bit for bit
+    (so the baseline runs are the car as given, equal to ``rh-exudyn evaluate``); a coded
+    value whose round trip misses by an ulp is moved to its neighbouring float that hits."""
+    study, vehicle = sctx.study, sctx.vehicle
+    coded = baseline_mod.car_coded(vehicle, study.factors)
+    for f in study.factors:
+        want = get_parameter(vehicle, f.parameter)
+        c = coded[f.name]
+        for _ in range(8):
+            got = get_parameter(apply(vehicle, [f], [c]), f.parameter)
+            if got == want:
+                break
+            c = float(np.nextafter(c, np.inf if got < want else -np.inf))
+        else:
+            raise SpecError(f"the car's {f.parameter} ({want!r} SI) cannot be reproduced from a coded level of the "
+                            "factor's range", study.path, f"factors.{f.name}")
+        coded[f.name] = c
+    if apply(vehicle, study.factors, coded) != vehicle:
+        raise SpecError("the factors at the car's own values do not reproduce the vehicle file", study.path,
+                        "factors")
+    return coded
+
+
+def confirm_all(sctx: StudyContext, coded: dict[str, float]) -> dict[str, dict[str, float]]:
+    """Every simulated response at every noise level for a coded point (controls; missing = 0)."""
+    study = sctx.study
+    levels = np.array([coded.get(f.name, 0.0) for f in study.factors])
+    vehicle = apply(sctx.vehicle, study.factors, levels)
+    return {level: evaluate_ballast(vehicle, level, sctx.events, sctx.grading, sctx.targets,
+                                    handling_mode=study.handling).responses() for level in study.noise_levels}
+
+
+def _same(a: dict, b: dict, tol: float = 1e-12) -> bool:
+    return all(abs(a.get(n, 0.0) - b.get(n, 0.0)) <= tol for n in set(a) | set(b))
+
+
+def _natural(study: Study, coded: dict[str, float]) -> dict[str, float]:
+    return {f.name: f.display(f.natural(coded.get(f.name, 0.0))) for f in study.factors}
+
+
+def _design_columns(results_csv, names) -> tuple[dict[str, list[float]], int]:
+    """Column -> values of the successful design runs, and the number of design runs."""
+    rows = list(an._rows(Path(results_csv)).values())
+    ok = [r for r in rows if r.get(results.STATUS) == results.STATUS_OK]
+    return {n: [an._number(r.get(n)) for r in ok] for n in names}, len(rows)
+
+
+def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness, direct,
+            direct_responses, path, batch, ledger, outside) -> dict:
+    """The recommendation, the flags and the baseline record (orchestration of study.recommend)."""
+    study = sctx.study
+    noise, levels, resp = study.noise_name, study.noise_levels, study.response
+    names = [f.name for f in study.factors]
+
+    def predicted(coded):
+        return surface_at(surface, coded, noise, robust=study.robust, k=study.k).objective
+
+    def cand(stage, coded, responses):
+        coded = {n: float(coded.get(n, 0.0)) for n in names}
+        p = predicted(coded)
+        return rec_mod.Candidate(stage=stage, coded=coded, responses=responses, predicted=p,
+                                 natural=_natural(study, coded))
+
+    baseline = cand("baseline", car, base_responses)
+    cands = [cand("surface optimum", opt.coded, opt_responses)]
+    if refinement is not None and refinement.best_responses is not None:
+        cands.append(cand("refined", dict(zip(names, refinement.refinement.best_point)), refinement.best_responses))
+    if robustness is not None and robustness.robust_responses is not None:
+        cands.append(cand("robust", robustness.record["robust_optimum"]["coded"], robustness.robust_responses))
+    if direct is not None and direct_responses is not None:
+        cands.append(cand("direct", dict(zip(names, direct.x.tolist())), direct_responses))
+    columns = response_names(sctx.targets)
+    specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS, FEATURE_RESPONSES, columns)
+    rec = rec_mod.build(factors=study.factors, levels=levels, response=resp, robust=study.robust, k=study.k,
+                        baseline=baseline, candidates=cands, specs=specs, surface=surface, X=table.X, noise=noise)
+    flags = []
+    if rec["stage"] != "baseline":
+        slopes = rec_mod.bound_slopes(surface, rec["coded"], noise, (-1.0, 1.0), study.robust, study.k)
+        f = rec_mod.flag_on_bound(slopes, study.factors, resp, rec["stage"])
+        if f:
+            flags.append(f)
+    flags += rec_mod.flag_nominal_outside(outside)
+    saturable = [c for c in columns if c.startswith(("grade_", "score_"))]
+    cols, n_design = _design_columns(path, saturable)
+    flags += rec_mod.flag_score_saturated(cols, n_design)
+    used = {}
+    if robustness is not None:
+        chk = robustness.record.get("simulated_check") or {}
+        lost = {lb: v for lb, v in chk.items() if v.get("failed")}
+        if lost:
+            used["robustness"] = "the simulated check used " + ", ".join(
+                f"{v['n']} of {v['n'] + v['failed']} samples at the {lb}" for lb, v in lost.items())
+    f = rec_mod.flag_failed_runs(ledger, used)
+    if f:
+        flags.append(f)
+    if robustness is not None:
+        rr = robustness.record
+        tol_factors = [t["factor"] for t in rr["tolerances"]]
+        flags += rec_mod.flag_tolerance_outside({
+            label: {"share": d["outside_box"], "samples": rr["samples"],
+                    "simulated_outside": robustness.simulated_outside.get(label, 0),
+                    "simulated": rr.get("simulated_samples", 0), "factors": tol_factors}
+            for label, d in rr["designs"].items()})
+    f = rec_mod.flag_refinement_unconfirmed(None if refinement is None else refinement.record)
+    if f:
+        flags.append(f)
+    sim_base = {lv: base_responses[lv][resp] for lv in levels}
+    base_pred = surface_at(surface, car, noise, robust=study.robust, k=study.k)
+    baseline_record = {"source": "vehicle file", "coded": dict(car), "natural": _natural(study, car),
+                       "simulated": sim_base, "simulated_value": baseline.value(resp, levels, study.robust, study.k),
+                       "predicted": base_pred.objective,
+                       "predicted_per_noise": dict(zip(levels, base_pred.per_noise.values())),
+                       "outside_box": [o.to_dict() for o in outside]}
+    return {"car": dict(car), "baseline_record": baseline_record, "recommendation": rec, "flags": flags,
+            "runs_per_stage": {k: dict(v) for k, v in ledger.items()}}
+
+
 @dataclass
 class StudyResult:
     """Everything the study command reports."""
@@ -263,6 +395,11 @@ class StudyResult:
     pareto: object = None  # analyses.ParetoStage
     sensitivity: dict | None = None
     robustness: object = None  # analyses.RobustnessStage, None without tolerances
+    car: dict | None = None  # the car's coded point (the baseline)
+    baseline_record: dict | None = None  # study.json "baseline"
+    recommendation: dict | None = None  # study.json "recommendation" (study.recommend.build)
+    flags: list | None = None  # study.json "flags"
+    runs_per_stage: dict | None = None  # stage -> {"runs", "failed"}
 
 
 @single_threaded_blas()
@@ -302,8 +439,11 @@ def run_study(study: Study, out, *, workers=None, executor="process", scheduler=
 def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet, direct_evaluations,
                refine_rounds, analyses) -> StudyResult:
     t0 = time.perf_counter()
+    sctx = load_context(study)
+    outside = warn_outside_box(sctx)  # before any run
+    car = baseline_point(sctx)
     sctx, design, batch = execute(study, out, workers=workers, executor=executor, scheduler=scheduler,
-                                  resume=resume, quiet=quiet, locked=True)
+                                  resume=resume, quiet=quiet, sctx=sctx, locked=True)
     path = Path(out) / results.RESULTS_FILE
     table = results.read_table(path, study.response, run_ids=batch["base_run_ids"])
     surface = fit(table, study.alpha)
@@ -317,52 +457,83 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
     if augmented:
         table = results.read_table(path, study.response)
         surface = fit(table, study.alpha)
+    ledger: dict[str, dict[str, int]] = {"base design": an.stage_counts(path, batch["base_run_ids"])}
+    if augmented:
+        everything = an.stage_counts(path)
+        ledger["augmentation"] = {k: everything[k] - ledger["base design"][k] for k in everything}
     t_batch = time.perf_counter() - t0
     noise = study.noise_name
+    names = [f.name for f in study.factors]
+    levels = study.noise_levels
     opt = maximise(surface, noise, robust=study.robust, k=study.k, seed=study.seed)
-    base = surface_at(surface, {}, noise, robust=study.robust, k=study.k)
-    t6 = noise_table(surface, {"baseline (coded 0)": {}, "optimum": opt}, noise, robust=study.robust, k=study.k)
+    base = surface_at(surface, car, noise, robust=study.robust, k=study.k)
+    t6 = noise_table(surface, {"box centre": {}, "baseline (the car)": car, "surface optimum": opt}, noise,
+                     robust=study.robust, k=study.k)
+    opts = an.RunOptions(workers=workers, executor=executor, scheduler=scheduler, resume=resume, quiet=quiet)
     t1 = time.perf_counter()
-    sim_base, sim_opt = confirm(sctx, {}), confirm(sctx, opt.coded)
+    base_res = an.simulate(sctx, [[car[n] for n in names]], Path(out) / "baseline", opts,
+                           purpose="the car as given (the vehicle file) at every noise level", stage="baseline",
+                           ledger=ledger)
+    an.check_simulated(base_res[study.response], "baseline")
+    opt_res = an.simulate(sctx, [[opt.coded.get(n, 0.0) for n in names]], Path(out) / "confirmation", opts,
+                          purpose="confirmation of the surface optimum", stage="confirmation", ledger=ledger)
+    base_responses, opt_responses = an.per_level(base_res, 0, levels), an.per_level(opt_res, 0, levels)
+    sim_base = {lv: base_responses[lv][study.response] for lv in levels}
+    sim_opt = {lv: opt_responses[lv][study.response] for lv in levels}
     t_conf = time.perf_counter() - t1
     mean_base = float(np.mean(list(sim_base.values())))
     mean_opt = float(np.mean(list(sim_opt.values())))
     conf = {"baseline": sim_base, "optimum": sim_opt, "baseline_mean": mean_base, "optimum_mean": mean_opt,
             "gain": mean_opt - mean_base,
             "gain_percent": 100.0 * (mean_opt - mean_base) / mean_base if mean_base else None}
-    direct = None
+    direct = direct_responses = None
     if direct_evaluations > 0:
-        names = [f.name for f in study.factors]
         t2 = time.perf_counter()
-        direct = direct_search(lambda x: float(np.mean(list(confirm(sctx, dict(zip(names, x))).values()))),
-                               [opt.coded.get(n, 0.0) for n in names], max_evaluations=direct_evaluations)
+        seen: dict[tuple, dict] = {}
+
+        def objective(x):
+            key = tuple(float(v) for v in x)
+            seen[key] = confirm_all(sctx, dict(zip(names, x)))
+            return float(np.mean([seen[key][lv][study.response] for lv in levels]))
+
+        direct = direct_search(objective, [opt.coded.get(n, 0.0) for n in names], max_evaluations=direct_evaluations)
+        direct_responses = seen.get(tuple(float(v) for v in direct.x))
+        ledger["direct search"] = {"runs": direct.evaluations * len(levels), "failed": 0}
         conf["direct"] = {"coded": dict(zip(names, direct.x.tolist())), "simulated_mean": direct.value,
                           "evaluations": direct.evaluations, "gain_over_baseline": direct.value - mean_base,
                           "wall_time": time.perf_counter() - t2}
-    opts = an.RunOptions(workers=workers, executor=executor, scheduler=scheduler, resume=resume, quiet=quiet)
     t3 = time.perf_counter()
     refinement = an.refinement(sctx, surface, opt, sim_opt, sim_base, out, opts, baseline_predicted=base.objective,
-                                max_rounds=refine_rounds)
+                               max_rounds=refine_rounds, ledger=ledger)
     t4 = time.perf_counter()
     surfaces = pareto = sensitivity = robustness = None
     times_extra = {"refinement": t4 - t3}
+    best = dict(zip(names, refinement.refinement.best_point))
+    best_known = refinement.best_responses
     if analyses:
         surfaces = an.surfaces(study, path)
-        best = dict(zip([f.name for f in study.factors], refinement.refinement.best_point))
-        best_known = refinement.best_responses
-        pareto = an.pareto(sctx, surfaces, out, opts, results_csv=path, anchors={"baseline": {}, "optimum": best},
-                           known={"baseline": an.centre_means(path),
-                                  "optimum": None if best_known is None else (best_known["f_ride"],
-                                                                              best_known["f_handling"])})
+        mean_of = {r: float(np.mean([base_responses[lv][r] for lv in levels])) for r in ("f_ride", "f_handling")}
+        known_opt = None if best_known is None else tuple(
+            float(np.mean([best_known[lv][r] for lv in levels])) for r in ("f_ride", "f_handling"))
+        if best_known is None and _same(best, opt.coded):
+            known_opt = tuple(float(np.mean([opt_responses[lv][r] for lv in levels])) for r in ("f_ride", "f_handling"))
+        pareto = an.pareto(sctx, surfaces, out, opts, results_csv=path, anchors={"baseline": car, "optimum": best},
+                           known={"baseline": (mean_of["f_ride"], mean_of["f_handling"]), "optimum": known_opt},
+                           ledger=ledger)
         t5 = time.perf_counter()
         sensitivity = an.sensitivity(study, surfaces)
         t6_ = time.perf_counter()
-        robustness = an.robustness(sctx, surface, {"baseline": {}, "optimum": best},
-                                   [sim_base[lv] for lv in study.noise_levels], out, opts,
-                                   nominal_optimum=dict(opt.coded))
+        robustness = an.robustness(sctx, surface, {"baseline": car, "optimum": best},
+                                   [sim_base[lv] for lv in levels], out, opts,
+                                   nominal_optimum=dict(opt.coded), ledger=ledger)
         times_extra.update(pareto=t5 - t4, sensitivity=t6_ - t5, robustness=time.perf_counter() - t6_)
-    times = {"batch": t_batch, "confirmation": t_conf, **times_extra, "total": time.perf_counter() - t0}
+    t7 = time.perf_counter()
+    decision = _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness,
+                       direct, direct_responses, path, batch, ledger, outside)
+    times = {"batch": t_batch, "confirmation": t_conf, **times_extra, "recommendation": time.perf_counter() - t7,
+             "total": time.perf_counter() - t0}
     return StudyResult(study=study, design=design, batch=batch, table=table, surface=surface, optimum=opt,
                        baseline=base, table6=t6, confirmation=conf, augmented=augmented,
                        first_curvature=first_curvature, times=times, direct=direct, refinement=refinement,
-                       surfaces=surfaces, pareto=pareto, sensitivity=sensitivity, robustness=robustness)
+                       surfaces=surfaces, pareto=pareto, sensitivity=sensitivity, robustness=robustness,
+                       **decision)
