@@ -160,7 +160,7 @@ def test_study_carries_every_analysis(tmp_path, capsys):
     assert set(s["sensitivity"]) == {"f_optimisation", "f_ride", "f_handling"}
     assert s["robustness"]["simulated_check"]["optimum"]["n"] == 4
     text = (out / "report.md").read_text()
-    for title in ("Headline", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
+    for title in ("Recommendation", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
         assert title in text, title
     for png in ("tradeoff_front.png", "sobol_indices.png", "tolerance_histogram.png"):
         assert (out / png).is_file(), png

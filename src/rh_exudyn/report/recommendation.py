@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 from rh_exudyn.report.plots import markdown_table
+from rh_exudyn.study.recommend import words
 
 VERDICT_MARK = {"better": "better", "worse": "**worse**", "same": "same", None: "-"}
 
@@ -39,7 +40,7 @@ def headline_line(rec: dict) -> str:
     changes = ", ".join(
         f"{s['factor']} {s['label']} {s['value']:.4g} {s['unit']} ({s['change']:+.3g} {s['unit']})"
         for s in rec["settings"] if abs(s["change"]) > 1e-9 * max(1.0, abs(s["baseline"])))
-    return (f"Recommendation ({rec['stage']}): {changes or 'the car unchanged'}; {obj['response']} "
+    return (f"Recommendation ({words(rec['stage'])}): {changes or 'the car unchanged'}; {obj['response']} "
             f"{_f(obj['baseline']['value'])} -> {_f(obj['recommendation']['value'])} "
             f"({obj['criterion']} over the noise levels, simulated).")
 
@@ -83,7 +84,7 @@ def candidates_table(rec: dict, levels) -> str:
     rows = []
     for c in rec["candidates"]:
         sim = c["simulated"]
-        rows.append([c["stage"], *[_f(sim.get(lv)) for lv in levels], _f(sim.get("value")), _f(c["predicted"]),
+        rows.append([words(c["stage"]), *[_f(sim.get(lv)) for lv in levels], _f(sim.get("value")), _f(c["predicted"]),
                      "chosen" if c["chosen"] else (c["why_not"] or "")])
     return markdown_table(["candidate", *[f"{lv} simulated" for lv in levels], "criterion", "surface predicted",
                            "verdict"], rows)

@@ -19,6 +19,7 @@ Each stage returns a JSON-able record (the ``study.json`` keys ``refinement``,
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
@@ -56,7 +57,8 @@ class RunOptions:
 
 
 def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, first_id: int = 1,
-             purpose: str = "", stage: str | None = None, ledger: dict | None = None) -> dict[str, np.ndarray]:
+             purpose: str = "", stage: str | None = None, ledger: dict | None = None,
+             as_given: bool = False) -> dict[str, np.ndarray]:
     """Simulate coded control ``points`` (m, k) at every noise level into ``folder``.
 
     Runs are numbered ``first_id + i L + j`` (point i, level j of L); ``folder`` gets a
@@ -64,12 +66,15 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
     Returns response -> (m, L) array (NaN where a run failed) for every response column
     of the runs (:func:`rh_exudyn.study.evaluate.response_names`).  With a ``ledger``
     (stage name -> {"runs", "failed"}) the stage's run count and failures are added to
-    ``ledger[stage]``.
+    ``ledger[stage]``.  With ``as_given`` the vehicle file itself is simulated, unchanged
+    (one point; no factor is applied, so the runs are the car exactly as ``rh-exudyn
+    evaluate`` sees it, and the stage's results.csv has no factor columns).
     """
     from rh_exudyn.study.pipeline import _batch_context
 
     study = sctx.study
-    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    pts = np.zeros((1, 0)) if as_given else np.atleast_2d(np.asarray(points, dtype=float))
+    factors = () if as_given else study.factors
     L = len(study.noise_levels)
     tasks = []
     for i, row in enumerate(pts):
@@ -77,13 +82,15 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
             rid = first_id + i * L + j
             tasks.append(Task(run_id=rid, std_order=rid, coded=tuple(float(v) for v in row), noise_level=level,
                               coded_noise=-1.0 if j == 0 else 1.0))
-    layout = results.Layout(factors=study.factors, noise_name=study.noise_name,
+    layout = results.Layout(factors=factors, noise_name=study.noise_name,
                             response_names=tuple(response_names(sctx.targets)))
     executor = "serial" if len(tasks) <= 2 and opts.executor == "process" else opts.executor
     # a stage folder is resumed only when it holds runs (a resumed study reaches new stages too)
     resume = opts.resume and (Path(folder) / results.RESULTS_FILE).is_file()
     with results.FolderLock(folder):
-        run_batch(_batch_context(sctx), tasks, Path(folder), layout=layout, executor=executor,
+        ctx = _batch_context(sctx)
+        run_batch(dataclasses.replace(ctx, factors=()) if as_given else ctx, tasks, Path(folder), layout=layout,
+                  executor=executor,
                   workers=opts.workers, scheduler=opts.scheduler, resume=resume,
                   quiet=opts.quiet, inputs=study.inputs(), design_record={"purpose": purpose, "runs": pts.tolist()},
                   seeds={"design": study.seed})

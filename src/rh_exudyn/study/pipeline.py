@@ -29,7 +29,7 @@ from rh_exudyn.errors import SpecError
 from rh_exudyn.files import study as files_study
 from rh_exudyn.files.spec import Study
 from rh_exudyn.study.evaluate import FEATURE_RESPONSES, evaluate_ballast, response_names
-from rh_exudyn.study.factors import Factor, apply, check_parameter, get_parameter  # noqa: F401 - Factor re-exported
+from rh_exudyn.study.factors import Factor, apply, check_parameter  # noqa: F401 - Factor re-exported
 from rh_exudyn.files.io import load_scenario, load_vehicle
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.optimize import direct_search, maximise, noise_table
@@ -254,29 +254,11 @@ def warn_outside_box(sctx: StudyContext, stream=None) -> list:
 
 
 def baseline_point(sctx: StudyContext) -> dict[str, float]:
-    """The car's coded point, checked to give back the vehicle file exactly.
-
-    ``factors.apply`` at this point must reproduce every factor's parameter bit for bit
-    (so the baseline runs are the car as given, equal to ``rh-exudyn evaluate``); a coded
-    value whose round trip misses by an ulp is moved to its neighbouring float that hits."""
-    study, vehicle = sctx.study, sctx.vehicle
-    coded = baseline_mod.car_coded(vehicle, study.factors)
-    for f in study.factors:
-        want = get_parameter(vehicle, f.parameter)
-        c = coded[f.name]
-        for _ in range(8):
-            got = get_parameter(apply(vehicle, [f], [c]), f.parameter)
-            if got == want:
-                break
-            c = float(np.nextafter(c, np.inf if got < want else -np.inf))
-        else:
-            raise SpecError(f"the car's {f.parameter} ({want!r} SI) cannot be reproduced from a coded level of the "
-                            "factor's range", study.path, f"factors.{f.name}")
-        coded[f.name] = c
-    if apply(vehicle, study.factors, coded) != vehicle:
-        raise SpecError("the factors at the car's own values do not reproduce the vehicle file", study.path,
-                        "factors")
-    return coded
+    """The car's coded point (``study.baseline.car_coded``): where the surfaces are read for the
+    baseline.  Its runs do not go through it: the baseline stage simulates the vehicle file
+    unchanged (``analyses.simulate(..., as_given=True)``), since ``mid + coded * half_range``
+    need not give back the file's value to the last bit."""
+    return baseline_mod.car_coded(sctx.vehicle, sctx.study.factors)
 
 
 def confirm_all(sctx: StudyContext, coded: dict[str, float]) -> dict[str, dict[str, float]]:
@@ -471,9 +453,9 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
                      robust=study.robust, k=study.k)
     opts = an.RunOptions(workers=workers, executor=executor, scheduler=scheduler, resume=resume, quiet=quiet)
     t1 = time.perf_counter()
-    base_res = an.simulate(sctx, [[car[n] for n in names]], Path(out) / "baseline", opts,
-                           purpose="the car as given (the vehicle file) at every noise level", stage="baseline",
-                           ledger=ledger)
+    base_res = an.simulate(sctx, None, Path(out) / "baseline", opts, as_given=True,
+                           purpose="the car as given (the vehicle file, unchanged) at every noise level",
+                           stage="baseline", ledger=ledger)
     an.check_simulated(base_res[study.response], "baseline")
     opt_res = an.simulate(sctx, [[opt.coded.get(n, 0.0) for n in names]], Path(out) / "confirmation", opts,
                           purpose="confirmation of the surface optimum", stage="confirmation", ledger=ledger)
