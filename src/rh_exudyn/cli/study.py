@@ -1,9 +1,11 @@
 """``rh-exudyn study``: the whole study in one command.
 
 design -> batch (results.csv, manifest.json) -> response surface (backward elimination,
-Tables 4-5) -> robust optimum and Table 6 -> confirmation runs of the baseline and the
-optimum at every noise level -> ``report.md`` with the tables and PNG plots.  The text
-and plots come from :mod:`rh_exudyn.report.study`.
+Tables 4-5) -> robust optimum and Table 6 -> simulation of the car as given and of the
+optimum at every noise level -> refinement and analyses -> one recommendation against
+the car, with flags -> ``report.md`` with the tables and PNG plots.  The text and plots
+come from :mod:`rh_exudyn.report.study`; a car value outside a factor's range is a
+warning on stderr before any run.
 """
 
 from __future__ import annotations
@@ -19,9 +21,11 @@ from rh_exudyn.study.pipeline import load_study, run_study
 
 
 def register(sub) -> None:
-    p = sub.add_parser("study", help="design, batch, response surface, optimum, confirmation and report",
-                       description="Run the study of STUDY end to end and write DIR/report.md with tables "
-                                   "and plots (plus results.csv, manifest.json, study.json).")
+    p = sub.add_parser("study", help="design, batch, response surface, optimum, confirmation, one "
+                                     "recommendation against the car, and report",
+                       description="Run the study of STUDY end to end and write DIR/report.md, led by one "
+                                   "recommendation against the car as given with its flags, with tables and "
+                                   "plots (plus results.csv, manifest.json, study.json).")
     add_batch_arguments(p)
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     p.add_argument("--direct", type=int, default=0, metavar="N",

@@ -1,8 +1,10 @@
 """A study file: factors, noise, design, response; and the whole study end to end.
 
 ``rh-exudyn study STUDY --out DIR`` = design -> batch (results.csv, manifest.json) ->
-response surface with backward elimination -> robust optimum -> confirmation runs at
-every noise level -> ``report.md`` with tables and plots.
+response surface with backward elimination -> robust optimum -> the car as given
+(``DIR/baseline``) and the optimum (``DIR/confirmation``) simulated at every noise level
+-> refinement and analyses -> one recommendation with its flags
+(:mod:`rh_exudyn.study.recommend`) -> ``report.md`` with tables and plots.
 """
 
 from __future__ import annotations
@@ -403,12 +405,17 @@ def run_study(study: Study, out, *, workers=None, executor="process", scheduler=
     (mean of the response over the noise levels) starts from the surface's optimum and
     uses at most that many evaluations, each one run at every noise level.
 
+    The baseline of every comparison is the car as given: the vehicle file simulated
+    unchanged at every noise level, its coded point (possibly off the box centre or
+    outside the box, warned about on stderr before any run) where the surfaces are read.
+
     Then the analyses of :mod:`rh_exudyn.study.analyses`: up to ``refine_rounds`` rounds
     of trust-region refinement of the optimum (when the confirmation falls short of the
     prediction by more than the surface's error), and with ``analyses`` the trade-off
     front of f_ride and f_handling (some of its points simulated), the Sobol indices on
     the surfaces and, when the study has tolerances, the robustness analysis at the
-    baseline and the refined optimum.
+    baseline and the refined optimum.  Last, the recommendation: the best simulated
+    candidate by the study's criterion, or the car (:func:`_decide`).
     """
     crossed_design(study)  # a bad design is refused before the folder is touched
     check_executor(executor, scheduler)  # a bad executor or unreachable scheduler, too
