@@ -154,3 +154,32 @@ def test_the_shown_bundled_study_works_from_any_folder(tmp_path, capsys, monkeyp
     monkeypatch.chdir(tmp_path)
     assert main(["design", str(folder / "my_study.yaml")]) == 0
     assert "132 runs" in capsys.readouterr().out  # 2^(8-2) + 2 centre points, x 2 ballasts
+
+
+@pytest.mark.slow
+def test_the_whole_mini_study_recommends_its_best_simulated_candidate(tmp_path):
+    """End to end with refinement, the analyses and the direct search (minutes)."""
+    raw = yaml.safe_load((DATA / "study.yaml").read_text())
+    raw["events"] = [str((DATA / e).resolve()) for e in raw["events"]]
+    raw["tolerances"] = [{"factor": "x2", "value": "5 %", "distribution": "uniform"}]
+    study = tmp_path / "study.yaml"
+    study.write_text(yaml.safe_dump(raw, sort_keys=False))
+    out = tmp_path / "out"
+    assert main(["study", str(study), "--out", str(out), "--executor", "serial", "--quiet", "--no-plots",
+                 "--direct", "2"]) == 0
+    s = json.loads((out / "study.json").read_text())
+    rec = s["recommendation"]
+    values = {c["stage"]: c["simulated"]["value"] for c in rec["candidates"]}
+    assert {"surface optimum", "robust", "direct"} <= set(values)
+    car = s["baseline"]["simulated_value"]
+    if rec["stage"] == "baseline":
+        assert max(values.values()) <= car + 1e-9
+    else:  # the chosen one is the best simulated candidate and beats the car
+        assert rec["objective"]["recommendation"]["value"] == pytest.approx(max(values.values()), abs=1e-12)
+        assert rec["objective"]["recommendation"]["value"] > car
+    # every recorded run of every stage is counted once: rows of all results.csv files, plus the
+    # direct search's evaluations (run in process, 2 ballasts each)
+    rows = sum(len(list(csv.DictReader(p.open()))) for p in out.rglob("results.csv"))
+    direct = s["confirmation"]["direct"]["evaluations"] * 2
+    assert sum(v["runs"] for v in s["runs_per_stage"].values()) == rows + direct
+    assert "refinement_unconfirmed" in {f["kind"] for f in s["flags"]} or s["refinement"]["stop"] == "confirmed"

@@ -15,6 +15,7 @@ from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as text
 from rh_exudyn.study import analyses
+from rh_exudyn.study.baseline import car_coded
 from rh_exudyn.study.threads import single_threaded_blas
 
 
@@ -46,9 +47,10 @@ def run(args) -> int:
     if Path(args.out).resolve() == Path(args.results_dir).resolve():
         raise SpecError("expected an output folder other than the results folder it reads", key="--out")
     with atomic_output_dir(args.out, owned=("pareto", "pareto.json", "pareto.md", text.FRONT_PLOT)) as tmp:
+        car = car_coded(sctx.vehicle, study.factors)  # the baseline is the car as given
         stage = analyses.pareto(sctx, surfs, tmp, opts, n_confirm=args.confirm, results_csv=results,
-                                anchors={"baseline": {}, "optimum": best},
-                                known={"baseline": analyses.centre_means(results)})
+                                anchors={"baseline": car, "optimum": best},
+                                known={"baseline": None if any(car.values()) else analyses.centre_means(results)})
         plot = None if args.no_plots else text.front_plot(tmp, study, stage.record, stage.designs,
                                                           stage.anchors.get("baseline"), stage.anchors.get("optimum"))
         (tmp / "pareto.json").write_text(dumps(stage.record) + "\n")

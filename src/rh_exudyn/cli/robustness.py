@@ -11,6 +11,7 @@ from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as text
 from rh_exudyn.study import analyses
+from rh_exudyn.study.baseline import car_coded
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study.optimize import maximise
 
@@ -50,7 +51,8 @@ def run(args) -> int:
     with atomic_output_dir(args.out, owned=("robustness", "baseline", "robustness.json", "robustness.md", text.TOLERANCE_PLOT)) as tmp:
         reference = analyses.baseline_values(sctx, args.results_dir, tmp, opts)
         nominal = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
-        stage = analyses.robustness(sctx, surface, {"baseline": {}, "optimum": best}, reference, tmp, opts,
+        car = car_coded(sctx.vehicle, study.factors)  # the baseline is the car as given
+        stage = analyses.robustness(sctx, surface, {"baseline": car, "optimum": best}, reference, tmp, opts,
                                     nominal_optimum=nominal, n=args.samples, n_simulated=args.simulate)
         plot = None if args.no_plots else text.tolerance_plot(tmp, study, stage)
         (tmp / "robustness.json").write_text(dumps(stage.record) + "\n")

@@ -1,5 +1,5 @@
-"""Report text and plots of the analyses beyond the paper: the refined optimum's headline,
-the refinement rounds, the trade-off front, the Sobol indices and the tolerance study.
+"""Report text and plots of the analyses beyond the paper: the refinement rounds, the
+trade-off front, the Sobol indices and the tolerance study.
 
 This module owns the markdown sections and console lines of these analyses, for the
 study report and for their own commands (``rh-exudyn pareto | sensitivity |
@@ -28,42 +28,6 @@ def _f(v, digits=3) -> str:
 
 def _g(v, digits=3) -> str:
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:+.{digits}f}"
-
-
-# ---------------------------------------------------------------------------- headline
-
-
-def headline(study, ref: dict) -> list[str]:
-    """The study's headline: confirmed gain per ballast and in the mean, prediction beside it,
-    and a flag in words for an optimum worse than the baseline at any noise level."""
-    best = ref["best"]
-    rows = []
-    for lv in study.noise_levels:
-        base = ref["baseline_confirmed"][lv]
-        pred = best["predicted_per_noise"].get(lv)
-        rows.append([lv, _f(base), _f(best["confirmed_per_noise"][lv]), _g(ref["gain_per_noise"][lv]),
-                     _f(pred)])
-    rows.append([f"{study.robust} over {study.noise_name}", _f(ref["baseline_confirmed_value"]), _f(best["confirmed"]),
-                 _g(ref["gain"]) + (f" ({ref['gain_percent']:+.1f} %)" if ref.get("gain_percent") is not None
-                                    else ""), _f(best["predicted"])])
-    lines = ["## Headline: the confirmed optimum", "",
-             markdown_table(["ballast", "baseline simulated", "optimum simulated", "confirmed gain",
-                             "optimum predicted"], rows), ""]
-    n = len(ref["rounds"])
-    lines.append(f"Predicted gain {_g(ref['predicted_gain'])} (surface that proposed the optimum, against the "
-                 f"surface's baseline); confirmed gain {_g(ref['gain'])} by simulation, after {n} refinement "
-                 f"round{'s' if n != 1 else ''} ({ref['runs']} extra runs; stop: {_stop_words(ref['stop'])}).")
-    worse = ref["worse_than_baseline"]
-    if worse:
-        lines.append("")
-        lines.append("**Warning: the optimum is worse than the baseline at "
-                     + ", ".join(f"{lv} ({_g(ref['gain_per_noise'][lv])})" for lv in worse)
-                     + ".** Its gain in the mean comes from the other ballast; a robust criterion "
-                     "(`optimisation.robust: worst` or `mean-kstd`) would not accept that.")
-    else:
-        lines.append("")
-        lines.append("The optimum is at least as good as the baseline at every ballast.")
-    return lines + [""]
 
 
 def _stop_words(stop: str) -> str:

@@ -182,8 +182,9 @@ def _per_noise(study, values) -> dict[str, float]:
 
 
 def baseline_values(sctx, results_dir, out, opts: RunOptions = RunOptions()) -> list[float]:
-    """The baseline's simulated response at every noise level: from the study.json of
-    ``results_dir`` when ``rh-exudyn study`` wrote one, else simulated into ``out/baseline``."""
+    """The baseline's (the car as given) simulated response at every noise level: from the
+    study.json of ``results_dir`` when ``rh-exudyn study`` wrote one, else the vehicle file
+    simulated unchanged into ``out/baseline``."""
     study = sctx.study
     path = Path(results_dir) / "study.json"
     if path.is_file():
@@ -192,8 +193,8 @@ def baseline_values(sctx, results_dir, out, opts: RunOptions = RunOptions()) -> 
             return [float(base[lv]) for lv in study.noise_levels]
         except (ValueError, KeyError, TypeError):
             pass
-    values = simulate(sctx, np.zeros((1, len(study.factors))), Path(out) / "baseline", opts,
-                      purpose="baseline")[study.response][0]
+    values = simulate(sctx, None, Path(out) / "baseline", opts, as_given=True,
+                      purpose="the car as given (the vehicle file, unchanged)")[study.response][0]
     check_simulated(values, "baseline")
     return values.tolist()
 

@@ -298,7 +298,7 @@ def gives_up(rows: Sequence[dict], specs: Sequence[MetricSpec]) -> list[str]:
                 text = f"{lv} {row['label']} {cell['change']:+.2f}"
             else:
                 p = cell["change_percent"]
-                size = abs(p) if p is not None else math.inf
+                size = abs(p) if p is not None else 100.0  # from zero: ranked as a doubling
                 pct = f"{p:+.1f} %" if p is not None else f"{cell['change']:+.3g} {row['unit']}"
                 text = (f"{lv} {row['label']} {pct} ({cell['baseline']:.4g} -> {cell['recommendation']:.4g} "
                         f"{row['unit']})")
@@ -576,6 +576,10 @@ def build(*, factors, levels: Sequence[str], response: str, robust: str, k: floa
                 text += "; the interval includes no gain, so the surface alone could not promise one"
         elif interval:
             text += f"; the surface predicted {interval['predicted_gain']:+.3f} ({interval['method']})"
+        worse = {lv: g for lv, g in objective["gain_per_noise"].items() if g < 0}
+        if worse:
+            text += ("; WORSE than the car at " + ", ".join(f"{lv} ({g:+.3f})" for lv, g in worse.items())
+                     + ": its gain comes from the other noise level(s)")
         if residuals:
             text += "; confirmation residuals (simulated - predicted): " + ", ".join(
                 f"{words(s)} {r:+.3f}" for s, r in residuals.items())
