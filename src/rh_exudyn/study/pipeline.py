@@ -288,7 +288,7 @@ def _design_columns(results_csv, names) -> tuple[dict[str, list[float]], int]:
 
 
 def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness, direct,
-            direct_responses, path, batch, ledger, outside) -> dict:
+            direct_responses, path, batch, ledger, outside, pareto=None) -> dict:
     """The recommendation, the flags and the baseline record (orchestration of study.recommend)."""
     study = sctx.study
     noise, levels, resp = study.noise_name, study.noise_levels, study.response
@@ -332,6 +332,14 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
         if lost:
             used["robustness"] = "the simulated check used " + ", ".join(
                 f"{v['n']} of {v['n'] + v['failed']} samples at the {lb}" for lb, v in lost.items())
+    if pareto is not None:
+        simulated = [p for p in pareto.record["front"] if "confirmed" in p]
+        if len(simulated) > pareto.record["confirmed_points"]:
+            used["front"] = (f"the front has {pareto.record['confirmed_points']} of its {len(simulated)} chosen "
+                             "points simulated at every noise level")
+    for stage, v in ledger.items():
+        if v["failed"] and stage.startswith("refinement") and stage.endswith("design"):
+            used[stage] = f"its local surface was fitted on {v['runs'] - v['failed']} of {v['runs']} runs"
     f = rec_mod.flag_failed_runs(ledger, used)
     if f:
         flags.append(f)
@@ -518,7 +526,7 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
         times_extra.update(pareto=t5 - t4, sensitivity=t6_ - t5, robustness=time.perf_counter() - t6_)
     t7 = time.perf_counter()
     decision = _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness,
-                       direct, direct_responses, path, batch, ledger, outside)
+                       direct, direct_responses, path, batch, ledger, outside, pareto)
     times = {"batch": t_batch, "confirmation": t_conf, **times_extra, "recommendation": time.perf_counter() - t7,
              "total": time.perf_counter() - t0}
     return StudyResult(study=study, design=design, batch=batch, table=table, surface=surface, optimum=opt,
