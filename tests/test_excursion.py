@@ -120,3 +120,43 @@ def test_a_region_slides_inside_the_limits_and_shrinks_only_when_they_are_narrow
     np.testing.assert_allclose(high, [3.0, 0.5])
     low, high = region(np.array([0.0]), 2.0, np.array([-1.0]), np.array([1.5]))
     np.testing.assert_allclose([low[0], high[0]], [-1.0, 1.5])
+
+
+def _record():
+    """The planted excursion's record as the study writes it (natural units of a 2-factor study)."""
+    from rh_exudyn.files.spec import Factor
+
+    surf, x0, y0 = start()
+    ex = excursion(Sim(), ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=200)
+    factors = (Factor(name="x1", parameter="front.spring.rate", low=18e3, high=22e3, label="front spring",
+                      unit="N/mm", display_scale=1e3, limit_high=26e3),
+               Factor(name="x2", parameter="rear.spring.rate", low=18e3, high=22e3, label="rear spring",
+                      unit="N/mm", display_scale=1e3))
+    rec = ex.to_dict(["kerb", "gvm"])
+    by = {f.name: f for f in factors}
+    nat = lambda c: {n: by[n].display(by[n].natural(v)) for n, v in c.items()}  # noqa: E731
+    rec["best"]["natural"], rec["start"]["natural"] = nat(rec["best"]["coded"]), nat(rec["start"]["coded"])
+    for p in rec["points"]:
+        p["natural"] = nat(p["coded"])
+    rec["limits"] = {f.name: {"low": f.display(f.low), "high": f.display(f.limit_high or f.high), "unit": f.unit}
+                     for f in factors}
+    rec["gain_percent"] = 100.0 * ex.gain / ex.start_value
+    return rec, factors
+
+
+def test_the_flag_and_the_report_say_where_the_study_went_and_why_it_stopped(tmp_path):
+    from types import SimpleNamespace
+
+    from rh_exudyn.report import beyond_box as text
+    from rh_exudyn.study.beyond_box import flag
+
+    rec, factors = _record()
+    f = flag(rec, {"coded": rec["best"]["coded"]}, factors)
+    assert f["kind"] == "beyond_box" and f["factors"] == ["x1"]
+    # x1 at coded 1.8: 20 + 1.8 x 2 = 23.6 N/mm (the planted optimum, in natural units)
+    assert "x1 to 23.6 N/mm" in f["sentence"] and "outside the DOE box" in f["sentence"]
+    assert f"{rec['gain']:+.3f}" in f["sentence"]
+    study = SimpleNamespace(factors=factors, response="f", robust="mean")
+    lines = "\n".join(text.section(study, rec, text.path_plot(tmp_path, study, rec)))
+    assert "23.6" in lines and "inside the explored region" in lines
+    assert (tmp_path / text.PATH_PLOT).stat().st_size > 1000

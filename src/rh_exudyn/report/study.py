@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from rh_exudyn.report import analyses as sections
+from rh_exudyn.report import beyond_box as beyond_text
 from rh_exudyn.report import plots
 from rh_exudyn.report import recommendation as rec_text
 from rh_exudyn.report.plots import markdown_table
@@ -55,6 +56,7 @@ def summary(res, surface_record: dict) -> dict:
         "pareto": None if res.pareto is None else res.pareto.record,
         "sensitivity": res.sensitivity,
         "robustness": None if res.robustness is None else res.robustness.record,
+        "beyond_box": None if res.beyond_box is None else res.beyond_box.record,
     }
 
 
@@ -73,6 +75,10 @@ def write_plots(out: Path, res) -> dict[str, str]:
         files["sobol"] = sections.sobol_plot(out, res.sensitivity)
     if res.robustness is not None:
         files["tolerance"] = sections.tolerance_plot(out, res.study, res.robustness)
+    if res.beyond_box is not None:
+        path = beyond_text.path_plot(out, res.study, res.beyond_box.record)
+        if path:
+            files["beyond_box"] = path
     return files
 
 
@@ -113,6 +119,8 @@ def console_text(res, summ: dict, out: Path) -> str:
                      + ", ".join(f"{lv} {g:+.3f}" for lv, g in ref["gain_per_noise"].items()))
         if ref["worse_than_baseline"]:
             lines.append("WARNING: the optimum is worse than the baseline at " + ", ".join(ref["worse_than_baseline"]))
+    if res.beyond_box is not None:
+        lines.append(beyond_text.console(res.beyond_box.record))
     if res.pareto is not None:
         lines.append(sections.pareto_console(res.pareto.record))
     if res.sensitivity is not None:
@@ -214,6 +222,8 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
                   + ", ".join(f"{k} = {v:+.2f}" for k, v in d["coded"].items()) + " (coded).", ""]
     if res.refinement is not None:
         lines += sections.refinement_section(study, res.refinement.record)
+    if res.beyond_box is not None:
+        lines += beyond_text.section(study, res.beyond_box.record, plot_files.get("beyond_box"))
     if res.pareto is not None:
         lines += sections.pareto_section(study, res.pareto.record, plot_files.get("front"))
     if res.sensitivity is not None:

@@ -12,7 +12,7 @@ excursion for the report's path plot.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,9 +27,8 @@ FOLDER = "beyond_box"
 class BeyondBoxStage:
     excursion: Excursion
     record: dict
-    #: mean over the noise levels of every response at the best point (None: the start stayed best)
+    #: noise level -> response column -> value at the best point (None: the start stayed best)
     best_responses: dict | None = None
-    responses: dict = field(default_factory=dict)  # point index -> response -> per-noise values
 
 
 def wanted(study) -> bool:
@@ -38,9 +37,10 @@ def wanted(study) -> bool:
 
 
 def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
-               opts: an.RunOptions = an.RunOptions()) -> BeyondBoxStage | None:
+               opts: an.RunOptions = an.RunOptions(), *, ledger: dict | None = None) -> BeyondBoxStage | None:
     """Sequential steepest ascent from ``start`` (coded; its simulated response per noise level)
-    beyond the box within the factors' limits; None when the study declares no limits."""
+    beyond the box within the factors' limits; None when the study declares no limits.
+    With a ``ledger`` its runs and failures are counted under the stage ``beyond the box``."""
     study = sctx.study
     if not wanted(study):
         return None
@@ -53,9 +53,9 @@ def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
     def sim(points, purpose):
         i = next(counter)
         res = an.simulate(sctx, points, folder / f"{i:02d}_{purpose}", opts,
-                          purpose=f"beyond the box, {purpose} {i}")
+                          purpose=f"beyond the box, {purpose} {i}", stage="beyond the box", ledger=ledger)
         for j, p in enumerate(np.atleast_2d(points)):
-            simulated.append((np.asarray(p, float), {r: v[j] for r, v in res.items()}))
+            simulated.append((np.asarray(p, float), an.per_level(res, j, study.noise_levels)))
         return res[study.response]
 
     ex = excursion(sim, names, [start.get(n, 0.0) for n in names], list(start_per_noise), surface, lo, hi,
@@ -80,6 +80,35 @@ def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
         x = np.asarray(ex.best_point)
         for p, resp in reversed(simulated):
             if np.allclose(p, x, atol=1e-12, rtol=0.0):
-                best = {r: float(np.mean(v)) for r, v in resp.items()}
+                best = resp
                 break
     return BeyondBoxStage(excursion=ex, record=record, best_responses=best)
+
+
+def flag(record: dict, recommendation: dict, factors) -> dict:
+    """The ``beyond_box`` flag: where the study went past its box, why it stopped, what it gained,
+    and whether the recommendation lies outside the box (the surfaces of the box do not hold there)."""
+    by = {f.name: f for f in factors}
+    best = record["best"]["coded"]
+    outside = [n for n, c in best.items() if abs(c) > 1.0 + 1e-6]
+    moved = ", ".join(f"{n} to {by[n].display(by[n].natural(best[n])):.4g} {by[n].unit}".rstrip()
+                      for n in outside) or "nowhere"
+    rec_outside = [n for n, c in (recommendation.get("coded") or {}).items() if abs(c) > 1.0 + 1e-6]
+    if record["gain"] > 0:
+        what = (f"the path of steepest ascent past the box gained {record['gain']:+.3f} in simulation "
+                f"({moved})")
+    else:
+        what = "the path of steepest ascent past the box found no simulated gain"
+    sentence = (f"{what}; it stopped because {record['stop_reason']} ({record['runs']} of {record['budget']} "
+                f"simulations)")
+    if rec_outside:
+        sentence += ("; the recommendation lies outside the DOE box (within the engineering limits): its "
+                     "prediction and interval come from the box's surface extrapolated, the simulated figures "
+                     "stand")
+    if record["at_limit"]:
+        sentence += "; at their limit: " + ", ".join(record["at_limit"])
+    return {"kind": "beyond_box", "factors": sorted(set(outside) | set(record["at_limit"])), "metrics": [],
+            "sentence": sentence,
+            "figures": {"gain": record["gain"], "runs": record["runs"], "budget": record["budget"],
+                        "stop": record["stop"], "best_coded": best, "at_limit": record["at_limit"],
+                        "recommendation_outside_box": rec_outside}}

@@ -21,6 +21,7 @@ import time
 from rh_exudyn.sim import simulation
 from rh_exudyn.study import analyses as an
 from rh_exudyn.study import baseline as baseline_mod
+from rh_exudyn.study import beyond_box as bb
 from rh_exudyn.study import doe
 from rh_exudyn.study import recommend as rec_mod
 from rh_exudyn.study.threads import single_threaded_blas
@@ -288,7 +289,7 @@ def _design_columns(results_csv, names) -> tuple[dict[str, list[float]], int]:
 
 
 def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness, direct,
-            direct_responses, path, batch, ledger, outside, pareto=None) -> dict:
+            direct_responses, path, batch, ledger, outside, pareto=None, beyond=None) -> dict:
     """The recommendation, the flags and the baseline record (orchestration of study.recommend)."""
     study = sctx.study
     noise, levels, resp = study.noise_name, study.noise_levels, study.response
@@ -311,6 +312,8 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
         cands.append(cand("robust", robustness.record["robust_optimum"]["coded"], robustness.robust_responses))
     if direct is not None and direct_responses is not None:
         cands.append(cand("direct", dict(zip(names, direct.x.tolist())), direct_responses))
+    if beyond is not None and beyond.best_responses is not None:
+        cands.append(cand("beyond the box", beyond.record["best"]["coded"], beyond.best_responses))
     columns = response_names(sctx.targets)
     specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS, FEATURE_RESPONSES, columns)
     rec = rec_mod.build(factors=study.factors, levels=levels, response=resp, robust=study.robust, k=study.k,
@@ -354,6 +357,8 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
     f = rec_mod.flag_refinement_unconfirmed(None if refinement is None else refinement.record)
     if f:
         flags.append(f)
+    if beyond is not None:
+        flags.append(bb.flag(beyond.record, rec, study.factors))
     sim_base = {lv: base_responses[lv][resp] for lv in levels}
     base_pred = surface_at(surface, car, noise, robust=study.robust, k=study.k)
     baseline_record = {"source": "vehicle file", "coded": dict(car), "natural": _natural(study, car),
@@ -392,6 +397,7 @@ class StudyResult:
     recommendation: dict | None = None  # study.json "recommendation" (study.recommend.build)
     flags: list | None = None  # study.json "flags"
     runs_per_stage: dict | None = None  # stage -> {"runs", "failed"}
+    beyond_box: object = None  # beyond_box.BeyondBoxStage, None without factor limits
 
 
 @single_threaded_blas()
@@ -502,10 +508,13 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
     t3 = time.perf_counter()
     refinement = an.refinement(sctx, surface, opt, sim_opt, sim_base, out, opts, baseline_predicted=base.objective,
                                max_rounds=refine_rounds, ledger=ledger)
+    best = dict(zip(names, refinement.refinement.best_point))
+    t_bb = time.perf_counter()
+    beyond = bb.beyond_box(sctx, surface, best, list(refinement.refinement.best_confirmed_per_noise), out, opts,
+                           ledger=ledger)
     t4 = time.perf_counter()
     surfaces = pareto = sensitivity = robustness = None
-    times_extra = {"refinement": t4 - t3}
-    best = dict(zip(names, refinement.refinement.best_point))
+    times_extra = {"refinement": t_bb - t3, **({"beyond the box": t4 - t_bb} if beyond is not None else {})}
     best_known = refinement.best_responses
     if analyses:
         surfaces = an.surfaces(study, path)
@@ -526,11 +535,11 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
         times_extra.update(pareto=t5 - t4, sensitivity=t6_ - t5, robustness=time.perf_counter() - t6_)
     t7 = time.perf_counter()
     decision = _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness,
-                       direct, direct_responses, path, batch, ledger, outside, pareto)
+                       direct, direct_responses, path, batch, ledger, outside, pareto, beyond=beyond)
     times = {"batch": t_batch, "confirmation": t_conf, **times_extra, "recommendation": time.perf_counter() - t7,
              "total": time.perf_counter() - t0}
     return StudyResult(study=study, design=design, batch=batch, table=table, surface=surface, optimum=opt,
                        baseline=base, table6=t6, confirmation=conf, augmented=augmented,
                        first_curvature=first_curvature, times=times, direct=direct, refinement=refinement,
                        surfaces=surfaces, pareto=pareto, sensitivity=sensitivity, robustness=robustness,
-                       **decision)
+                       beyond_box=beyond, **decision)
