@@ -160,3 +160,10 @@ def test_the_flag_and_the_report_say_where_the_study_went_and_why_it_stopped(tmp
     lines = "\n".join(text.section(study, rec, text.path_plot(tmp_path, study, rec)))
     assert "23.6" in lines and "inside the explored region" in lines
     assert (tmp_path / text.PATH_PLOT).stat().st_size > 1000
+
+
+def test_a_value_past_the_box_sits_on_no_bound_of_it():
+    from rh_exudyn.study.recommend import bound_side
+
+    assert bound_side(1.0) == "high" and bound_side(-1.0 + 1e-9) == "low"
+    assert bound_side(2.5) is None and bound_side(-1.5) is None and bound_side(0.3) is None

@@ -336,9 +336,11 @@ def _at_levels(surface, coded: Mapping[str, float], noise: str | None, levels: S
 
 
 def bound_side(c: float) -> str | None:
-    if c >= 1.0 - BOUND_TOL:
+    """The box bound a coded value sits on; None inside the box and beyond it (a value past a
+    bound, reached within the factor's engineering limits, sits on no bound of the box)."""
+    if abs(c - 1.0) <= BOUND_TOL:
         return "high"
-    if c <= -1.0 + BOUND_TOL:
+    if abs(c + 1.0) <= BOUND_TOL:
         return "low"
     return None
 
