@@ -137,6 +137,12 @@ class Excursion:
                 "points": [pt(p) for m in self.moves for p in (*m.path, *([m.confirm] if m.confirm else []))]}
 
 
+def _snap(x: np.ndarray) -> np.ndarray:
+    """Round-off of a sum of steps to the nearest multiple of 1e-9 coded units (a path that returns
+    to the box centre of a relative factor reads 0 %, not 4e-15 %)."""
+    return np.round(x, 9)
+
+
 def region(centre: np.ndarray, radius: float, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Box of half-width ``radius`` around ``centre``, slid (then shrunk if needed) to stay in [lo, hi]."""
     half = np.minimum(float(radius), 0.5 * (hi - lo))
@@ -247,7 +253,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         best_path = None
         p_prev = x
         for j in range(1, max_path + 1):
-            p = np.clip(x + j * step * d, lo, hi)
+            p = _snap(np.clip(x + j * step * d, lo, hi))
             if np.allclose(p, p_prev, atol=ON_BOUND, rtol=0.0):
                 break  # the path has reached the limits
             if runs + L > budget:
@@ -280,7 +286,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         ok = np.isfinite(Y)
         surf = fit_surface((X[ok], Y[ok]), "local", names, alpha=alpha)
         opt = maximise(surf, noise, lv if noise else (-1.0, 1.0), robust=robust, k=k, seed=seed)
-        p = np.clip(mid + np.array([opt.coded[f] for f in factors]) * half, lo, hi)
+        p = _snap(np.clip(mid + np.array([opt.coded[f] for f in factors]) * half, lo, hi))
         yc = run(p[None, :], "confirm")[0]
         conf = Point("confirm", index, tuple(p.tolist()), tuple(yc.tolist()), crit(yc), float(opt.objective))
         moves.append(Move(index, tuple(f for f, r in zip(factors, room) if r), tuple(d.tolist()), tuple(path),
