@@ -10,9 +10,16 @@ used (an evaluation = one design at every ballast = 2 runs).
     python benchmarks/bench_optimum.py --study-out study_out           # use a finished study folder
     python benchmarks/bench_optimum.py --study-out study_out --large 704 --workers 2 --save de.json
     python benchmarks/bench_optimum.py --study-out study_out --load de.json   # reuse saved searches
+    python benchmarks/bench_optimum.py --study-out study_out --widened --large 1500 --save de_wide.json
 
 Informational only (goal: >= 95 % of the best known gain at no more than twice the
 evaluations the study used before refinement, 164 batch runs + 4 confirmation runs).
+
+``--widened``: the search box is each factor's engineering limits (the study file's
+``limits``, coded), the space the study's move past its box explores; the study's figure
+is then its recommendation (the best simulated candidate, the beyond-the-box point
+included) and the goal is >= 98 % of the best known gain at no more than twice the
+study's simulations.
 """
 
 from __future__ import annotations
@@ -33,12 +40,13 @@ BEFORE_REFINEMENT_RUNS = 168  # 164 batch runs + baseline and optimum at 2 balla
 class Objective:
     """Simulated mean of the study's response over the noise levels at a coded point (picklable)."""
 
-    def __init__(self, study_path: str):
+    def __init__(self, study_path: str, bounds=None):
         self.study_path = study_path
+        self.bounds = bounds  # (k, 2) coded search bounds; None: the box
         self._sctx = None
 
     def __getstate__(self):
-        return {"study_path": self.study_path, "_sctx": None}
+        return {"study_path": self.study_path, "bounds": self.bounds, "_sctx": None}
 
     def __call__(self, x) -> float:
         from rh_exudyn.study.pipeline import confirm, load_context, load_study
@@ -47,34 +55,48 @@ class Objective:
             self._sctx = load_context(load_study(self.study_path))
         names = [f.name for f in self._sctx.study.factors]
         try:
-            values = confirm(self._sctx, dict(zip(names, np.clip(x, -1, 1))))
+            b = np.asarray(self.bounds if self.bounds is not None else [(-1.0, 1.0)] * len(names))
+            values = confirm(self._sctx, dict(zip(names, np.clip(x, b[:, 0], b[:, 1]))))
         except Exception:  # a non-physical design: the worst score
             return 10.0
         return -float(np.mean(list(values.values())))
 
 
-def differential_evolution(study_path: str, budget: int, seed: int, workers: int) -> dict:
+def search_bounds(study_path: str, widened: bool) -> list[tuple[float, float]]:
+    """Coded search bounds: the box, or each factor's engineering limits."""
+    from rh_exudyn.study.pipeline import load_study
+
+    factors = load_study(study_path).factors
+    return [f.coded_limits if widened else (-1.0, 1.0) for f in factors]
+
+
+def differential_evolution(study_path: str, budget: int, seed: int, workers: int, widened: bool = False) -> dict:
     """DE on the simulation with at most about ``budget`` evaluations (stops at the first generation past it)."""
     from scipy.optimize import differential_evolution as de
 
-    from rh_exudyn.study.pipeline import load_study
-
-    k = len(load_study(study_path).factors)
+    bounds = search_bounds(study_path, widened)
+    k = len(bounds)
     popsize = max(2, min(5, budget // (4 * k)))  # individuals per generation = popsize * k
     maxiter = max(1, budget // (popsize * k) - 1)
     start = time.perf_counter()
-    res = de(Objective(study_path), [(-1.0, 1.0)] * k, popsize=popsize, maxiter=maxiter, seed=seed, polish=False,
+    res = de(Objective(study_path, bounds), bounds, popsize=popsize, maxiter=maxiter, seed=seed, polish=False,
              tol=0.0, atol=0.0, init="latinhypercube", updating="deferred", workers=workers if workers > 1 else 1)
     return {"best": -float(res.fun), "x": [float(v) for v in res.x], "evaluations": int(res.nfev),
             "popsize": popsize, "maxiter": maxiter, "wall_time": time.perf_counter() - start}
 
 
-def study_figures(folder: Path) -> dict:
+def study_figures(folder: Path, widened: bool = False) -> dict:
     s = json.loads((folder / "study.json").read_text())
     ref = s["refinement"]
-    runs = s["runs"] + 2 * len(s["confirmation"]["baseline"]) + ref["runs"]
-    return {"best": ref["best"]["confirmed"], "baseline": ref["baseline_confirmed_value"], "runs": runs,
-            "evaluations": runs / len(s["confirmation"]["baseline"]), "start": ref["start"]["confirmed"],
+    L = len(s["confirmation"]["baseline"])
+    runs = s["runs"] + 2 * L + ref["runs"]
+    best = ref["best"]["confirmed"]
+    if widened:  # every simulation of every stage, and the recommendation (beyond-the-box point included)
+        stages = s.get("runs_per_stage") or {}
+        runs = sum(v["runs"] for v in stages.values()) if stages else runs
+        best = s["recommendation"]["objective"]["recommendation"]["value"]
+    return {"best": best, "baseline": ref["baseline_confirmed_value"], "runs": runs,
+            "evaluations": runs / L, "start": ref["start"]["confirmed"],
             "rounds": len(ref["rounds"]), "study": s["study"]}
 
 
@@ -87,8 +109,10 @@ def main() -> int:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--save", type=Path, help="write the searches' results to this JSON file")
     p.add_argument("--load", type=Path, help="reuse searches saved with --save")
+    p.add_argument("--widened", action="store_true",
+                   help="search each factor's engineering limits (the study file's `limits`) instead of the box")
     args = p.parse_args()
-    st = study_figures(args.study_out)
+    st = study_figures(args.study_out, args.widened)
     print(f"study {st['study']}: baseline {st['baseline']:.4f}, surface optimum simulated {st['start']:.4f}, "
           f"refined ({st['rounds']} rounds) {st['best']:.4f}; {st['runs']} runs = {st['evaluations']:.0f} evaluations "
           f"({st['runs'] / BEFORE_REFINEMENT_RUNS:.2f}x the {BEFORE_REFINEMENT_RUNS} runs before refinement); "
@@ -97,8 +121,12 @@ def main() -> int:
         searches = json.loads(args.load.read_text())
     else:
         searches = {}
-        for label, budget in (("same budget", int(round(st["evaluations"]))), ("large budget", args.large)):
-            searches[label] = differential_evolution(args.study_file, budget, args.seed, args.workers)
+        budgets = [("same budget", int(round(st["evaluations"])))]
+        if args.widened:
+            budgets.append(("twice the budget", int(round(2 * st["evaluations"]))))
+        for label, budget in budgets + [("large budget", args.large)]:
+            searches[label] = differential_evolution(args.study_file, budget, args.seed, args.workers,
+                                                     args.widened)
             d = searches[label]
             print(f"  DE {label}: best {d['best']:.4f} in {d['evaluations']} evaluations "
                   f"(popsize {d['popsize']}, {d['maxiter']} generations), {d['wall_time']:.0f} s wall", flush=True)
@@ -108,13 +136,20 @@ def main() -> int:
     gain = best_known - st["baseline"]
     print(f"best known mean {best_known:.4f}: gain {gain:+.4f} over the baseline")
     rows = [("study (surface optimum)", st["start"], BEFORE_REFINEMENT_RUNS / 2),
-            ("study (refined)", st["best"], st["evaluations"])]
+            ("study (recommendation)" if args.widened else "study (refined)", st["best"], st["evaluations"])]
     rows += [(f"DE, {label}", d["best"], d["evaluations"]) for label, d in searches.items()]
     for label, value, evals in rows:
         frac = (value - st["baseline"]) / gain if gain > 0 else float("nan")
         print(f"  {label:24s} {value:.4f}  gain {value - st['baseline']:+.4f}  {100 * frac:5.1f} % of the best known "
               f"gain  {evals:5.0f} evaluations")
     frac = (st["best"] - st["baseline"]) / gain if gain > 0 else float("nan")
+    if args.widened:
+        de_same = [d for label, d in searches.items() if label != "large budget"]
+        print(f"goal (informational): the study's recommendation >= 98 % of the best known gain over the "
+              f"engineering limits: {'PASS' if frac >= 0.98 else 'FAIL'} ({100 * frac:.1f} %, {st['runs']} "
+              f"simulations; DE with the same budget reached "
+              + ", ".join(f"{100 * (d['best'] - st['baseline']) / gain:.1f} %" for d in de_same) + ")")
+        return 0
     ok = frac >= 0.95 and st["runs"] <= 2 * BEFORE_REFINEMENT_RUNS
     print(f"goal (informational): >= 95 % of the best known gain at <= 2x the runs before refinement: "
           f"{'PASS' if ok else 'FAIL'} ({100 * frac:.1f} %, {st['runs'] / BEFORE_REFINEMENT_RUNS:.2f}x)")
