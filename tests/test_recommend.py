@@ -237,3 +237,24 @@ def test_settings_give_the_value_the_car_and_the_change():
     # coded +1 = 22 N/mm against the car's coded 0 = 20 N/mm: +2 N/mm, +10 %
     assert (s["value"], s["baseline"], s["change"], s["at_bound"]) == (22.0, 20.0, 2.0, "high")
     assert s["change_percent"] == pytest.approx(10.0, rel=1e-12)
+
+
+def test_the_run_count_never_says_none_failed_when_a_stage_failed():
+    from rh_exudyn.report.recommendation import run_count
+
+    runs, failed, text = run_count({"base design": {"runs": 164, "failed": 0},
+                                    "robustness": {"runs": 18, "failed": 6}})
+    assert (runs, failed) == (182, 6)
+    assert text == "182 runs in all stages (6 failed: robustness 6 of 18)"
+    assert run_count({"base design": {"runs": 4, "failed": 0}})[2] == "4 runs in all stages (none failed)"
+
+
+def test_keep_the_car_is_the_headline_in_words():
+    from rh_exudyn.report.recommendation import headline_line
+
+    base = cand("baseline", 7.0, 6.0)
+    out = rec.build(factors=[_factor("x1")], levels=LEVELS, response="f_optimisation", robust="worst", k=1.0,
+                    baseline=base, candidates=[cand("refined", 8.0, 5.5, {"x1": 1.0})], specs=[])
+    # worst: the refined point's 5.5 is below the car's 6.0, though its mean is higher
+    assert out["stage"] == "baseline"
+    assert headline_line(out).startswith("Recommendation: keep the car as given. Keep the car: no candidate beats it")
