@@ -20,7 +20,7 @@ demo: $(BIN)/.installed
 	$(BIN)/rh-exudyn events compact_hatchback
 
 test: $(BIN)/.installed
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -rs  # -rs: why a test skipped (e.g. no Chromium for report.html)
 	$(BIN)/lint-imports --no-cache
 
 wheel-check:

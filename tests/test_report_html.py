@@ -318,3 +318,11 @@ def test_page_build_cost(site):
     _, _, build = site
     # measured, not a speed claim: the page (surfaces refitted, Plotly inlined) builds in seconds
     assert build < 60
+
+
+def test_sensitivity_out_writes_the_page_beside_its_markdown(tmp_path, cli):
+    folder = planted.results_folder(tmp_path)
+    code, _, err = cli("sensitivity", folder, "--out", tmp_path / "sens", "--samples", "64", "--no-plots")
+    assert code == 0, err
+    text = (tmp_path / "sens" / "report.html").read_text()
+    assert "Sobol" in text and 'data-factor="x4"' in text and 'data-decision="absent"' in text

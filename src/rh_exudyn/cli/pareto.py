@@ -14,6 +14,7 @@ from rh_exudyn.cli._analysis import add_folder_arguments, refined_optimum, run_o
 from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as text
+from rh_exudyn.report import html as html_report
 from rh_exudyn.study import analyses
 from rh_exudyn.study.threads import single_threaded_blas
 
@@ -45,7 +46,7 @@ def run(args) -> int:
                         seed=study.seed).coded
     if Path(args.out).resolve() == Path(args.results_dir).resolve():
         raise SpecError("expected an output folder other than the results folder it reads", key="--out")
-    with atomic_output_dir(args.out, owned=("pareto", "pareto.json", "pareto.md", text.FRONT_PLOT)) as tmp:
+    with atomic_output_dir(args.out, owned=("pareto", "pareto.json", "pareto.md", html_report.PAGE, text.FRONT_PLOT)) as tmp:
         stage = analyses.pareto(sctx, surfs, tmp, opts, n_confirm=args.confirm, results_csv=results,
                                 anchors={"baseline": {}, "optimum": best},
                                 known={"baseline": analyses.centre_means(results)})
@@ -53,5 +54,7 @@ def run(args) -> int:
                                                           stage.anchors.get("baseline"), stage.anchors.get("optimum"))
         (tmp / "pareto.json").write_text(dumps(stage.record) + "\n")
         (tmp / "pareto.md").write_text("\n".join(text.pareto_section(study, stage.record, plot)))
+        html_report.write_report(tmp, markdown_file="pareto.md", results_dir=args.results_dir, loaded=(study, sctx),
+                                 front=stage.record["front"], anchors=stage.record["anchors"])
     print(dumps(stage.record) if args.json else text.pareto_console(stage.record))
     return 0

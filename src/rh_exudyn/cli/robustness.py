@@ -10,6 +10,7 @@ from rh_exudyn.cli._analysis import add_folder_arguments, refined_optimum, run_o
 from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as text
+from rh_exudyn.report import html as html_report
 from rh_exudyn.study import analyses
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study.optimize import maximise
@@ -47,7 +48,7 @@ def run(args) -> int:
         best = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
     if Path(args.out).resolve() == Path(args.results_dir).resolve():
         raise SpecError("expected an output folder other than the results folder it reads", key="--out")
-    with atomic_output_dir(args.out, owned=("robustness", "baseline", "robustness.json", "robustness.md", text.TOLERANCE_PLOT)) as tmp:
+    with atomic_output_dir(args.out, owned=("robustness", "baseline", "robustness.json", "robustness.md", html_report.PAGE, text.TOLERANCE_PLOT)) as tmp:
         reference = analyses.baseline_values(sctx, args.results_dir, tmp, opts)
         nominal = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
         stage = analyses.robustness(sctx, surface, {"baseline": {}, "optimum": best}, reference, tmp, opts,
@@ -55,5 +56,7 @@ def run(args) -> int:
         plot = None if args.no_plots else text.tolerance_plot(tmp, study, stage)
         (tmp / "robustness.json").write_text(dumps(stage.record) + "\n")
         (tmp / "robustness.md").write_text("\n".join(text.robustness_section(study, stage.record, plot)))
+        html_report.write_report(tmp, markdown_file="robustness.md", results_dir=args.results_dir,
+                                 loaded=(study, sctx))
     print(dumps(stage.record) if args.json else text.robustness_console(stage.record))
     return 0

@@ -10,6 +10,7 @@ from rh_exudyn.cli._analysis import add_folder_arguments
 from rh_exudyn.cli._common import atomic_output_dir, dumps
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as text
+from rh_exudyn.report import html as html_report
 from rh_exudyn.study import analyses
 from rh_exudyn.study.threads import single_threaded_blas
 
@@ -38,7 +39,7 @@ def run(args) -> int:
         # below 64 base samples the estimates break their own bounds (ST < S1, sum S1 > 1)
         raise SpecError(f"expected a power of 2 in [{MIN_SOBOL_SAMPLES}, {MAX_SOBOL_SAMPLES}], found "
                         f"{args.samples}", key="--samples")
-    study, _ = analyses.load_folder(args.results_dir)
+    study, sctx = analyses.load_folder(args.results_dir)
     surfs = analyses.surfaces(study, Path(args.results_dir) / "results.csv")
     sens = analyses.sensitivity(study, surfs, n=args.samples)
     if args.out:
@@ -46,5 +47,7 @@ def run(args) -> int:
             plot = None if args.no_plots else text.sobol_plot(tmp, sens)
             (tmp / "sensitivity.json").write_text(dumps({"sensitivity": sens}) + "\n")
             (tmp / "sensitivity.md").write_text("\n".join(text.sensitivity_section(study, sens, plot)))
+            html_report.write_report(tmp, markdown_file="sensitivity.md", results_dir=args.results_dir,
+                                     loaded=(study, sctx))
     print(dumps({"sensitivity": sens}) if args.json else text.sensitivity_console(sens))
     return 0

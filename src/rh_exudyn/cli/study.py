@@ -14,6 +14,7 @@ from rh_exudyn.cli._common import dumps, output_path
 from rh_exudyn.cli.doe import add_batch_arguments
 from rh_exudyn.cli.rsm import surface_json
 from rh_exudyn.errors import SpecError
+from rh_exudyn.report import html as html_report
 from rh_exudyn.report import study as study_report
 from rh_exudyn.study.pipeline import load_study, run_study
 
@@ -49,5 +50,6 @@ def run(args) -> int:
     (out / "study.json").write_text(dumps(summary) + "\n")
     plot_files = {} if args.no_plots else study_report.write_plots(out, res)
     (out / "report.md").write_text(study_report.report_markdown(res, summary, plot_files))
+    html_report.write_report(out)  # report.html beside report.md
     print(study_report.console_text(res, summary, out))
     return 0
