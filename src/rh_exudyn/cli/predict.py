@@ -68,12 +68,13 @@ def prediction_json(ex: explore.Explorer, pred: explore.Prediction, noise: str |
 
 def _text(ex: explore.Explorer, pred: explore.Prediction) -> str:
     lines = [f"{ex.study}: surfaces of results.csv at"]
+    lw = max(len(f.label) for f in ex.factors)
     for f in ex.factors:
         src = "set" if pred.source[f.name] == "set" else "the car's value"
         if f.name in pred.clamped:
             src = f"the car's {pred.clamped[f.name]:g} {f.unit}, clamped into the fitted range"
-        lines.append(f"  {f.name:<6} {f.label:<20} {pred.display[f.name]:>10.4g} {f.unit:<6} "
-                     f"(coded {pred.coded[f.name]:+.3f}, {src})")
+        lines.append(f"  {f.name:<6} {f.label:<{lw}}  {pred.display[f.name]:>10.4g} {f.unit:<6} "
+                     f"(coded {round(pred.coded[f.name], 3) + 0.0:+.3f}, {src})")
     cols = list(pred.per_noise)
     heads = cols + ([explore.combination_label(ex.robust, ex.k)] if pred.combined is not None else [])
     width = max(len(r) for r in ex.surfaces)
