@@ -326,3 +326,22 @@ def test_sensitivity_out_writes_the_page_beside_its_markdown(tmp_path, cli):
     assert code == 0, err
     text = (tmp_path / "sens" / "report.html").read_text()
     assert "Sobol" in text and 'data-factor="x4"' in text and 'data-decision="absent"' in text
+
+
+@pytest.mark.slow
+def test_study_writes_the_page_beside_report_md(tmp_path, cli):
+    # the mini study end to end (simulated): report.html beside report.md, with the study's front
+    out = tmp_path / "study"
+    code, _, err = cli("study", planted.DATA / "study.yaml", "--out", out, "--executor", "serial", "--quiet")
+    assert code == 0, err
+    text = (out / "report.html").read_text()
+    summary = json.loads((out / "study.json").read_text())
+    assert '<section id="front">' in text and 'data-factor="x7"' in text
+    assert text.count('src="data:image/png;base64,') >= 4  # report.md's plots, inlined
+    ex = explore.from_folder(out)
+    # the page's explorer refits the study's own surface: study.json's terms and coefficients
+    exported = {}
+    for factors, powers, coef in ex.surfaces["f_optimisation"].terms:
+        name = "Intercept" if not factors else factors[0] + "^2" if powers == (2,) else ":".join(factors)
+        exported[name] = coef
+    assert exported == pytest.approx(summary["surface"]["terms"], rel=1e-12, abs=1e-12)

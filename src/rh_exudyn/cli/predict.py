@@ -13,7 +13,7 @@ import sys
 
 from rh_exudyn.cli._common import dumps
 from rh_exudyn.errors import SpecError, quote
-from rh_exudyn.study import explore
+from rh_exudyn.study import analyses, explore
 
 
 def register(sub) -> None:
@@ -90,11 +90,21 @@ def _text(ex: explore.Explorer, pred: explore.Prediction) -> str:
 
 def run(args) -> int:
     values = parse_settings(args.set)
-    ex = explore.from_folder(args.results_dir)
+    loaded = analyses.load_folder(args.results_dir)
+    study = loaded[0]
+    names = [f.name for f in study.factors]
+    where = f"(surfaces of {args.results_dir})"
+    for name in values:  # checked before the surfaces are fitted
+        if name not in names:
+            raise SpecError(f"expected one of the study's factors {names}, found {name!r} {where}", key="--set")
+    if args.noise is not None and args.noise not in study.noise_levels:
+        raise SpecError(f"expected a noise level of {study.noise_name} among {list(study.noise_levels)}, found "
+                        f"{args.noise!r} {where}", key="--noise")
+    ex = explore.from_folder(args.results_dir, loaded=loaded)
     try:
         pred = ex.predict(values, args.noise)
     except SpecError as exc:  # name the folder whose fitted range or noise levels the value missed
-        raise SpecError(f"{exc.detail} (surfaces of {args.results_dir})", key=exc.key) from None
+        raise SpecError(f"{exc.detail} {where}", key=exc.key) from None
     for name, car in pred.clamped.items():
         f = ex.factor(name)
         print(f"note: the car's {name} ({car:g} {f.unit}) lies outside the fitted range {f.low:g} .. {f.high:g} "

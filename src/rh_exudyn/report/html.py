@@ -75,6 +75,11 @@ def _signed(v, digits: int = 3) -> str:
         else _num(v)
 
 
+def _signed_g(v, digits: int = 4) -> str:
+    return f"{v:+.{digits}g}" if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) \
+        else _num(v)
+
+
 def _cell(v) -> str:
     """A table cell for any JSON value (a dict of levels as 'level: value' lines)."""
     if isinstance(v, dict):
@@ -105,6 +110,7 @@ def decision_html(summary: dict | None) -> str:
                      + ("its study.json has no <code>recommendation</code>." if summary else
                         "there is no study.json (a <code>doe</code> folder, or an analysis on one).")
                      + " Read the surfaces below and the report's optimum and confirmation runs.</p>")
+        parts.append(_optimum_html(summary))
     else:
         parts.append(_recommendation_html(rec))
     if isinstance(flags, list) and flags:
@@ -128,6 +134,22 @@ def decision_html(summary: dict | None) -> str:
     return "\n".join(parts)
 
 
+def _optimum_html(summary: dict) -> str:
+    """Without a recommendation: the study's refined (else surface) optimum, as study.json records it."""
+    ref = summary.get("refinement") if isinstance(summary.get("refinement"), dict) else {}
+    best = ref.get("best") if isinstance(ref.get("best"), dict) else None
+    natural = ref.get("natural") if best is not None else None
+    what = "refined optimum (simulated)"
+    if not isinstance(natural, dict):
+        opt = summary.get("optimum") if isinstance(summary.get("optimum"), dict) else {}
+        natural, what = opt.get("natural"), "surface optimum (predicted)"
+    if not isinstance(natural, dict) or not natural:
+        return ""
+    rows = [[_e(k), _num(v)] for k, v in natural.items()]
+    return (f"<p>The study's {what}, in the study file's units (no decision taken on it here):</p>"
+            + _table(["factor", "value"], rows, numeric=(1,)))
+
+
 def _recommendation_html(rec: dict) -> str:
     out = ['<div data-decision="recommendation">']
     obj = rec.get("objective") if isinstance(rec.get("objective"), dict) else {}
@@ -146,7 +168,7 @@ def _recommendation_html(rec: dict) -> str:
             pct = s.get("change_percent")
             rows.append([_e(s.get("factor", "")), _e(s.get("label", "")), f"{_num(s.get('value'))} {_e(unit)}",
                          f"{_num(s.get('baseline'))} {_e(unit)}",
-                         _signed(s.get("change"), 4) + (f" ({_signed(pct, 1)} %)" if isinstance(pct, (int, float))
+                         _signed_g(s.get("change")) + (f" ({_signed(pct, 1)} %)" if isinstance(pct, (int, float))
                                                          else ""),
                          "at a bound" if s.get("at_bound") else ""])
         out.append(_table(["factor", "", "recommended", "the car", "change", ""], rows, numeric=(2, 3, 4)))
@@ -183,7 +205,7 @@ def _recommendation_html(rec: dict) -> str:
                 v = v if isinstance(v, dict) else {}
                 rows.append([_e(m.get("label") or m.get("name", "")), _e(m.get("unit") or ""), _e(m.get("better", "")),
                              _e(lv), _num(v.get("baseline")), _num(v.get("recommendation")),
-                             _signed(v.get("change"), 4) + (f" ({_signed(v.get('change_percent'), 1)} %)"
+                             _signed_g(v.get("change")) + (f" ({_signed(v.get('change_percent'), 1)} %)"
                                                             if v.get("change_percent") is not None else ""),
                              _e(v.get("verdict", ""))])
         out.append("<h3>Metrics</h3>")
@@ -424,7 +446,7 @@ def write_report(folder, *, markdown_file: str = "report.md", results_dir=None, 
     md_path = folder / markdown_file
     markdown = md_path.read_text(encoding="utf-8") if md_path.is_file() else ""
     name = explorer.study if explorer is not None else (summary or {}).get("study", "")
-    text = page(title=title or f"rh-exudyn: {name}" if name else "rh-exudyn report", summary=summary,
+    text = page(title=title or (f"rh-exudyn: {name}" if name else "rh-exudyn report"), summary=summary,
                 explorer=explorer, markdown=markdown, folder=folder, front=front, anchors=anchors,
                 explorer_why_not=why_not)
     target = folder / PAGE
