@@ -21,8 +21,9 @@ import explore_data as planted
 from rh_exudyn.report import html as page
 from rh_exudyn.study import explore
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+# the browser and its driver: Debian's chromium and chromium-driver, or the paths in these variables
+CHROMIUM = os.environ.get("RH_EXUDYN_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+CHROMEDRIVER = os.environ.get("RH_EXUDYN_CHROMEDRIVER") or shutil.which("chromedriver") or "/usr/bin/chromedriver"
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--window-size=1280,2200")
@@ -144,7 +145,8 @@ def test_page_of_a_folder_without_surfaces_names_the_reason(tmp_path):
 @pytest.fixture(scope="module")
 def browser(tmp_path_factory):
     if not (os.access(CHROMIUM, os.X_OK) and os.access(CHROMEDRIVER, os.X_OK)):
-        pytest.skip("report.html browser tests: no Chromium/ChromeDriver (apt-get install chromium chromium-driver)")
+        pytest.skip(f"report.html browser tests: no Chromium/ChromeDriver at {CHROMIUM} / {CHROMEDRIVER} "
+                    "(apt-get install chromium chromium-driver)")
     try:
         from selenium import webdriver
         from selenium.webdriver.chrome.service import Service
@@ -345,3 +347,23 @@ def test_study_writes_the_page_beside_report_md(tmp_path, cli):
         name = "Intercept" if not factors else factors[0] + "^2" if powers == (2,) else ":".join(factors)
         exported[name] = coef
     assert exported == pytest.approx(summary["surface"]["terms"], rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("mode, k", [("worst", 1.0), ("mean-kstd", 1.5)])
+def test_page_combines_the_levels_as_the_study_says(opened, mode, k):
+    # the page's combination for the other robust modes of a study file, against explore.combine
+    browser, ex, _ = opened
+    _reset_noise(browser)
+    for name, v in {"x2": 22.0, "x4": 19.0, "x7": 8.0}.items():
+        _set_slider(browser, name, v)
+    try:
+        browser.execute_script("window.rhExplorer.model.robust = {mode: arguments[0], k: arguments[1]};"
+                               "window.rhExplorer.update();", mode, k)
+        got = _shown(browser, ex)
+        per = ex.predict(_sliders(browser, ex)).per_noise
+        for r in ex.surfaces:
+            want = explore.combine([per[lv][r] for lv in planted.LEVELS], mode, k)
+            assert got[r] == pytest.approx(want, abs=TOL), r
+    finally:
+        browser.execute_script("window.rhExplorer.model.robust = {mode: 'mean', k: 1.0};"
+                               "window.rhExplorer.update();")

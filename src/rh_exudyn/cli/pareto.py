@@ -54,7 +54,8 @@ def run(args) -> int:
                                                           stage.anchors.get("baseline"), stage.anchors.get("optimum"))
         (tmp / "pareto.json").write_text(dumps(stage.record) + "\n")
         (tmp / "pareto.md").write_text("\n".join(text.pareto_section(study, stage.record, plot)))
-        html_report.write_report(tmp, markdown_file="pareto.md", results_dir=args.results_dir, loaded=(study, sctx),
+        html_report.write_report(tmp, markdown_file="pareto.md", results_dir=args.results_dir,
+                                 title=f"rh-exudyn pareto: {study.name}", loaded=(study, sctx),
                                  front=stage.record["front"], anchors=stage.record["anchors"])
     print(dumps(stage.record) if args.json else text.pareto_console(stage.record))
     return 0

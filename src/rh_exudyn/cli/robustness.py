@@ -57,6 +57,7 @@ def run(args) -> int:
         (tmp / "robustness.json").write_text(dumps(stage.record) + "\n")
         (tmp / "robustness.md").write_text("\n".join(text.robustness_section(study, stage.record, plot)))
         html_report.write_report(tmp, markdown_file="robustness.md", results_dir=args.results_dir,
+                                 title=f"rh-exudyn robustness: {study.name}",
                                  loaded=(study, sctx))
     print(dumps(stage.record) if args.json else text.robustness_console(stage.record))
     return 0

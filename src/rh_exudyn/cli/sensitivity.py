@@ -48,6 +48,7 @@ def run(args) -> int:
             (tmp / "sensitivity.json").write_text(dumps({"sensitivity": sens}) + "\n")
             (tmp / "sensitivity.md").write_text("\n".join(text.sensitivity_section(study, sens, plot)))
             html_report.write_report(tmp, markdown_file="sensitivity.md", results_dir=args.results_dir,
+                                     title=f"rh-exudyn sensitivity: {study.name}",
                                      loaded=(study, sctx))
     print(dumps({"sensitivity": sens}) if args.json else text.sensitivity_console(sens))
     return 0
