@@ -131,6 +131,7 @@ def test_page_without_study_json_says_so(tmp_path):
     text = target.read_text()
     assert 'data-decision="absent"' in text and "there is no study.json" in text
     assert 'data-factor="x2"' in text and '<section id="front">' not in text
+    assert len(text) < 500_000  # no front, no Plotly (its script alone is 4.8 MB)
 
 
 def test_page_of_a_folder_without_surfaces_names_the_reason(tmp_path):

@@ -400,8 +400,6 @@ def _data_uri(folder: Path, src: str) -> str | None:
 def page(*, title: str, summary: dict | None, explorer: explore.Explorer | None, markdown: str, folder: Path,
          front: list | None = None, anchors: dict | None = None, explorer_why_not: str | None = None) -> str:
     """The whole page as text."""
-    from plotly.offline import get_plotlyjs
-
     info = _factor_info(explorer, summary)
     front_part = front_html(front, info, anchors)
     body = [f"<h1>{_e(title)}</h1>",
@@ -410,7 +408,11 @@ def page(*, title: str, summary: dict | None, explorer: explore.Explorer | None,
             decision_html(summary), front_part, explorer_html(explorer, explorer_why_not),
             '<section id="report"><h2>Report</h2>', markdown_html(markdown, folder) if markdown.strip() else
             "<p class=note>No markdown report in this folder.</p>", "</section>"]
-    scripts = [get_plotlyjs(), _FRONT_JS if front_part else "", _asset("explorer.js") if explorer else ""]
+    from plotly.offline import get_plotlyjs
+
+    # Plotly (4.8 MB) only where there is a plot to draw
+    scripts = [get_plotlyjs() if front_part else "", _FRONT_JS if front_part else "",
+               _asset("explorer.js") if explorer else ""]
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f'<meta http-equiv="Content-Security-Policy" content="{CSP}">'
             '<meta name="viewport" content="width=device-width, initial-scale=1">'
