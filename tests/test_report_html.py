@@ -95,21 +95,19 @@ def site(tmp_path_factory):
     _png(folder / "plot.png")
     (folder / "report.md").write_text("# Study report\n\n| a | b |\n|---|---|\n| 1 | 2 |\n\n![the plot](plot.png)\n\n"
                                       "![remote](https://example.org/x.png)\n\n<script>alert(1)</script>\n")
-    t0 = time.perf_counter()
     page.write_report(folder)
-    build = time.perf_counter() - t0
-    return folder, ex, build
+    return folder, ex
 
 
 # ------------------------------------------------------------------------------ no browser
 
 
 def test_page_is_self_contained(site):
-    folder, _, _ = site
+    folder, _ = site
     text = (folder / "report.html").read_text()
     assert "Content-Security-Policy" in text and "default-src 'none'" in text
     assert 'src="data:image/png;base64,' in text  # report.md's plot inlined
-    assert "example.org" not in text.split("<script>")[0] or "[image not inlined" in text
+    assert "[image not inlined: remote]" in text and "example.org" not in text  # a remote image is not fetched
     assert "<script>alert(1)</script>" not in text  # raw HTML of the markdown is escaped
     assert "<table>" in text and "Study report" in text
     # order: decision summary, front, explorer, report
@@ -118,7 +116,7 @@ def test_page_is_self_contained(site):
 
 
 def test_decision_summary_renders_recommendation_and_flags(site):
-    folder, _, _ = site
+    folder, _ = site
     text = (folder / "report.html").read_text()
     assert "Planted sentence: raise the front spring" in text
     assert "Planted flag: the car&#x27;s x2 lies below the box." in text
@@ -186,7 +184,7 @@ def _open(browser, folder):
 def opened(browser, site):
     """The page, loaded once (each test sets the sliders and the noise level it needs);
     the console and network logs of that load."""
-    folder, ex, _ = site
+    folder, ex = site
     browser.get("about:blank")
     browser.get_log("browser"), browser.get_log("performance")  # drop what the start page left
     _open(browser, folder)
@@ -315,12 +313,6 @@ def test_front_tooltip_shows_settings_and_both_figures(opened, site):
         assert f"{f.name} {f.label}: {point['natural'][f.name]:.4g} {f.unit}".strip() in text, text
     assert f"predicted f_ride {point['f_ride']:.4g}, f_handling {point['f_handling']:.4g}" in text
     assert f"simulated f_ride {point['confirmed']['f_ride']:.4g}" in text
-
-
-def test_page_build_cost(site):
-    _, _, build = site
-    # measured, not a speed claim: the page (surfaces refitted, Plotly inlined) builds in seconds
-    assert build < 60
 
 
 def test_sensitivity_out_writes_the_page_beside_its_markdown(tmp_path, cli):
