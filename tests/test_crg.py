@@ -83,14 +83,15 @@ def test_section_and_repeat(tmp_path):
     np.testing.assert_array_equal(one.x, [1.25, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0])
     np.testing.assert_allclose(one.z_left, (one.x / 0.5 + 14) * Q - shift, rtol=0, atol=1e-12)
     three, _ = crg.CrgRoad(file=str(path), u_start=1.25, u_end=4.0, repeat=3).wheel_profiles(1.5, 1.0)
-    n = one.x.size
-    assert three.x.size == 3 * n - 2
     np.testing.assert_allclose(three.x[-1] - three.x[0], 3 * 2.75, rtol=0, atol=1e-12)
-    # laps 2 and 3 repeat lap 1 shifted by the section length; the seam takes the next lap's start
-    np.testing.assert_allclose(three.z_left[n - 1:2 * n - 2], one.z_left[:-1], rtol=0, atol=0)
-    np.testing.assert_allclose(three.x[n - 1:2 * n - 1], one.x + 2.75, rtol=0, atol=1e-12)
-    assert three.z_left[n - 1] == three.z_left[2 * n - 2] == one.z_left[0]
-    np.testing.assert_allclose(three.z_left[2 * n - 2:], one.z_left, rtol=0, atol=0)
+    # each lap is lap 1 shifted by the section length, away from the 1 m blend before each joint
+    # (the blended joint itself: tests/test_crg_laps.py); the last lap is lap 1 exactly
+    for k in range(3):
+        free = (three.x >= 1.25 + k * 2.75 - 1e-12) & (three.x <= 3.0 + k * 2.75 + 1e-12)
+        np.testing.assert_allclose(three.z_left[free], np.interp(three.x[free] - k * 2.75, one.x, one.z_left),
+                                   rtol=0, atol=1e-12)
+    last = three.x >= 1.25 + 2 * 2.75 - 1e-12
+    np.testing.assert_allclose(three.z_left[last], one.z_left, rtol=0, atol=0)
     assert crg.CrgRoad(file=str(path), u_start=1.25, u_end=4.0, repeat=3).length() == pytest.approx(8.25)
 
 

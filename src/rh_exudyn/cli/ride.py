@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import sys
+import warnings
 
 from rh_exudyn.metrics import ride as ride_features
 from rh_exudyn.sim import simulation
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.io import load_scenario, load_vehicle
+from rh_exudyn.files.scenario import at_speed
+from rh_exudyn.sim.road import RoadWarning
 from rh_exudyn.units import DEG
 from rh_exudyn.cli._common import atomic_output_dir, dumps
 
@@ -30,7 +33,9 @@ def register(sub) -> None:
     p.add_argument("--u-end", type=float, metavar="M", help="--road-crg: end of the section driven, m")
     p.add_argument("--repeat", type=int, metavar="N", default=1,
                    help="--road-crg: drive the section N times end to end (default 1)")
-    p.add_argument("--speed", type=float, metavar="KPH", help="speed over --road-csv / --road-crg, km/h")
+    p.add_argument("--speed", type=float, metavar="KPH", help="speed over --road-csv / --road-crg, km/h; with "
+                                                              "SCENARIO: the event at that speed (same road, "
+                                                              "same length, duration re-timed)")
     p.add_argument("--duration", type=float, metavar="S", help="simulated time, s (also shortens a scenario)")
     p.add_argument("--time-step", type=float, metavar="S", default=None,
                    help="time step for --road-csv / --road-crg, s (default 0.0005, the impact step: a "
@@ -74,10 +79,9 @@ def _scenario(args, vehicle):
                                        wheelbase=vehicle.wheelbase)
     if not args.scenario:
         raise SpecError("expected a SCENARIO file, or --road-csv / --road-crg FILE --speed KPH", key="SCENARIO")
-    if args.speed is not None:
-        raise SpecError("--speed applies to --road-csv / --road-crg only; a scenario file sets its own speed",
-                        key="--speed")
     scenario = load_scenario(args.scenario)
+    if args.speed is not None:  # the same event at another speed: its length stays, its duration follows
+        scenario = at_speed(scenario, args.speed / 3.6, key="--speed")
     if args.time_step is not None:
         raise SpecError("--time-step applies to --road-csv / --road-crg only; a scenario file sets its own",
                         key="--time-step")
@@ -90,8 +94,15 @@ def run(args) -> int:
     scenario = _scenario(args, vehicle)
     enveloping = _ENVELOPING[args.enveloping]
     duration = args.duration if (args.scenario and args.duration is not None) else None
-    ride = simulation.run(vehicle, scenario, args.ballast, duration=duration, enveloping=enveloping)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RoadWarning)
+        ride = simulation.run(vehicle, scenario, args.ballast, duration=duration, enveloping=enveloping)
     summary = simulation.summary(ride)
+    summary["warnings"] = [str(w.message) for w in caught if issubclass(w.category, RoadWarning)] + \
+        summary.get("warnings", [])
+    for w in caught:
+        if not issubclass(w.category, RoadWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     summary.update(ride_features.event_report(ride))
     if args.out is not None:
         with atomic_output_dir(args.out) as tmp:

@@ -9,8 +9,11 @@ against the scenario file's folder.
 
 from __future__ import annotations
 
+import math
 import os
+from dataclasses import replace
 
+from rh_exudyn.errors import SpecError
 from rh_exudyn.files.bundled import locate
 from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, REQUIRED, ROAD_TYPES, ParamSpec
 from rh_exudyn.files.schema import (
@@ -159,3 +162,37 @@ KIND = FileKind("scenario", SCHEMA_ID, "rh-exudyn scenario file", SCENARIO)
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file (``schema: rh-exudyn/scenario``); a bare name is a bundled one."""
     return KIND.read(str(locate(path, "scenario")))
+
+
+def at_speed(scenario: Scenario, speed: float, *, key: str = "speed") -> Scenario:
+    """``scenario`` driven at another ``speed`` (m/s): the same road over the same length.
+
+    The road is built from the scenario's parameters and seed as before (a random road
+    stays the same road); the duration follows the speed, ``duration * old / new``, so
+    the front axle covers the distance it covered at the scenario's own speed; the time
+    step is kept.  Checked as the file's own values: 0.1 .. 400 km/h, and the re-timed
+    run within :data:`MIN_STEPS` .. :data:`MAX_STEPS` steps and :data:`MAX_DURATION`.
+
+    Raises
+    ------
+    SpecError
+        (``key``) the speed or the re-timed duration out of range, stating the limit.
+    """
+    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed):
+        raise SpecError(f"expected a speed in km/h, got {speed!r}", key=key)
+    if not MIN_SPEED * (1 - 1e-12) <= speed <= MAX_SPEED * (1 + 1e-12):
+        raise SpecError(f"expected a speed of {MIN_SPEED * 3.6:g} .. {MAX_SPEED * 3.6:g} km/h, got {speed * 3.6:g}",
+                        key=key)
+    duration = scenario.duration * scenario.speed / speed
+    steps = duration / scenario.time_step
+    length = scenario.duration * scenario.speed
+    if duration > MAX_DURATION or steps > MAX_STEPS:
+        raise SpecError(f"at {speed * 3.6:g} km/h the {length:.4g} m of {scenario.name!r} take {duration:.4g} s, "
+                        f"more than {min(MAX_DURATION, MAX_STEPS * scenario.time_step):g} s ({MAX_STEPS} steps of "
+                        f"{scenario.time_step:g} s); the slowest speed for it is "
+                        f"{length / min(MAX_DURATION, MAX_STEPS * scenario.time_step) * 3.6:.4g} km/h", key=key)
+    if steps < MIN_STEPS:
+        raise SpecError(f"at {speed * 3.6:g} km/h the {length:.4g} m of {scenario.name!r} take {duration:.4g} s, "
+                        f"fewer than {MIN_STEPS} steps of {scenario.time_step:g} s; the fastest speed for it is "
+                        f"{length / (MIN_STEPS * scenario.time_step) * 3.6:.4g} km/h", key=key)
+    return replace(scenario, speed=float(speed), duration=float(duration))

@@ -15,6 +15,7 @@ from pathlib import Path
 import yaml
 
 from rh_exudyn.errors import SpecError, quote
+from rh_exudyn.files.inputfile import read_text
 
 
 def describe(value) -> str:
@@ -100,15 +101,13 @@ def load_yaml(path: str | os.PathLike) -> dict:
     Returns the top-level mapping; anything else at the top level is an error.
     """
     path = Path(path)
-    if not path.is_file():
-        raise SpecError("file not found" if not path.exists() else "not a file", str(path))
     try:
-        with open(path, encoding="utf-8-sig") as fh:  # -sig: a byte-order mark is not content
-            loader = _StrictLoader(fh)  # yaml.safe_load's loader, refusing duplicate keys
-            try:
-                data = loader.get_single_data()
-            finally:
-                loader.dispose()
+        text = read_text(path, "yaml")  # a regular file of bounded size, or one line; -sig: a BOM is no content
+        loader = _StrictLoader(text)  # yaml.safe_load's loader, refusing duplicate keys
+        try:
+            data = loader.get_single_data()
+        finally:
+            loader.dispose()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

@@ -26,6 +26,8 @@ state.
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
 import numbers
 import os
@@ -35,9 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.inputfile import check_input_file
 from rh_exudyn.sim.road import RoadProfile
 
-__all__ = ["CrgRoad", "SurfaceInfo", "surface_info", "MAX_REPEAT"]
+__all__ = ["CrgRoad", "SurfaceInfo", "surface_info", "MAX_REPEAT", "LAP_BLEND_LENGTH", "MAX_LAP_STEP"]
 
 #: most laps of a section accepted with ``repeat`` (beyond it a run is a typing mistake)
 MAX_REPEAT = 10_000
@@ -72,17 +75,21 @@ def _open(path: str):
     NaN cells left as NaN unless the file itself asks for a NaN treatment."""
     import pycrg
 
-    if not os.path.exists(path):
-        raise SpecError("OpenCRG file not found", file=path)
-    if os.path.isdir(path):
-        raise SpecError("expected an OpenCRG file, found a folder", file=path)
+    check_input_file(path, "crg", what="OpenCRG file")  # a regular file of bounded size: never a FIFO or a device
     try:
         header = pycrg.read_header(path)
-        dataset = pycrg.DataSet.open(path, apply_modifiers=False)
+        with _library_messages() as records:
+            dataset = pycrg.DataSet.open(path, apply_modifiers=False)
     except (pycrg.OpenCRGError, OSError, ValueError, UnicodeDecodeError) as exc:
         raise SpecError(f"cannot read the OpenCRG file: {_reason(exc)}", file=path) from None
     try:
+        _check_modifier_lines(records, header, path)
+    except SpecError:
+        dataset.close()
+        raise
+    try:
         _check_against_header(dataset, header, path)
+        _check_modifier_values(dataset, header, path)
     except SpecError:
         dataset.close()
         raise
@@ -95,6 +102,113 @@ def _open(path: str):
         dataset.close()
         raise SpecError(f"cannot apply the OpenCRG file's modifiers: {_reason(exc)}", file=path) from None
     return dataset, header
+
+
+class _Collect(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.DEBUG)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record):
+        self.records.append(record)
+
+
+@contextlib.contextmanager
+def _library_messages():
+    """The OpenCRG C library's messages while loading (the ``pycrg`` logger's records),
+    collected instead of printed: :func:`_check_modifier_lines` turns those about the
+    modifiers into an error or passes them all on to the logger."""
+    logger = logging.getLogger("pycrg")
+    handler, propagate = _Collect(), logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield handler.records
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = propagate
+
+
+#: the C loader's note for a header line it cannot parse (``parseFileHeader: ignoring line 13: <...>.``)
+_IGNORED_LINE = re.compile(r"(?:ignoring line (\d+): <(.*?)\s*>|Error parsing line (\d+)())", re.S)
+
+
+def _modifier_lines(path: str) -> set[int]:
+    """Line numbers (1-based) of the entries of the file's ``$ROAD_CRG_MODS`` section(s),
+    read as the C loader reads sections (a ``$`` line opens or closes one; the data start
+    at ``$$$$``)."""
+    lines, inside = set(), False
+    with open(path, "rb") as fh:
+        for number, raw in enumerate(fh, start=1):
+            text = raw.decode("latin-1").strip()
+            if text.startswith("$$$$"):
+                break
+            if text.startswith("$"):
+                inside = not inside and text.upper().startswith("$ROAD_CRG_MODS")
+                continue
+            if inside:
+                lines.add(number)
+    return lines
+
+
+def _line(path: str, number: int) -> str:
+    """Line ``number`` (1-based) of the file's header, as text."""
+    with open(path, "rb") as fh:
+        for k, raw in enumerate(fh, start=1):
+            if k == number:
+                return raw.decode("latin-1").strip()
+    return ""  # pragma: no cover - the library named a line of the file
+
+
+#: reference-point modifiers that must lie on the surface: (key, axis, fraction?)
+_REFERENCE_POINT = (("refpoint_u_fraction", "u", True), ("refpoint_u", "u", False),
+                    ("refpoint_v_fraction", "v", True), ("refpoint_v", "v", False))
+
+
+def _check_modifier_values(dataset, header, path: str) -> None:
+    """Refuse modifiers OpenCRG would apply without complaint but that make no surface
+    the file describes: a value that is not finite (``SCALE_Z_GRID = 1e400`` turns every
+    height into NaN, reported as holes under every wheel) and a reference point outside
+    the surface (OpenCRG clamps it to the border, moving every height by the height
+    there).  Checked on the grid as stored, before the modifiers."""
+    mods = header.modifiers or {}
+    for key, value in mods.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise SpecError(f"$ROAD_CRG_MODS: expected a finite number for {key.upper()}, found {value!r}", file=path)
+    ranges = {"u": tuple(float(a) for a in dataset.u_range()), "v": tuple(float(a) for a in dataset.v_range())}
+    for key, axis, fraction in _REFERENCE_POINT:
+        value = mods.get(key)
+        if not isinstance(value, float):
+            continue
+        lo, hi = (0.0, 1.0) if fraction else ranges[axis]
+        if not lo - 1e-9 <= value <= hi + 1e-9:
+            unit = "" if fraction else " m"
+            raise SpecError(f"$ROAD_CRG_MODS: expected {key.upper()} inside the surface ({lo:g} .. {hi:g}{unit}), "
+                            f"found {value:g}{unit} (OpenCRG would clamp it to the border)", file=path)
+
+
+def _check_modifier_lines(records: list[logging.LogRecord], header, path: str) -> None:
+    """Refuse a file whose ``$ROAD_CRG_MODS`` holds a line the C loader ignored or could
+    not parse (an unknown modifier name, a value that is not a number or not one of the
+    modifier's choices): the surface would be evaluated without that modifier, so a
+    misspelt ``REFLINE_OFFSET_Z`` would move nothing and the run would exit 0.  Without
+    such a line, the library's messages are passed on to the ``pycrg`` logger."""
+    if header.modifiers is not None:
+        mods = None
+        for record in records:
+            match = _IGNORED_LINE.search(record.getMessage())
+            if not match:
+                continue
+            number = int(match.group(1) or match.group(3))
+            mods = _modifier_lines(path) if mods is None else mods
+            if number in mods:
+                text = (match.group(2) or "").strip() or _line(path, number)
+                raise SpecError(f"$ROAD_CRG_MODS: line {number}: expected a modifier OpenCRG knows, as "
+                                f"'NAME = number', found {_printable(text)[:120]!r} (OpenCRG ignores the line: the "
+                                f"surface would be evaluated without it)", file=path)
+    logger = logging.getLogger("pycrg")
+    for record in records:
+        logger.handle(record)
 
 
 #: header keys (``$ROAD_CRG``) checked against the grid the library loaded
@@ -203,6 +317,71 @@ def _untouched_cells(cp, z: np.ndarray, u: np.ndarray, v: float, ends: tuple[flo
     out = z.copy()
     out[np.flatnonzero(bad)] = best
     return out
+
+
+def _hole_message(dataset, corner: str, v: float, vc: float, u: np.ndarray, z: np.ndarray,
+                  ends: tuple[float, float]) -> str:
+    """What is missing under one wheel line: the NaN nodes of the (one or two) long
+    sections the line runs between, inside the section driven, and their u range; the
+    cross sections without a height are counted among those of the section driven."""
+    bad = np.flatnonzero(~np.isfinite(z))
+    where = f"u = {u[bad[0]]:g} .. {u[bad[-1]]:g} m ({bad.size} of the {u.size} cross sections of the section driven)"
+    try:
+        grid = dataset.grid()
+        gu, gv, gz = np.asarray(grid.u, float), np.asarray(grid.v, float), np.asarray(grid.z, float)
+    except Exception:  # noqa: BLE001 - the message falls back on the cross sections
+        return f"the surface has no height (NaN) under the {corner} wheel line at v = {v:g} m for {where}"
+    j = int(np.clip(np.searchsorted(gv, vc, side="right") - 1, 0, gv.size - 1))
+    cols = sorted({j, min(j + 1, gv.size - 1)}) if not np.isclose(gv[j], vc, rtol=0, atol=1e-9) else [j]
+    tol = 1e-9 * max(1.0, abs(ends[0]), abs(ends[1]))
+    du = float(gu[1] - gu[0]) if gu.size > 1 else 0.0
+    rows = np.flatnonzero((gu >= ends[0] - du - tol) & (gu <= ends[1] + du + tol))
+    nodes = ~np.isfinite(gz[np.ix_(rows, cols)])
+    if not nodes.any():
+        return f"the surface has no height (NaN) under the {corner} wheel line at v = {v:g} m for {where}"
+    hit = rows[np.flatnonzero(nodes.any(axis=1))]
+    sections = " and ".join(f"{gv[c]:g}" for c in cols)
+    return (f"the surface has no height (NaN) under the {corner} wheel line at v = {v:g} m: "
+            f"{int(nodes.sum())} NaN node(s) of the long section(s) at v = {sections} m beside the line, at "
+            f"u = {gu[hit[0]]:g} .. {gu[hit[-1]]:g} m; no height for {where}")
+
+
+#: length over which one lap of a section is blended into the next (raised cosine), m
+LAP_BLEND_LENGTH = 1.0
+#: largest height difference between a section's end and its start that the blend closes, m
+MAX_LAP_STEP = 0.05
+
+
+def _laps(u: np.ndarray, heights: dict[str, np.ndarray], repeat: int, file: str):
+    """``repeat`` laps of the section ``u`` end to end, each joint blended.
+
+    Where a lap ends at a height other than the next lap's start, the last
+    ``min(LAP_BLEND_LENGTH, half the section)`` of the lap gains a raised-cosine ramp
+    ``dz (1 - cos(pi s / B)) / 2`` (s from 0 to B), so the surface meets the next start
+    with no step and no kink at either end of the ramp; the ramp is sampled every B/32.
+    A joint higher than :data:`MAX_LAP_STEP` on any wheel line is refused: no blend
+    over a metre makes a road of it (a sloped reference line, a section cut mid-feature).
+    """
+    u0, u1 = float(u[0]), float(u[-1])
+    span = u1 - u0
+    blend = min(LAP_BLEND_LENGTH, span / 2.0)
+    for corner, z in heights.items():
+        step = float(z[0] - z[-1])
+        if abs(step) > MAX_LAP_STEP:
+            raise SpecError(f"{repeat} laps: the section ends {abs(step) * 1e3:.1f} mm {'below' if step > 0 else 'above'} "
+                            f"its start on the {corner} wheel line (u = {u1:g} against {u0:g} m); laps are blended over "
+                            f"{blend:g} m only up to {MAX_LAP_STEP * 1e3:g} mm: choose u_start / u_end where the "
+                            f"surface has the same height", file=file)
+    ramp_x = np.linspace(u1 - blend, u1, 33)
+    lap_x = np.union1d(u, ramp_x)
+    s = np.clip(lap_x - (u1 - blend), 0.0, None)
+    weight = np.where(lap_x > u1 - blend, 0.5 * (1.0 - np.cos(np.pi * s / blend)), 0.0)
+    x = np.concatenate([lap_x[:-1] + k * span for k in range(repeat - 1)] + [u + (repeat - 1) * span])
+    out = {}
+    for corner, z in heights.items():
+        lap = np.interp(lap_x, u, z) + (z[0] - z[-1]) * weight  # ends at z[0]: the next lap's start
+        out[corner] = np.concatenate([lap[:-1]] * (repeat - 1) + [z])
+    return x, out
 
 
 def surface_info(path: str | os.PathLike) -> SurfaceInfo:
@@ -333,15 +512,17 @@ class CrgRoad:
             and right wheel lines of that axle.  OpenCRG interpolates bilinearly, so a
             fixed-v line is linear in u between cross sections and the profile's
             linear interpolation reproduces the surface exactly.  Where a lap meets the
-            next, the next lap's first height is used (the last cell of each lap but
-            the final one ramps to it).
+            next, the last ``min(LAP_BLEND_LENGTH, half the section)`` of the lap is
+            blended into the next lap's first height by a raised cosine (sampled every
+            1/32 of it); a joint higher than :data:`MAX_LAP_STEP` is refused.
 
         Raises
         ------
         SpecError
             (``file`` = the .crg file) the file cannot be read, the section is outside
             the u range, a wheel line lies outside the surface's v range, or the surface
-            has a hole (NaN) under a wheel line.
+            has a hole (NaN) under a wheel line, or with laps the section's ends differ
+            by more than :data:`MAX_LAP_STEP` on a wheel line.
         """
         for name, value in (("front_track", front_track), ("rear_track", rear_track)):
             if not (_finite(name, value) > 0):
@@ -372,27 +553,18 @@ class CrgRoad:
                 vc = min(max(v, v_min), v_max)
                 z = cp.uv_to_z_many(u, np.full_like(u, vc))
                 z = _untouched_cells(cp, z, u, vc, (u0, u1), float(du), float(dv), float(v_min))
-                bad = np.flatnonzero(~np.isfinite(z))
-                if bad.size:
-                    raise SpecError(
-                        f"the surface has no height (NaN) under the {corner} wheel line at v = {v:g} m for "
-                        f"u = {u[bad[0]]:g} .. {u[bad[-1]]:g} m ({bad.size} of {u.size} cross sections)",
-                        file=self.file)
+                if not np.all(np.isfinite(z)):
+                    raise SpecError(_hole_message(dataset, corner, v, vc, u, z, (u0, u1)), file=self.file)
                 heights[corner] = z
         finally:
             dataset.close()
         x = u
-        span = u1 - u0
         if self.repeat > 1:
-            n = u.size
-            x = np.concatenate([u] + [u[1:] + k * span for k in range(1, self.repeat)])
-            for corner, z in heights.items():
-                laps = np.concatenate([z] + [z[1:]] * (self.repeat - 1))
-                laps[np.arange(1, self.repeat) * (n - 1)] = z[0]  # seam: the next lap's first height
-                heights[corner] = laps
+            x, heights = _laps(u, heights, self.repeat, self.file)
+        meta_blend = dict(lap_blend_length=min(LAP_BLEND_LENGTH, (u1 - u0) / 2.0)) if self.repeat > 1 else {}
         name = os.path.basename(self.file)
         meta = dict(kind="opencrg", file=self.file, v_offset=self.v_offset, u_start=u0, u_end=u1,
-                    repeat=self.repeat, lines=lines, data_format=info.data_format)
+                    repeat=self.repeat, lines=lines, data_format=info.data_format, **meta_blend)
         front = RoadProfile(x=x, z_left=heights["FL"], z_right=heights["FR"], name=name, meta=meta)
         rear = RoadProfile(x=x, z_left=heights["RL"], z_right=heights["RR"], name=name, meta=meta)
         return front, rear

@@ -27,8 +27,11 @@ same arrays bit for bit.  No YAML, no Exudyn, no global state.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import numbers
+import os
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -36,6 +39,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.inputfile import read_text
 from rh_exudyn.files.roads import DEFAULT_DX, REQUIRED, ROAD_TYPES, ParamSpec
 from rh_exudyn.files.spec import segment_index
 
@@ -706,14 +710,15 @@ def from_csv(path) -> RoadProfile:
     """
     fname = str(path)
     p = Path(path)
-    if not p.is_file():
+    if not os.path.exists(fname):
         raise SpecError(f"road profile CSV not found (expected a file with columns "
                         f"{', '.join(_CSV_COLUMNS)})", file=fname)
-    try:
-        with p.open(newline="", encoding="utf-8-sig") as fh:
-            lines = list(enumerate(fh, start=1))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError(f"cannot read road profile CSV: {exc}", file=fname) from None
+    try:  # a regular file of bounded size (never a device or a FIFO), read whole
+        text = read_text(fname, "csv", what="road profile CSV")
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"cannot read road profile CSV: not UTF-8 text ({exc.reason} at byte {exc.start})",
+                        file=fname) from None
+    lines = list(enumerate(io.StringIO(text, newline=""), start=1))
 
     rows = [(ln, text) for ln, text in lines if text.strip() and not text.lstrip().startswith("#")]
     if not rows:
@@ -1131,7 +1136,106 @@ def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, co
     fn = corner_input_function(profile, speed=speed, wheelbase=wheelbase, contact_length=contact_length,
                                enveloping=enveloping, x0=x0, envelop_options=envelop_options,
                                rear_profile=rear_profile)
+    check_section_covers_run(profile, speed=fn.speed, wheelbase=fn.wheelbase, x0=fn.x0, end_time=float(ta[-1]),
+                             time_step=float(ta[1] - ta[0]) if ta.size > 1 else 0.0)
+    if fn.front is profile and ta.size > 1:  # point contact: the raw profile, sampled once a step
+        texts = []
+        for raw in [profile] if fn.rear is profile else [profile, fn.rear]:
+            texts += point_contact_warnings(raw, speed=fn.speed, time_step=float(ta[1] - ta[0]), x0=fn.x0,
+                                            x1=fn.x0 + fn.speed * float(ta[-1]))
+        for text in texts[:1]:  # one warning: the worse of the axles is enough to act on
+            warnings.warn(text, RoadWarning, stacklevel=2)
     return fn(ta)
+
+
+class RoadWarning(UserWarning):
+    """A road input the run can use but whose result the user must weigh (point contact
+    too coarse for the profile's features); the ride command prints it and puts it in
+    the summary's ``warnings``."""
+
+
+#: seconds of flat road a measured surface may be driven past the rear axle's exit (the
+#: settling time of the default duration of an OpenCRG run, ``simulation.CSV_SETTLE_TIME``)
+SECTION_RUN_OUT_TIME = 1.0
+
+
+def check_section_covers_run(profile: RoadProfile, *, speed: float, wheelbase: float, x0: float, end_time: float,
+                             time_step: float = 0.0) -> None:
+    """Refuse a run over an OpenCRG section that lasts longer than the section.
+
+    Beyond its last cross section a profile is flat: a 10 m section driven for 2.5 s at
+    50 km/h would be 0.9 s of surface and 1.6 s of a flat road nobody measured.  A run
+    may last until the rear axle has left the section plus :data:`SECTION_RUN_OUT_TIME`
+    (the default duration), one time step of rounding allowed.  Other roads are not
+    checked (a generated road's run-out is part of its definition).
+
+    Raises
+    ------
+    SpecError
+        (``key="duration"``) the section's length and laps, the distance the run needs
+        at that speed and the longest duration that fits.
+    """
+    meta = profile.meta or {}
+    if meta.get("kind") != "opencrg":
+        return
+    end = float(profile.x[-1])
+    limit = (end - x0 + wheelbase) / speed + SECTION_RUN_OUT_TIME
+    if end_time <= limit + time_step + 1e-9 * max(1.0, limit):
+        return
+    laps = int(meta.get("repeat", 1))
+    lap_text = f", {laps} laps" if laps > 1 else ""
+    kph = speed * 3.6
+    raise SpecError(
+        f"the OpenCRG section {os.path.basename(str(meta.get('file', profile.name)))} is {end - x0:.4g} m long "
+        f"(u = {meta.get('u_start', x0):g} .. {meta.get('u_end', end):g} m{lap_text}); a {end_time:.4g} s run at "
+        f"{kph:.4g} km/h needs {speed * end_time:.4g} m, {speed * end_time - (end - x0):.4g} m of it flat road past "
+        f"the section: --duration {math.floor(limit * 1000) / 1000:g} s fits (the rear axle leaves the section "
+        f"{wheelbase:g} m later, then {SECTION_RUN_OUT_TIME:g} s to settle), or drive more laps (--repeat)",
+        key="duration")
+
+
+#: the largest height point contact may miss between two steps before a warning, m
+POINT_CONTACT_MISS = 1e-3
+
+
+def point_contact_warnings(profile: RoadProfile, *, speed: float, time_step: float, x0: float,
+                           x1: float) -> list[str]:
+    """Warnings for a raw profile fed to point contact at steps ``V dt`` apart.
+
+    Without enveloping the tyre reads the road at one point per step, ``V dt`` apart: a
+    feature shorter than that (a 5 mm block chamfer at 50 km/h and 1 ms: 13.9 mm a
+    step) is hit or missed depending on where the steps fall.  The rule: over the
+    stretch the front axle drives, ``[x0 .. x1]`` (both tracks), the profile is compared with the
+    road as the steps see it (linear between the step positions); where they differ by
+    more than :data:`POINT_CONTACT_MISS` the step is too coarse for the profile, and the
+    warning states ``V dt``, the largest miss and where, the shortest segment of the
+    profile there and the time step that would resolve it (that length / V).
+    """
+    step = speed * time_step
+    x = np.asarray(profile.x)
+    lo, hi = max(x0, float(x[0])), min(x1, float(x[-1]))
+    inside = (x >= lo) & (x <= hi)
+    if step <= 0 or np.count_nonzero(inside) < 2:
+        return []
+    xs = x[inside]
+    phase = np.arange(math.floor((lo - x0) / step), math.ceil((hi - x0) / step) + 1) * step + x0
+    worst, where, track = 0.0, 0.0, "left"
+    for name, z in (("left", profile.z_left), ("right", profile.z_right)):
+        zs = np.asarray(z)[inside]
+        seen = np.interp(xs, phase, np.interp(phase, x, z))
+        miss = np.abs(zs - seen)
+        k = int(np.argmax(miss))
+        if miss[k] > worst:
+            worst, where, track = float(miss[k]), float(xs[k]), name
+    if worst <= POINT_CONTACT_MISS:
+        return []
+    seg = np.diff(x)
+    near = (x[:-1] >= where - step) & (x[1:] <= where + step)
+    shortest = float(np.min(seg[near])) if np.any(near) else float(np.min(seg))
+    return [f"point contact (enveloping off) reads the road every {step * 1e3:.3g} mm (V dt at {speed * 3.6:.4g} "
+            f"km/h and {time_step * 1e3:.3g} ms) but the profile has features of {shortest * 1e3:.3g} mm: between "
+            f"steps it misses up to {worst * 1e3:.3g} mm of height ({track} track, x = {where:.4g} m), hit or "
+            f"missed by the steps' phase; use enveloping or a time step <= {shortest / speed * 1e3:.3g} ms"]
 
 
 # --------------------------------------------------------------------------------------
