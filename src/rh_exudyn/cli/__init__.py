@@ -73,6 +73,9 @@ def _as_typed(exc: SpecError, parser: argparse.ArgumentParser, command: str) -> 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``rh-exudyn`` console script."""
+    from rh_exudyn.cli._common import robust_streams
+
+    robust_streams()  # any name prints, whatever the terminal's encoding
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -115,3 +115,16 @@ def atomic_output_dir(target: str | os.PathLike, option: str = "--out", owned: t
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
         raise _as_target(exc, target, tmp) from None
+
+
+def robust_streams() -> None:
+    """Make stdout and stderr print any text: a character the terminal's encoding cannot
+    show (a vehicle named ``Voiture élégante`` under ``LC_ALL=C``) is written as a
+    backslash escape (``\\xe9``) instead of raising ``UnicodeEncodeError`` mid-output."""
+    import sys
+
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None and getattr(stream, "errors", None) in ("strict", None):
+            with contextlib.suppress(Exception):  # a stream that cannot be reconfigured keeps its settings
+                reconfigure(errors="backslashreplace")
