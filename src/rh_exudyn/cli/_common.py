@@ -71,50 +71,217 @@ def _as_target(exc: OSError, target: Path, tmp: Path | None) -> OSError:
     return OSError(exc.errno, exc.strerror or str(exc), name)
 
 
+#: in every subfolder an output folder commits: the files that run wrote there, so the
+#: next run removes those it does not write again and nothing a user put beside them
+WRITTEN = ".rh-exudyn-written"
+
+
+def _files_under(folder: Path) -> list[str]:
+    """Relative paths of the files (and links) below ``folder``, sorted."""
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file() or p.is_symlink())
+
+
+def _record_written(tmp: Path) -> None:
+    """Write :data:`WRITTEN` into every subfolder of ``tmp``: the files below it."""
+    for folder in sorted((p for p in tmp.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True):
+        names = [n for n in _files_under(folder) if Path(n).name != WRITTEN]
+        (folder / WRITTEN).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
+
+
+def _earlier_run(folder: Path) -> list[str] | None:
+    """The files an earlier run recorded in ``folder`` (None: no record)."""
+    try:
+        text = (folder / WRITTEN).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        return None
+    return [line for line in text.splitlines() if line and not line.startswith("/") and ".." not in Path(line).parts]
+
+
+def _remove_files(folder: Path, names) -> None:
+    """Remove the files ``names`` (relative) below ``folder``, then the folders left empty."""
+    for name in names:
+        path = folder / name
+        if path.is_symlink() or path.is_file():
+            path.unlink()
+    for sub in sorted((p for p in folder.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True):
+        with contextlib.suppress(OSError):
+            sub.rmdir()  # only if empty
+    with contextlib.suppress(OSError):
+        folder.rmdir()
+
+
+def _remove_stale_folder(folder: Path) -> None:
+    """An owned folder this run does not write: remove what the earlier run recorded in
+    it (a folder without a record, from an older version, is removed whole)."""
+    recorded = _earlier_run(folder)
+    if recorded is None:
+        shutil.rmtree(folder)
+        return
+    _remove_files(folder, [*recorded, WRITTEN])
+    if folder.is_dir():  # the user's files keep it: an empty record says none of them is ours
+        (folder / WRITTEN).write_text("", encoding="utf-8")
+
+
+def _clashes(tmp: Path, target: Path) -> str | None:
+    """The first path where the new outputs and the existing folder disagree on file
+    against folder (nothing is replaced then)."""
+    for item in sorted(tmp.rglob("*")):
+        dest = target / item.relative_to(tmp)
+        if not (dest.exists() or dest.is_symlink()):
+            continue
+        new_dir = item.is_dir() and not item.is_symlink()
+        old_dir = dest.is_dir() and not dest.is_symlink()
+        if new_dir != old_dir:
+            return (f"{dest} exists as a {'folder' if old_dir else 'file'} where the command writes a "
+                    f"{'folder' if new_dir else 'file'}; move it away")
+    return None
+
+
+def _merge(tmp: Path, target: Path) -> None:
+    """Move the new outputs into the existing folder ``target``: files replace files of
+    the same name; a subfolder is merged into the existing one, whose files the earlier
+    run recorded and this run does not write again are removed; anything else stays."""
+    for item in sorted(tmp.iterdir()):
+        dest = target / item.name
+        if item.is_dir() and not item.is_symlink() and dest.is_dir() and not dest.is_symlink():
+            recorded = _earlier_run(dest)
+            if recorded:
+                fresh = set(_files_under(item))
+                _remove_files_keep_folder(dest, [n for n in recorded if n not in fresh])
+            _merge(item, dest)
+        else:
+            os.replace(item, dest)
+
+
+def _drop_emptied(target: Path) -> None:
+    """Remove the subfolders of ``target`` that hold nothing but a record (their files,
+    all the command's, were removed as stale)."""
+    for folder in sorted((p for p in target.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True):
+        with contextlib.suppress(OSError):
+            if [p.name for p in folder.iterdir()] == [WRITTEN]:
+                (folder / WRITTEN).unlink()
+                folder.rmdir()
+
+
+def _remove_files_keep_folder(folder: Path, names) -> None:
+    for name in names:
+        path = folder / name
+        if path.is_symlink() or path.is_file():
+            path.unlink()
+
+
+_SIGTERM_NOTE = "SIGTERM"
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """While an output folder is written, SIGTERM raises ``KeyboardInterrupt`` (as Ctrl-C
+    does) so that the temporary folder is removed on the way out; the default action
+    would kill the process and leave it behind.  Only in the main thread, and only when
+    nobody else handles SIGTERM (the batch installs its own)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        yield
+        return
+
+    def handler(signum, frame):
+        # as Ctrl-C: the current SIGINT handler decides (a solver running with its own
+        # handler stops at its next step and then raises KeyboardInterrupt)
+        current = signal.getsignal(signal.SIGINT)
+        if callable(current) and current is not handler:
+            current(signal.SIGINT, frame)
+            return
+        raise KeyboardInterrupt(_SIGTERM_NOTE)
+
+    signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _make_parents(folder: Path) -> list[Path]:
+    """``mkdir -p folder``; returns the folders it created, outermost first."""
+    missing = []
+    p = folder
+    while not p.exists() and p != p.parent:
+        missing.append(p)
+        p = p.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    return missing[::-1]
+
+
+def _remove_parents(created: list[Path]) -> None:
+    for folder in reversed(created):
+        with contextlib.suppress(OSError):
+            folder.rmdir()  # only if still empty
+
+
 @contextlib.contextmanager
 def atomic_output_dir(target: str | os.PathLike, option: str = "--out", owned: tuple[str, ...] = ()):
     """Yield a temporary folder that replaces ``target`` only if the block succeeds.
 
-    Nothing partial is left behind on failure: the temporary folder is removed and an
-    existing ``target`` is untouched.  An empty ``target`` is a :class:`SpecError` naming
-    ``option``; errors name ``target``, never the temporary folder.  ``owned``: the names
-    the command writes; those an earlier run left in ``target`` and this run did not write
-    are removed, so an existing folder never mixes two runs' outputs.
+    Nothing partial is left behind on failure, SIGTERM included: the temporary folder
+    and any parent folder made for it are removed and an existing ``target`` is
+    untouched.  An empty ``target`` is a :class:`SpecError` naming ``option``; errors name
+    ``target``, never the temporary folder.
+
+    Into an existing folder the new outputs are merged: files replace the files of the
+    same name, subfolders are merged, and a command removes only what it wrote: the
+    files an earlier run recorded in a subfolder (:data:`WRITTEN`) and this run does not
+    write again, and ``owned`` (the names the command writes at the top) that this run
+    did not write.  A user's own files stay, also inside the command's subfolders.  A
+    file where the outputs need a folder (or the reverse) is refused before anything
+    moves.
     """
     target = output_path(target, option)
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        tmp = _fresh_dir(target)
-    except OSError as exc:
-        raise _as_target(exc, target, None) from None
-    try:
-        yield tmp
-    except BaseException as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if isinstance(exc, OSError):
-            raise _as_target(exc, target, tmp) from None
-        raise
-    try:
-        if target.exists():
-            if target.is_dir():
-                for name in owned:
-                    stale = target / name
-                    if not (tmp / name).exists() and (stale.exists() or stale.is_symlink()):
-                        shutil.rmtree(stale) if stale.is_dir() and not stale.is_symlink() else stale.unlink()
-                for item in tmp.iterdir():
-                    dest = target / item.name
-                    if dest.is_dir():
-                        shutil.rmtree(dest)
-                    os.replace(item, dest)
+    with _sigterm_raises():
+        try:
+            created = _make_parents(target.parent)
+            tmp = _fresh_dir(target)
+        except OSError as exc:
+            raise _as_target(exc, target, None) from None
+        try:
+            try:
+                yield tmp
+            except BaseException as exc:
                 shutil.rmtree(tmp, ignore_errors=True)
-            else:
+                _remove_parents(created)
+                if isinstance(exc, OSError):
+                    raise _as_target(exc, target, tmp) from None
+                raise
+            try:
+                _record_written(tmp)
+                if target.exists() or target.is_symlink():
+                    if not target.is_dir():
+                        raise SpecError("the output path exists and is not a folder", file=str(target))
+                    clash = _clashes(tmp, target)
+                    if clash:
+                        raise SpecError(f"expected the outputs to fit the existing folder: {clash}", key=option)
+                    for name in owned:
+                        stale = target / name
+                        if (tmp / name).exists() or not (stale.exists() or stale.is_symlink()):
+                            continue
+                        if stale.is_dir() and not stale.is_symlink():
+                            _remove_stale_folder(stale)
+                        else:
+                            stale.unlink()
+                    _merge(tmp, target)
+                    shutil.rmtree(tmp, ignore_errors=True)
+                    _drop_emptied(target)
+                else:
+                    os.replace(tmp, target)
+            except BaseException as exc:
                 shutil.rmtree(tmp, ignore_errors=True)
-                raise SpecError("the output path exists and is not a folder", file=str(target))
-        else:
-            os.replace(tmp, target)
-    except OSError as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise _as_target(exc, target, tmp) from None
+                _remove_parents(created)
+                if isinstance(exc, OSError):
+                    raise _as_target(exc, target, tmp) from None
+                raise
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True) if tmp.exists() else None
 
 
 def robust_streams() -> None:

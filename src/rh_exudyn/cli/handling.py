@@ -10,6 +10,7 @@ from pathlib import Path
 
 from rh_exudyn.cli._common import atomic_output_dir, dumps, output_path
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.inputfile import child_path
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.metrics.handling import handling_metrics
 from rh_exudyn.report import handling as report
@@ -161,7 +162,7 @@ def _run_simulated(args, vehicle, names) -> int:
         if paths:
             if "out" in tmp:
                 for name in names:
-                    folder = tmp["out"] if len(names) == 1 else tmp["out"] / name
+                    folder = tmp["out"] if len(names) == 1 else child_path(tmp["out"], name, what="ballast name")
                     folder.mkdir(exist_ok=True)
                     report.write_columns(folder / "steady_state.csv", simulated[name].steady_state_table())
                     report.write_columns(folder / "frequency_response.csv",

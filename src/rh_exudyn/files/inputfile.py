@@ -6,12 +6,16 @@ FIFO (a read that blocks until a writer comes), a socket or a folder is refused 
 one line before anything opens it, and a file larger than its kind's limit is refused
 by its size instead of filling the memory.  :func:`read_text` reads a checked file with
 the same bound (a file that grows while it is read is cut at the limit and refused).
+:func:`child_path` is the matching guard on the output side: a name from the inputs
+(a ballast) becomes a file name inside an output folder, never a path out of it.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import stat
+from pathlib import Path
 
 from rh_exudyn.errors import SpecError
 
@@ -81,3 +85,32 @@ def read_text(path: str | os.PathLike, kind: str, *, what: str = "file", encodin
         raise SpecError(f"expected a {what} of at most {_size_text(limit)}, found a larger one (it grew while "
                         f"being read)", file=os.fspath(path))
     return data.decode(encoding)
+
+
+#: a name that may become one path component inside an output folder
+_COMPONENT = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]*")
+
+
+def child_path(folder: str | os.PathLike, name: str, *, what: str = "name") -> Path:
+    """``folder / name`` for a ``name`` made from the inputs (a ballast name in
+    ``roll_<ballast>.png``, ``DIR/<ballast>/``), refusing anything that would leave
+    ``folder``: a separator, ``..``, an absolute path, a leading ``.`` (hidden files,
+    ``..``), a NUL or any character outside ASCII letters, digits, ``_``, ``-``, ``.``.
+
+    The vehicle reader already refuses such ballast names; this is the second guard at
+    the place where the path is made.
+
+    Raises
+    ------
+    SpecError
+        (``key`` = ``what``) the name and why it cannot be a file name.
+    """
+    text = str(name)
+    if not _COMPONENT.fullmatch(text):
+        raise SpecError(f"expected a {what} of ASCII letters, digits, '_', '-' and '.', not starting with '.', "
+                        f"usable as a file name inside the output folder, got {text[:200]!r}", key=what)
+    folder = Path(folder)
+    path = folder / text
+    if path.parent != folder:  # pragma: no cover - the pattern allows no separator
+        raise SpecError(f"expected a {what} inside {folder}, got {text[:200]!r}", key=what)
+    return path

@@ -467,10 +467,18 @@ class MapOf(Decl):
     """
 
     def __init__(self, value: Decl, description: str = "", *, keys=None, unknown: str | None = None,
-                 key_what: str = "a name", min_items: int = 0, default=MISSING, build: Builder | None = None):
+                 key_what: str = "a name", min_items: int = 0, default=MISSING, build: Builder | None = None,
+                 key_pattern: str | None = None, key_expected: str = "", required_keys=()):
         self.value, self.description, self.default = value, description, default
         self.keys = None if keys is None else tuple(keys)
         self.unknown, self.key_what, self.min_items, self.build = unknown, key_what, min_items, build
+        #: ``key_pattern``: a regex every name must match in full (the JSON Schema's
+        #: ``propertyNames``), ``key_expected`` what the error says it expected;
+        #: ``required_keys``: names that must be present (JSON ``required``; the reader's
+        #: ``build`` gives the message)
+        self.key_pattern, self.key_expected = key_pattern, key_expected
+        self.required_keys = tuple(required_keys)
+        self.min_items = max(self.min_items, len(self.required_keys))
 
     def read(self, raw, at: At):
         if not isinstance(raw, dict):
@@ -480,8 +488,15 @@ class MapOf(Decl):
             name = _key_name(key, at, self.key_what)
             if self.keys is not None and name not in self.keys:
                 raise at.child(name).error(self.unknown or f"unknown name; expected one of {list(self.keys)}")
+            if self.key_pattern is not None and re.fullmatch(self.key_pattern, name) is None:
+                raise at.child(quote(name)[1:-1]).error(
+                    f"expected {self.key_expected or f'a name matching {self.key_pattern}'}, got {quote(name)}")
             out[name] = self.value.read(value, at.child(name))
-        if len(out) < self.min_items:
+        if self.build is None:
+            for name in self.required_keys:
+                if name not in out:
+                    raise at.child(name).error("missing required key")
+        if len(out) < self.min_items and not self.required_keys:
             raise at.error(f"expected at least {self.min_items} entries, got {len(out)}")
         return self.build(out, at) if self.build is not None else out
 
@@ -490,10 +505,14 @@ class MapOf(Decl):
         if self.keys is None:
             out["additionalProperties"] = self.value.json()
             out["propertyNames"] = {"type": "string"}
+            if self.key_pattern is not None:
+                out["propertyNames"]["pattern"] = f"^(?:{self.key_pattern})$"
         else:
             item = self.value.json()
             out["properties"] = {k: item for k in self.keys}
             out["additionalProperties"] = False
+        if self.required_keys:
+            out["required"] = list(self.required_keys)
         if self.min_items:
             out["minProperties"] = self.min_items
         return self._doc(out)

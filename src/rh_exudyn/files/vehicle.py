@@ -55,6 +55,11 @@ TABLE_PRESSURE = (3e4, 1.5e6)
 TABLE_LOAD = (0.0, 5e4)
 #: ballast conditions every vehicle file defines
 REQUIRED_BALLASTS = ("kerb_2front", "gvm")
+#: a ballast name becomes part of file and folder names (``roll_gvm.png``, ``--out DIR/gvm/``):
+#: ASCII letters, digits, '_', '-', '.', not starting with '.', at most 64 characters
+BALLAST_NAME = r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}"
+BALLAST_NAME_TEXT = ("a ballast name of ASCII letters, digits, '_', '-' and '.', not starting with '.', at most 64 "
+                     "characters (it names output files)")
 
 
 # --------------------------------------------------------------------------------------
@@ -449,7 +454,8 @@ VEHICLE = Obj({
     "axles": Obj({"front": _axle("front"), "rear": _axle("rear")}, "the two axles"),
     "seat": _position("driver's seat reference point on the body"),
     "ballasts": MapOf(_BALLAST, "named load conditions (at least kerb_2front and gvm)",
-                      key_what="a ballast name", build=_ballasts),
+                      key_what="a ballast name", build=_ballasts, key_pattern=BALLAST_NAME,
+                      key_expected=BALLAST_NAME_TEXT, required_keys=REQUIRED_BALLASTS),
     "steering": Obj({
         "ratio": Quantity("dimensionless", "overall steering ratio (steering-wheel / road-wheel angle)", lo=1,
                           hi=100),

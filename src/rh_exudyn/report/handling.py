@@ -16,6 +16,7 @@ import numpy as np
 
 from rh_exudyn.metrics.handling import BUDGET_TERMS, HandlingMetrics
 from rh_exudyn.units import DEG, G
+from rh_exudyn.files.inputfile import child_path
 
 _ROWS = (
     # (label, key of to_dict(), unit, scale, format)
@@ -125,7 +126,7 @@ def write_plots(results: dict[str, HandlingMetrics], out_dir, vehicle_name: str)
                      f"{m.inputs.test_speed * 3.6:.0f} km/h")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-        path = Path(tmp) / f"lateral_accel_{name}.png"
+        path = child_path(Path(tmp), f"lateral_accel_{name}.png", what="ballast name")
         fig.savefig(path, dpi=120)
         written.append(path)
 
@@ -147,7 +148,7 @@ def write_plots(results: dict[str, HandlingMetrics], out_dir, vehicle_name: str)
         ax.set_title(f"{vehicle_name}, {name}: roll response")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-        path = Path(tmp) / f"roll_{name}.png"
+        path = child_path(Path(tmp), f"roll_{name}.png", what="ballast name")
         fig.savefig(path, dpi=120)
         written.append(path)
     return written
@@ -264,7 +265,7 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         ax2.legend(fontsize=8)
         fig.suptitle(f"{vehicle_name}, {name}: ISO 4138 constant-speed ramp")
         fig.tight_layout()
-        path = Path(out_dir) / f"steady_state_{name}.png"
+        path = child_path(Path(out_dir), f"steady_state_{name}.png", what="ballast name")
         fig.savefig(path, dpi=110)
         written.append(path)
 
@@ -298,7 +299,7 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         ax2.grid(True, which="both", alpha=0.3)
         fig.suptitle(f"{vehicle_name}, {name}: ISO 7401 sweep")
         fig.tight_layout()
-        path = Path(out_dir) / f"frequency_response_{name}.png"
+        path = child_path(Path(out_dir), f"frequency_response_{name}.png", what="ballast name")
         fig.savefig(path, dpi=110)
         written.append(path)
     return written
@@ -333,7 +334,7 @@ def _constant_radius_plot(sim, name: str, out_dir, vehicle_name: str) -> Path:
     fig.suptitle(f"{vehicle_name}, {name}: ISO 4138 constant radius, K = "
                  f"{cr.metrics['understeer_gradient_deg_per_g']:.2f} deg/g")
     fig.tight_layout()
-    path = Path(out_dir) / f"constant_radius_{name}.png"
+    path = child_path(Path(out_dir), f"constant_radius_{name}.png", what="ballast name")
     fig.savefig(path, dpi=110)
     return path
 
