@@ -55,7 +55,8 @@ _METRIC = Obj({
     "offset": Quantity("dimensionless", "offset w0 of the grade"),
     "weights": MapOf(Quantity("dimensionless", "weight of the feature, grade points per SI unit of the feature"),
                      "feature weights W (grade = clip(w0 + sum W f, 0, 10))", keys=tuple(RIDE_FEATURES),
-                     unknown=f"unknown feature; expected one of {sorted(RIDE_FEATURES)}", build=_weights),
+                     unknown=f"unknown feature; expected one of {sorted(RIDE_FEATURES)}", build=_weights,
+                     min_items=1),
     "note": Text("where the weights come from", default=""),
 }, "one ride metric")
 
@@ -64,7 +65,7 @@ GRADING = Obj({
     "description": Text("one-line description", default=""),
     "metrics": MapOf(_METRIC, "the four ride metrics", keys=RIDE_METRICS,
                      unknown=f"unknown ride metric; expected one of {list(RIDE_METRICS)}", key_what="a ride metric",
-                     build=_metrics),
+                     build=_metrics, required_keys=RIDE_METRICS),
 }, "ride grading weights for rh-exudyn", title="rh-exudyn ride grading",
     build=lambda v, at: GradingValues(metrics=v["metrics"], description=v["description"], source=at.file or ""))
 

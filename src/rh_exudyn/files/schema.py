@@ -497,7 +497,8 @@ class MapOf(Decl):
                 if name not in out:
                     raise at.child(name).error("missing required key")
         if len(out) < self.min_items and not self.required_keys:
-            raise at.error(f"expected at least {self.min_items} entries, got {len(out)}")
+            raise at.error(f"expected at least {self.min_items} {'entry' if self.min_items == 1 else 'entries'}, "
+                           f"got {len(out)}")
         return self.build(out, at) if self.build is not None else out
 
     def json(self) -> dict:

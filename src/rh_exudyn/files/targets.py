@@ -147,7 +147,7 @@ TARGETS = Obj({
     "handling": _AllMetrics({m: _metric(m) for m in HANDLING_METRICS}, "targets of the handling metrics",
                             build=_handling),
     "ride_weights": MapOf(Number("weight of the ride grade (0 .. 1000)", nonnegative=True, hi=MAX_WEIGHT), "weights of f(ride) over the ride "
-                          "grades", keys=RIDE_METRICS, key_what="a ride grade name", build=_ride_weights,
+                          "grades", keys=RIDE_METRICS, key_what="a ride grade name", build=_ride_weights, required_keys=RIDE_METRICS,
                           unknown=f"unknown ride grade; expected one of {list(RIDE_METRICS)}"),
     "roll_gradient_model": Text("roll gradient model of the handling metrics: paper (rigid, eq. 4) or "
                                 "compliant (default: tyre compliance and gravity, chosen by the correlation "
