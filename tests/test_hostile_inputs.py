@@ -115,3 +115,12 @@ def test_a_non_ascii_vehicle_name_prints_under_an_ascii_locale(tmp_path, monkeyp
     assert main(["vehicle", str(tmp_path / "absent_\u00e9.yaml")]) == 2
     out, err = read()
     assert_one_line_error(err, "absent_\\xe9.yaml", "file not found")
+
+
+@pytest.mark.parametrize("radius", ["1e300", "2001"])
+def test_a_constant_radius_whose_run_does_not_fit_is_refused_with_the_limit(cli, radius):
+    # 1e300 m made the constant-radius run's sample count overflow numpy's dimension
+    # (ValueError traceback); the limit is the vehicle file's test_conditions.radius range
+    code, _, err = cli("handling", "compact_hatchback", "--simulate", "--ballast", "gvm", "--constant-radius", radius)
+    assert code == 2
+    assert_one_line_error(err, "--constant-radius: expected a path radius <= 2000 m", radius)

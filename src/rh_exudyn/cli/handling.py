@@ -12,6 +12,7 @@ from rh_exudyn.cli._common import atomic_output_dir, dumps, output_path
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.inputfile import child_path
 from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.files.vehicle import VEHICLE
 from rh_exudyn.metrics.handling import handling_metrics
 from rh_exudyn.report import handling as report
 from rh_exudyn.study.correlate import handling_record
@@ -96,9 +97,14 @@ def _radius(value, vehicle) -> float | None:
     if value == "":
         return vehicle.test_conditions.radius
     try:
-        return float(value)
+        radius = float(value)
     except ValueError:
         raise SpecError(f"expected a path radius in m (a number), found {value!r}", key="--constant-radius") from None
+    hi = VEHICLE.fields["test_conditions"].fields["radius"].hi  # the vehicle file's range: the run's steps fit
+    if radius > hi:
+        raise SpecError(f"expected a path radius <= {hi:g} m (as test_conditions.radius; a larger circle needs a "
+                        f"run whose samples do not fit), found {value}", key="--constant-radius")
+    return radius
 
 
 #: the files ``--out`` owns in its folder (and in each ``<ballast>/`` subfolder)
