@@ -173,6 +173,9 @@ def _check_modifier_values(dataset, header, path: str) -> None:
     there).  Checked on the grid as stored, before the modifiers."""
     mods = header.modifiers or {}
     for key, value in mods.items():
+        if isinstance(value, str):  # every OpenCRG modifier is a number; C's atof would read this as 0
+            raise SpecError(f"$ROAD_CRG_MODS: expected a number for {key.upper()}, found {_printable(value)[:80]!r}",
+                            file=path)
         if isinstance(value, float) and not math.isfinite(value):
             raise SpecError(f"$ROAD_CRG_MODS: expected a finite number for {key.upper()}, found {value!r}", file=path)
     ranges = {"u": tuple(float(a) for a in dataset.u_range()), "v": tuple(float(a) for a in dataset.v_range())}
