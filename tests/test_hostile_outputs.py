@@ -169,6 +169,7 @@ def test_sigterm_mid_write_leaves_no_temporary_folder(tmp_path):
     assert list(tmp_path.iterdir()) == []  # no .out.* folder, no target, no sub/
 
 
+@pytest.mark.slow  # a real handling run in a child process (~20 s); the mechanism is tested above in 2 s
 def test_sigterm_during_handling_simulate_leaves_no_output(tmp_path):
     # the real command, killed mid-run: its temporary folders exist before the first simulation
     out = tmp_path / "run"

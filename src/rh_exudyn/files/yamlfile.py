@@ -3,7 +3,9 @@
 Owns reading and writing YAML text.  Only the safe loader is used; a duplicate key, a
 key that is a list or a mapping, nesting deeper than a reader can follow and bytes that
 are not UTF-8 raise :class:`~rh_exudyn.errors.SpecError` naming the file (and the line
-where YAML knows it).  A UTF-8 byte-order mark is accepted.
+where YAML knows it).  A UTF-8 byte-order mark is accepted.  The file must be a regular
+file of at most 32 MiB (:mod:`rh_exudyn.files.inputfile`): a FIFO or a device is refused
+before it is opened.
 """
 
 from __future__ import annotations
