@@ -10,7 +10,9 @@ from pathlib import Path
 
 from rh_exudyn.cli._common import atomic_output_dir, dumps, output_path
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.inputfile import child_path
 from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.files.vehicle import VEHICLE
 from rh_exudyn.metrics.handling import handling_metrics
 from rh_exudyn.report import handling as report
 from rh_exudyn.study.correlate import handling_record
@@ -95,9 +97,14 @@ def _radius(value, vehicle) -> float | None:
     if value == "":
         return vehicle.test_conditions.radius
     try:
-        return float(value)
+        radius = float(value)
     except ValueError:
         raise SpecError(f"expected a path radius in m (a number), found {value!r}", key="--constant-radius") from None
+    hi = VEHICLE.fields["test_conditions"].fields["radius"].hi  # the vehicle file's range: the run's steps fit
+    if radius > hi:
+        raise SpecError(f"expected a path radius <= {hi:g} m (as test_conditions.radius; a larger circle needs a "
+                        f"run whose samples do not fit), found {value}", key="--constant-radius")
+    return radius
 
 
 #: the files ``--out`` owns in its folder (and in each ``<ballast>/`` subfolder)
@@ -161,7 +168,7 @@ def _run_simulated(args, vehicle, names) -> int:
         if paths:
             if "out" in tmp:
                 for name in names:
-                    folder = tmp["out"] if len(names) == 1 else tmp["out"] / name
+                    folder = tmp["out"] if len(names) == 1 else child_path(tmp["out"], name, what="ballast name")
                     folder.mkdir(exist_ok=True)
                     report.write_columns(folder / "steady_state.csv", simulated[name].steady_state_table())
                     report.write_columns(folder / "frequency_response.csv",
