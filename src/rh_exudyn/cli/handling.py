@@ -11,7 +11,9 @@ from pathlib import Path
 from rh_exudyn.cli._common import atomic_output_dir, dumps, output_path
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.io import load_vehicle
+from rh_exudyn.metrics import plausibility
 from rh_exudyn.metrics.handling import handling_metrics
+from rh_exudyn.metrics.scoring import load_targets
 from rh_exudyn.report import handling as report
 from rh_exudyn.study.correlate import handling_record
 
@@ -48,6 +50,9 @@ def register(subparsers) -> None:
                              "vehicle file's test_conditions.radius); JSON block constant_radius, "
                              "constant_radius.csv with --out")
     parser.add_argument("--plot", metavar="DIR", help="write PNG plots per ballast into DIR")
+    parser.add_argument("--targets", metavar="FILE",
+                        help="targets file whose applies_to the car is checked against for the plausibility "
+                             "warnings (default: the bundled targets)")
     parser.set_defaults(func=run)
 
 
@@ -69,21 +74,26 @@ def run(args) -> int:
         _check_output_path(path, f"--{option}")
     if len(outputs) == 2 and Path(outputs["out"]).resolve() == Path(outputs["plot"]).resolve():
         raise SpecError("expected different folders for --out and --plot, found the same", key="--plot")
+    targets = load_targets(args.targets)
     if args.simulate:
-        return _run_simulated(args, vehicle, names)
+        return _run_simulated(args, vehicle, names, targets)
     results = {name: handling_metrics(vehicle, name) for name in names}
+    warnings = {name: plausibility.check(m.to_dict(), targets=targets, total_mass=m.inputs.total_mass,
+                                         wheelbase=m.inputs.wheelbase, steering_ratio=m.inputs.steering_ratio)
+                for name, m in results.items()}
     if args.plot is not None:
         with _output_folders({"plot": args.plot}) as tmp:
             report.write_plots(results, tmp["plot"], vehicle.name)
             _remove_stale(args.plot, tmp["plot"], [f"{p}_{b}.png" for b in vehicle.ballasts
-                                                   for p in ("lateral_accel", "roll")])
+                                                   for p in ("lateral_accel", "roll", "yaw_rate", "step_steer")])
     if args.json:
-        if args.ballast:
-            print(dumps(results[args.ballast].to_dict()))
-        else:
-            print(dumps({"by_ballast": {n: m.to_dict() for n, m in results.items()}}))
+        recs = {n: {**m.to_dict(), "warnings": warnings[n]} for n, m in results.items()}
+        print(dumps(recs[args.ballast] if args.ballast else {"by_ballast": recs}))
     else:
         print(report.format_table(results, vehicle.name))
+        text = report.format_warnings(warnings)
+        if text:
+            print(text)
     return 0
 
 
@@ -101,7 +111,7 @@ def _radius(value, vehicle) -> float | None:
 
 
 #: the files ``--out`` owns in its folder (and in each ``<ballast>/`` subfolder)
-OUT_FILES = ("steady_state.csv", "frequency_response.csv", "constant_radius.csv")
+OUT_FILES = ("steady_state.csv", "frequency_response.csv", "step_steer.csv", "constant_radius.csv")
 
 
 def _check_output_path(path: str, option: str) -> None:
@@ -149,7 +159,7 @@ def _remove_stale(target: str, new: Path, owned) -> None:
                     old.parent.rmdir()  # only if now empty
 
 
-def _run_simulated(args, vehicle, names) -> int:
+def _run_simulated(args, vehicle, names, targets) -> int:
     records, analytic, simulated = {}, {}, {}
     radius = _radius(args.constant_radius, vehicle)
     paths = {o: getattr(args, o) for o in ("out", "plot") if getattr(args, o) is not None}
@@ -158,6 +168,9 @@ def _run_simulated(args, vehicle, names) -> int:
     with _output_folders(paths) as tmp:
         for name in names:  # every run finishes before anything is written
             records[name], analytic[name], simulated[name] = handling_record(vehicle, name, constant_radius=radius)
+            inp = analytic[name].inputs
+            records[name]["warnings"] += plausibility.check({}, targets=targets, total_mass=inp.total_mass,
+                                                            wheelbase=inp.wheelbase)
         if paths:
             if "out" in tmp:
                 for name in names:
@@ -166,6 +179,8 @@ def _run_simulated(args, vehicle, names) -> int:
                     report.write_columns(folder / "steady_state.csv", simulated[name].steady_state_table())
                     report.write_columns(folder / "frequency_response.csv",
                                          simulated[name].frequency_response_table())
+                    if simulated[name].step is not None:
+                        report.write_columns(folder / "step_steer.csv", simulated[name].step_table())
                     if simulated[name].constant_radius is not None:
                         report.write_columns(folder / "constant_radius.csv",
                                              simulated[name].constant_radius.table())
@@ -176,7 +191,8 @@ def _run_simulated(args, vehicle, names) -> int:
                                                                     for f in OUT_FILES)])
             if "plot" in tmp:
                 _remove_stale(args.plot, tmp["plot"], [f"{p}_{b}.png" for b in vehicle.ballasts
-                                                       for p in ("steady_state", "frequency_response")])
+                                                       for p in ("steady_state", "frequency_response", "step_steer",
+                                                                 "roll_response", "constant_radius")])
     if args.json:
         print(dumps(records[names[0]] if args.ballast else {"by_ballast": records}))
     else:

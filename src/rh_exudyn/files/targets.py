@@ -1,9 +1,11 @@
 """Declaration of the handling targets file (``schema: rh-exudyn/targets``) and its reader.
 
-Targets, zero-score points and weights of the five handling metrics (plain numbers in
-the unit each metric's name carries), the ride-grade weights, the weights of eq. (13),
-the balance constant and the aggregation, and which handling models produce the
-metrics.  The reader returns the validated values (:class:`TargetsValues`);
+Targets, zero-score points and weights of the scored handling metrics (plain numbers in
+the unit each metric's name carries: the paper's five, with either form of the steering
+sensitivity, and optionally any of :data:`SCORABLE_METRICS`), the ride-grade weights,
+the weights of eq. (13), the balance constant and the aggregation, which handling models
+produce the metrics, and optionally what vehicles the file is for (``applies_to``).  The
+reader returns the validated values (:class:`TargetsValues`);
 :func:`rh_exudyn.metrics.scoring.load_targets` builds the library's ``Targets``.
 """
 
@@ -11,8 +13,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from types import MappingProxyType
+
 from rh_exudyn.files.bundled import DEFAULT_TARGETS, locate
-from rh_exudyn.files.schema import At, FileKind, MapOf, Number, Obj, Text, header
+from rh_exudyn.files.schema import At, FileKind, ListOf, MapOf, Number, Obj, Text, header
 from rh_exudyn.files.spec import HANDLING_METRICS, RIDE_METRICS
 
 SCHEMA_ID = "rh-exudyn/targets"
@@ -25,6 +29,40 @@ AGGREGATIONS = ("weighted_mean", "derringer_suich")
 DEFAULT_BALANCE_CONSTANT = 2.0
 ROLL_GRADIENT_MODELS = ("paper", "compliant")
 FREQUENCY_RESPONSE_MODELS = ("printed", "derived", "bicycle", "yaw_roll")
+
+#: every handling metric a targets file may score, with its reporting unit: the paper's
+#: five (eq. 12), the constant-speed steering sensitivity (the bundled file scores it in
+#: place of the constant-radius form, whose 1 / K has a pole at neutral steer), the null
+#: gain and the ISO 7401 transient metrics (step steer, and the sweep's yaw rate and
+#: phases; docs/handling.md)
+SCORABLE_METRICS = MappingProxyType({
+    "roll_gradient_deg_per_g": HANDLING_METRICS["roll_gradient_deg_per_g"],
+    "understeer_gradient_deg_per_g": HANDLING_METRICS["understeer_gradient_deg_per_g"],
+    "steering_sensitivity_g_per_100deg": HANDLING_METRICS["steering_sensitivity_g_per_100deg"],
+    "steering_sensitivity_constant_speed_g_per_100deg": "g/100 deg SWA",
+    "roll_peak_ratio": HANDLING_METRICS["roll_peak_ratio"],
+    "lateral_accel_bandwidth_hz": HANDLING_METRICS["lateral_accel_bandwidth_hz"],
+    "null_gain_frequency_hz": "Hz",
+    "yaw_rate_response_time_s": "s",
+    "yaw_rate_peak_response_time_s": "s",
+    "yaw_rate_overshoot_percent": "%",
+    "lateral_accel_response_time_s": "s",
+    "yaw_rate_gain_1hz": "-",
+    "yaw_rate_phase_1hz_deg": "deg",
+    "lateral_accel_phase_1hz_deg": "deg",
+    "yaw_rate_bandwidth_hz": "Hz",
+})
+#: the paper's five metrics each need a target (weight 0 leaves one out); the steering
+#: sensitivity in either form
+REQUIRED_METRICS = (
+    ("roll_gradient_deg_per_g",),
+    ("understeer_gradient_deg_per_g",),
+    ("steering_sensitivity_constant_speed_g_per_100deg", "steering_sensitivity_g_per_100deg"),
+    ("roll_peak_ratio",),
+    ("lateral_accel_bandwidth_hz",),
+)
+VEHICLE_CLASSES = ("a_segment", "b_segment", "c_segment", "d_segment", "e_segment", "suv", "mpv", "sports",
+                   "light_commercial")
 
 
 @dataclass(frozen=True)
@@ -42,10 +80,13 @@ class TargetsValues:
     frequency_response_model: str
     description: str = ""
     source: str = ""
+    #: ``{"vehicle_class": str or None, "mass": (lo, hi) kg or None, "wheelbase": (lo, hi) m
+    #: or None}``, or None when the file does not say what it is for
+    applies_to: dict | None = None
 
 
 def _metric(name: str) -> Obj:
-    unit = HANDLING_METRICS[name]
+    unit = SCORABLE_METRICS[name]
 
     def build(v, at):
         shape, target = v["shape"], v["target"]
@@ -96,25 +137,53 @@ def _metric(name: str) -> Obj:
                         hi=MAX_METRIC_VALUE),
         "ceiling": Number("lower: zero score at or above ceiling", unit=unit, default=None, lo=-MAX_METRIC_VALUE,
                           hi=MAX_METRIC_VALUE),
-    }, f"target of {name} [{unit}]", build=build)
+    }, f"target of {name} [{unit}]", build=build, default=None)
 
 
 def _handling(v, at):
+    v = {k: t for k, t in v.items() if t is not None}
     if not any(t["weight"] > 0 for t in v.values()):
         raise at.error("every handling weight is zero; at least one must be > 0")
     return v
 
 
 class _AllMetrics(Obj):
-    """The handling section: every metric needs a target (message names the rule)."""
+    """The handling section: each of the paper's five metrics needs a target (the steering
+    sensitivity in either form; the message names the rule); the others are optional."""
 
     def read(self, raw, at: At):
         if isinstance(raw, dict):
-            for metric in HANDLING_METRICS:
-                if metric not in raw:
-                    raise at.child(metric).error(f"missing handling metric (every one of {list(HANDLING_METRICS)} "
-                                                 f"needs a target; set weight: 0 to leave one out)")
+            for slot in REQUIRED_METRICS:
+                if not any(m in raw for m in slot):
+                    either = " or ".join(repr(m) for m in slot)
+                    raise at.child(slot[0]).error(
+                        f"missing handling metric (the paper's five each need a target: {either}; set weight: 0 "
+                        f"to leave one out)")
         return super().read(raw, at)
+
+
+def _range(what: str, unit: str, hi: float) -> ListOf:
+    return ListOf(Number(f"{what} [{unit}]", unit=unit, positive=True, hi=hi),
+                  f"[lowest, highest] {what} the zero points suit [{unit}]", min_items=2, max_items=2,
+                  default=None, what=f"two {what}s [{unit}]")
+
+
+def _applies_to(v, at):
+    for key in ("mass", "wheelbase"):
+        if v[key] is not None and not v[key][0] < v[key][1]:
+            raise at.child(key).error(f"expected [lowest, highest] with lowest < highest, got {v[key]}")
+    if all(v[k] is None for k in v):
+        raise at.error("expected at least one of 'vehicle_class', 'mass', 'wheelbase'")
+    return {"vehicle_class": v["vehicle_class"], "mass": None if v["mass"] is None else tuple(v["mass"]),
+            "wheelbase": None if v["wheelbase"] is None else tuple(v["wheelbase"])}
+
+
+APPLIES_TO = Obj({
+    "vehicle_class": Text("class of vehicle the zero points were chosen for", default=None, choices=VEHICLE_CLASSES),
+    "mass": _range("vehicle mass (kerb to GVM)", "kg", 1e5),
+    "wheelbase": _range("wheelbase", "m", 20.0),
+}, "what vehicles the targets are for: a vehicle outside gets a warning that the zero points may not suit it",
+    build=_applies_to, default=None)
 
 
 def _ride_weights(v, at):
@@ -144,7 +213,8 @@ TARGETS = Obj({
     "weights": Obj({"ride": Number("p_ride of eq. (13) (0 .. 1000)", nonnegative=True, hi=MAX_WEIGHT),
                     "handling": Number("p_handling of eq. (13) (0 .. 1000)", nonnegative=True, hi=MAX_WEIGHT)},
                    "weights of f(ride) and f(handling) in f(optimisation)", build=_weights),
-    "handling": _AllMetrics({m: _metric(m) for m in HANDLING_METRICS}, "targets of the handling metrics",
+    "applies_to": APPLIES_TO,
+    "handling": _AllMetrics({m: _metric(m) for m in SCORABLE_METRICS}, "targets of the handling metrics",
                             build=_handling),
     "ride_weights": MapOf(Number("weight of the ride grade (0 .. 1000)", nonnegative=True, hi=MAX_WEIGHT), "weights of f(ride) over the ride "
                           "grades", keys=RIDE_METRICS, key_what="a ride grade name", build=_ride_weights,
@@ -160,7 +230,7 @@ TARGETS = Obj({
         name=v["name"], handling=v["handling"], ride_weights=v["ride_weights"], p_ride=v["weights"]["ride"],
         p_handling=v["weights"]["handling"], balance_constant=v["balance_constant"], aggregation=v["aggregation"],
         roll_gradient_model=v["roll_gradient_model"], frequency_response_model=v["frequency_response_model"],
-        description=v["description"], source=at.file or ""))
+        description=v["description"], source=at.file or "", applies_to=v["applies_to"]))
 
 KIND = FileKind("targets", SCHEMA_ID, "rh-exudyn targets file", TARGETS)
 

@@ -37,10 +37,13 @@ from typing import Mapping
 
 import numpy as np
 from scipy import optimize
+from scipy.linalg import expm
 
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.resolve import ResolvedVehicle, resolve
 from rh_exudyn.files.spec import Axle, Curve, Vehicle
+from rh_exudyn.files.targets import SCORABLE_METRICS
+from rh_exudyn.metrics import virtual_tests as vt
 from rh_exudyn.units import DEG, G
 
 __all__ = [
@@ -134,11 +137,12 @@ def roll_gradient_with_gravity(sprung_mass: float, roll_arm: float, roll_stiffne
                                gravity: float = G) -> float:
     """Roll gradient with gravity's overturning moment, ``M H_r / (K_T - M g H_r)``.
 
-    Same units as :func:`roll_gradient`; infinite (returned as ``inf``) when the roll
-    stiffness does not exceed ``M g H_r``.
+    Same units as :func:`roll_gradient`, signed (negative when the roll axis is above
+    the CG: the body leans into the turn); NaN when the roll stiffness does not exceed
+    ``M g H_r`` (no static roll equilibrium exists).
     """
     net = roll_stiffness - sprung_mass * gravity * roll_arm
-    return math.inf if net <= 0.0 else sprung_mass * roll_arm / net
+    return math.nan if net <= 0.0 else sprung_mass * roll_arm / net
 
 
 ROLL_GRADIENT_MODELS = ("paper", "compliant")
@@ -162,9 +166,11 @@ def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_
     with ``K_i`` the suspension roll stiffness, ``K_t,i = k_t t^2 / 2`` the tyres' roll
     stiffness, ``G_i`` the axle's geometric and unsprung overturning moment per unit
     ``a_y`` (``M_s,i h_i + m_u,i h_u``) and ``W_i`` (kg m) the sprung axle mass times its
-    roll-centre height (gravity's moment as the axle rolls on its tyres).  ``inf`` when
-    the system has no positive solution (gravity exceeds the roll stiffness).  With
-    ``full``, ``(phi, phi_t,f, phi_t,r)``.
+    roll-centre height (gravity's moment as the axle rolls on its tyres).  The result is
+    signed: a roll axis above the CG (``H_r < 0``) gives a negative gradient, the body
+    leaning into the turn.  NaN (every entry with ``full``) when the system has no
+    stable solution (its matrix is not positive definite: gravity's overturning moment
+    exceeds the roll stiffness).  With ``full``, ``(phi, phi_t,f, phi_t,r)``.
     """
     kf, kr = roll_stiffness_axles
     tf, tr = tyre_roll_stiffness_axles
@@ -175,12 +181,14 @@ def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_
                   [-kf, tf + kf - gravity * wf, 0.0],
                   [-kr, 0.0, tr + kr - gravity * wr]])
     rhs = np.array([mh, gf, gr])
+    unstable = (math.nan,) * 3 if full else math.nan
     try:
         sol = np.linalg.solve(A, rhs)
     except np.linalg.LinAlgError:
-        return math.inf
-    if not np.all(np.isfinite(sol)) or sol[0] <= 0.0 or np.linalg.det(A) <= 0.0:
-        return math.inf
+        return unstable
+    # A is symmetric: a stable roll equilibrium needs it positive definite
+    if not np.all(np.isfinite(sol)) or np.any(np.linalg.eigvalsh(A) <= 0.0):
+        return unstable
     if full:
         return tuple(float(x) for x in sol)
     return float(sol[0])
@@ -202,10 +210,12 @@ def steering_sensitivity_constant_speed(understeer: float, steering_ratio: float
                                         speed: float) -> float:
     """Constant-speed steering sensitivity ``1 / ((L / V^2 + K) r_dir)`` in (m/s^2)/rad.
 
-    ``understeer`` K in rad per (m/s^2), ``wheelbase`` L (m), ``speed`` V (m/s).
+    ``understeer`` K in rad per (m/s^2), ``wheelbase`` L (m), ``speed`` V (m/s).  Finite
+    for every car below its critical speed, neutral included (no pole at K = 0); NaN at
+    or above an oversteering car's critical speed ``sqrt(L / -K)`` (no steady state).
     """
     den = (wheelbase / speed**2 + understeer) * steering_ratio
-    return math.inf if den == 0.0 else 1.0 / den
+    return math.nan if den <= 0.0 else 1.0 / den
 
 
 # --------------------------------------------------------------------------------------
@@ -324,6 +334,114 @@ def yaw_roll_response(total_mass: float, yaw_inertia: float, a: float, wheelbase
         v, r, phi = np.linalg.solve(A, rhs)
         out[k] = sk * v + V * r - h * sk * sk * phi
     return out
+
+
+def yaw_roll_state_space(total_mass: float, yaw_inertia: float, a: float, wheelbase: float, c_front: float,
+                         c_rear: float, speed: float, sprung_mass: float = 0.0, roll_arm: float = 0.0,
+                         roll_inertia: float = 1.0, roll_damping: float = 1.0, roll_stiffness: float = 1.0,
+                         roll_steer_front: float = 0.0, roll_steer_rear: float = 0.0, gravity: float = G):
+    """State space ``(A, B, C, D)`` of the linear yaw-roll model of :func:`yaw_roll_response`.
+
+    States ``[v, r, phi, phi']`` (m/s, rad/s, rad, rad/s), input the road-wheel angle
+    (rad), outputs ``[r, a_y]`` (rad/s, m/s^2 at the sprung CG).  With the defaults
+    (no sprung mass on a roll arm, no roll steer) the roll states decouple and the
+    outputs are the linear bicycle model's.  Parameters as :func:`yaw_roll_response`.
+    """
+    cf, cr = 2.0 * c_front, 2.0 * c_rear
+    b = wheelbase - a
+    V, mh = speed, sprung_mass * roll_arm
+    E = np.array([[total_mass, 0.0, 0.0, -mh],
+                  [0.0, yaw_inertia, 0.0, 0.0],
+                  [0.0, 0.0, 1.0, 0.0],
+                  [-mh, 0.0, 0.0, roll_inertia]])
+    F = np.array([
+        [-(cf + cr) / V, -total_mass * V - (a * cf - b * cr) / V, -(cf * roll_steer_front + cr * roll_steer_rear), 0.0],
+        [-(a * cf - b * cr) / V, -(a * a * cf + b * b * cr) / V, -(a * cf * roll_steer_front - b * cr * roll_steer_rear),
+         0.0],
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, mh * V, -(roll_stiffness - sprung_mass * gravity * roll_arm), -roll_damping]])
+    A = np.linalg.solve(E, F)
+    B = np.linalg.solve(E, np.array([[cf], [a * cf], [0.0], [0.0]]))
+    acc = np.array([[1.0, 0.0, 0.0, -roll_arm]])  # a_y = v' + V r - h phi''
+    C = np.vstack([[0.0, 1.0, 0.0, 0.0], acc @ A + np.array([[0.0, V, 0.0, 0.0]])])
+    D = np.vstack([[0.0], acc @ B])
+    return A, B, C, D
+
+
+def state_space_response(ss, frequency_hz, output: int) -> np.ndarray:
+    """Complex response of output ``output`` (0: yaw rate, 1: a_y) of
+    :func:`yaw_roll_state_space`'s ``ss`` per rad of road-wheel angle at ``frequency_hz``."""
+    A, B, C, D = ss
+    f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    out = np.empty(f.shape, dtype=complex)
+    n = A.shape[0]
+    for k, fk in enumerate(f):
+        x = np.linalg.solve(2j * np.pi * fk * np.eye(n) - A, B[:, 0])
+        out[k] = C[output] @ x + D[output, 0]
+    return out
+
+
+#: the step steer the analytic transient metrics are extracted from (the simulated one's
+#: timing: ISO 7401, 0.15 s rise, held 4 s); linear, so its amplitude does not matter
+ANALYTIC_STEP = vt.StepTest(amplitude=1.0, settle=1.0, rise=0.15, hold=4.0)
+#: time step (s) of the linear models' step response
+ANALYTIC_STEP_TIME_STEP = 1e-3
+#: every transient metric (ISO 7401), analytic and simulated alike
+TRANSIENT_METRICS = vt.STEP_METRICS + vt.SWEEP_TRANSIENT_METRICS
+
+
+def linear_step_history(ss, steering_ratio: float, test: vt.StepTest = ANALYTIC_STEP,
+                        time_step: float = ANALYTIC_STEP_TIME_STEP) -> dict[str, np.ndarray]:
+    """Time histories ``t``, ``steering_wheel_angle``, ``yaw_rate``, ``a_y`` (SI) of the
+    linear model ``ss`` (:func:`yaw_roll_state_space`) driven by the step steer ``test``
+    (steering-wheel angle over ``steering_ratio``), by the exact zero-order-hold
+    discretisation of the state space at ``time_step`` (the input is piecewise linear,
+    so the step is fine enough for the 0.15 s rise)."""
+    A, B, C, D = ss
+    sw = vt.step_input(test, time_step)
+    u = sw / steering_ratio
+    n = A.shape[0]
+    # exact discretisation of x' = A x + B u for u linear over each step (first-order hold)
+    M = np.zeros((n + 2, n + 2))
+    M[:n, :n], M[:n, n:n + 1], M[n, n + 1] = A * time_step, B * time_step, 1.0
+    Phi = expm(M)
+    Ad, G0, G1 = Phi[:n, :n], Phi[:n, n], Phi[:n, n + 1]
+    x = np.zeros(n)
+    ys = np.empty((u.size, 2))
+    for k in range(u.size):
+        ys[k] = C @ x + D[:, 0] * u[k]
+        if k + 1 < u.size:
+            x = Ad @ x + G0 * u[k] + G1 * (u[k + 1] - u[k])
+    t = np.arange(u.size) * time_step
+    return {"t": t, "steering_wheel_angle": sw, "yaw_rate": ys[:, 0], "a_y": ys[:, 1]}
+
+
+def linear_transient_metrics(ss, steering_ratio: float, notes: dict | None = None,
+                             test: vt.StepTest = ANALYTIC_STEP) -> tuple[dict[str, float], dict]:
+    """:data:`TRANSIENT_METRICS` of the linear model ``ss``: the step-steer figures by
+    :func:`rh_exudyn.metrics.virtual_tests.step_metrics` on :func:`linear_step_history`
+    (the extraction the simulated step steer gets), the yaw-rate gain at 1 Hz over its
+    0 Hz value, the phases of ``r/delta`` and ``a_y/delta`` at 1 Hz (deg, negative =
+    lagging, unwrapped from 0 at low frequency) and the yaw rate's -3 dB bandwidth.
+    Returns ``(metrics, step history)``; reasons for NaN go into ``notes``."""
+    notes = {} if notes is None else notes
+    h = linear_step_history(ss, steering_ratio, test)
+    m = vt.step_metrics(h, test, notes)
+    out = {k: m[k] for k in vt.STEP_METRICS}
+    f1 = vt.PHASE_FREQUENCY_HZ
+    grid = np.logspace(-3, math.log10(f1), 200)
+
+    def yaw(f):
+        return state_space_response(ss, f, 0)
+
+    r0 = yaw(np.array([1e-6]))[0].real
+    ph_r = np.degrees(np.unwrap(np.angle(yaw(grid))))[-1]
+    ph_a = np.degrees(np.unwrap(np.angle(state_space_response(ss, grid, 1))))[-1]
+    out.update(yaw_rate_gain_1hz=float(abs(yaw(np.array([f1]))[0]) / abs(r0)), yaw_rate_phase_1hz_deg=float(ph_r),
+               lateral_accel_phase_1hz_deg=float(ph_a), yaw_rate_bandwidth_hz=_curve_bandwidth(yaw))
+    if not math.isfinite(out["yaw_rate_bandwidth_hz"]):
+        notes["yaw_rate_bandwidth_hz"] = "the normalised yaw-rate gain does not fall to -3 dB below 20 Hz"
+    return out, h
 
 
 def _curve_bandwidth(fn, f_max: float = 20.0) -> float:
@@ -878,6 +996,17 @@ class HandlingMetrics:
     variants: Mapping[str, float] = field(default_factory=dict)
     #: the yaw-roll model's a_y/delta (m/s^2 per rad road-wheel), None if it has no solution
     lateral_accel_yaw_roll: FrequencyResponse | None = field(default=None, repr=False)
+    #: ISO 7401 transient metrics of the linear model ``transient_model`` (TRANSIENT_METRICS)
+    transient: Mapping[str, float] = field(default_factory=dict)
+    #: ``yaw_roll`` or ``bicycle``: the linear model of the transient metrics
+    transient_model: str = ""
+    #: metric key -> why its figure is NaN (or why it cannot be trusted)
+    notes: Mapping[str, str] = field(default_factory=dict)
+    #: the transient model's r/delta ((rad/s)/rad) and a_y/delta ((m/s^2)/rad) over frequency
+    yaw_rate_response: FrequencyResponse | None = field(default=None, repr=False)
+    transient_lateral_accel: FrequencyResponse | None = field(default=None, repr=False)
+    #: the transient model's step-steer history (``t``, ``steering_wheel_angle``, ``yaw_rate``, ``a_y``)
+    step_history: Mapping | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
         """The JSON record of ``rh-exudyn handling``: metrics and the inputs that
@@ -893,8 +1022,11 @@ class HandlingMetrics:
             "lateral_accel_bandwidth_hz": self.lateral_accel_bandwidth_hz,
             "null_gain_frequency_hz": self.null_gain_frequency_hz,
             "roll_peak_ratio": self.roll_peak_ratio,
+            **{k: self.transient.get(k, math.nan) for k in TRANSIENT_METRICS},
             "roll_gradient_model": self.roll_gradient_model,
             "frequency_response_model": self.frequency_response_model,
+            "transient_model": self.transient_model,
+            "notes": dict(self.notes),
             "variants": dict(self.variants),
             "sprung_mass": inp.sprung_mass,
             "total_mass": inp.total_mass,
@@ -914,14 +1046,11 @@ class HandlingMetrics:
         }
 
     def metrics(self) -> dict[str, float]:
-        """The five scored metrics of eq. (12), keyed as in the targets file."""
-        return {
-            "roll_gradient_deg_per_g": self.roll_gradient_deg_per_g,
-            "understeer_gradient_deg_per_g": self.understeer_gradient_deg_per_g,
-            "steering_sensitivity_g_per_100deg": self.steering_sensitivity_g_per_100deg,
-            "roll_peak_ratio": self.roll_peak_ratio,
-            "lateral_accel_bandwidth_hz": self.lateral_accel_bandwidth_hz,
-        }
+        """Every metric a targets file may score (``SCORABLE_METRICS``: the five of eq. (12),
+        the constant-speed steering sensitivity, the null gain, the transient metrics),
+        keyed as in the targets file."""
+        d = self.to_dict()
+        return {k: d[k] for k in SCORABLE_METRICS}
 
 
 def _g_per_100deg(value: float, gravity: float = G) -> float:
@@ -1005,7 +1134,7 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     comp_args = _compliant_roll_inputs(vehicle, rv, inp, unsprung_cg_height)
     comp = roll_gradient_compliant(*comp_args, full=True)
     roll_axles = None
-    if roll_gradient_model == "compliant" and comp != math.inf:
+    if roll_gradient_model == "compliant" and math.isfinite(comp[0]):
         roll_axles = (comp[0] - comp[1], comp[0] - comp[2], comp[1], comp[2])
     bud = understeer_budget(vehicle, inp, unsprung_cg_height=unsprung_cg_height,
                             load_sensitivity=load_sensitivity, roll_axles=roll_axles)
@@ -1021,7 +1150,7 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     rnum, rden = roll_polynomials(inp.roll_inertia_about_roll_axis, inp.roll_damping, inp.roll_stiffness,
                                   inp.sprung_mass, inp.roll_arm)
     ratio, f_peak = peak_ratio(rnum, rden)
-    k_compliant = comp if comp == math.inf else comp[0]
+    k_compliant = comp[0]
     nump, denp = eq9_printed_polynomials(*bike)
     f_min_bike = _gain_minimum_hz(numb, denb, 0.5 * f_null, 1.5 * f_null)
     variants = {
@@ -1060,12 +1189,55 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     if net > 0:
         gnum, gden = roll_polynomials(inp.roll_inertia_about_roll_axis, inp.roll_damping, net, inp.sprung_mass,
                                       inp.roll_arm)
-        variants["roll_peak_ratio_gravity"] = peak_ratio(gnum, gden)[0]
+        g_ratio, g_peak = peak_ratio(gnum, gden)
+        variants["roll_peak_ratio_gravity"] = g_ratio
         variants["roll_peak_ratio_eq10"] = ratio
     else:
         variants["roll_peak_ratio_gravity"] = math.nan
         variants["roll_peak_ratio_eq10"] = ratio
     fr_model = frequency_response_model
+    notes: dict[str, str] = {}
+    # the transient (ISO 7401) metrics of the selected linear model
+    if fr_model == "yaw_roll":
+        t_model = "yaw_roll"
+        ss = None if yr_resp is None else yaw_roll_state_space(*yr_args)
+    else:
+        t_model = "bicycle"
+        ss = yaw_roll_state_space(*bike)
+    transient, step_h, yaw_resp, ay_resp = {k: math.nan for k in TRANSIENT_METRICS}, None, None, None
+    if ss is None:
+        for k in TRANSIENT_METRICS:
+            notes[k] = ("the yaw-roll model has no positive cornering stiffness once its roll steer is taken out "
+                        "of the effective ones")
+    elif np.max(np.linalg.eigvals(ss[0]).real) >= 0.0:
+        for k in TRANSIENT_METRICS:
+            notes[k] = (f"the linear {t_model} model is unstable at {inp.test_speed * 3.6:.0f} km/h (above its "
+                        f"critical speed): no transient response")
+    else:
+        transient, step_h = linear_transient_metrics(ss, inp.steering_ratio, notes)
+        fgrid = np.asarray(frequency_hz, dtype=float)
+        yaw_resp = FrequencyResponse(fgrid, state_space_response(ss, fgrid, 0),
+                                     float(state_space_response(ss, [1e-6], 0)[0].real), label=t_model)
+        ay_resp = FrequencyResponse(fgrid, state_space_response(ss, fgrid, 1),
+                                    float(state_space_response(ss, [1e-6], 1)[0].real), label=t_model)
+    roll_sel = variants[f"roll_gradient_{roll_gradient_model}_deg_per_g"]
+    no_roll_eq = ("no stable roll equilibrium: gravity's overturning moment M_s g H_r (with the tyres' compliance "
+                  "in the compliant form) exceeds the roll stiffness")
+    if not math.isfinite(roll_sel):
+        notes["roll_gradient_deg_per_g"] = no_roll_eq
+    if not math.isfinite(k_roll_g):
+        notes["roll_gradient_gravity_deg_per_g"] = no_roll_eq
+    peak_sel = variants["roll_peak_ratio_gravity"] if roll_gradient_model == "compliant" else ratio
+    if not math.isfinite(peak_sel):
+        notes["roll_peak_ratio"] = no_roll_eq
+    bw_sel = variants[f"lateral_accel_bandwidth_{fr_model}_hz"]
+    if not math.isfinite(bw_sel):
+        notes["lateral_accel_bandwidth_hz"] = (f"the {fr_model} model's normalised a_y gain does not fall to -3 dB "
+                                               f"below 20 Hz, or the model is unstable at the test speed")
+    k_cs = steering_sensitivity_constant_speed(K, inp.steering_ratio, inp.wheelbase, inp.test_speed)
+    if not math.isfinite(k_cs):
+        notes["steering_sensitivity_constant_speed_g_per_100deg"] = (
+            f"the test speed {inp.test_speed * 3.6:.0f} km/h is at or above the critical speed: no steady state")
     return HandlingMetrics(
         ballast=inp.ballast,
         roll_gradient_deg_per_g=variants[f"roll_gradient_{roll_gradient_model}_deg_per_g"],
@@ -1080,19 +1252,28 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
         null_gain_frequency_hz=variants["null_gain_frequency_" + _NULL_FORM[fr_model] + "_hz"],
         bicycle_bandwidth_hz=variants["lateral_accel_bandwidth_bicycle_hz"],
         bicycle_gain_minimum_hz=f_min_bike,
-        roll_peak_ratio=variants["roll_peak_ratio_gravity"] if roll_gradient_model == "compliant" else ratio,
-        roll_peak_frequency_hz=f_peak,
+        roll_peak_ratio=peak_sel,
+        roll_peak_frequency_hz=g_peak if roll_gradient_model == "compliant" and net > 0 else f_peak,
         inputs=inp,
         budget=bud,
         lateral_accel=lateral_accel_response(*bike, model=fr_model if fr_model in ("printed", "derived") else "eq9",
                                              frequency_hz=frequency_hz),
         lateral_accel_bicycle=lateral_accel_response(*bike, model="bicycle", frequency_hz=frequency_hz),
-        roll=roll_response(inp.roll_inertia_about_roll_axis, inp.roll_damping, inp.roll_stiffness,
+        # the roll response of the form the peak ratio comes from (gravity's moment with
+        # the compliant form), so a plot's curve and its peak marker agree with the table
+        roll=roll_response(inp.roll_inertia_about_roll_axis, inp.roll_damping,
+                           net if roll_gradient_model == "compliant" and net > 0 else inp.roll_stiffness,
                            inp.sprung_mass, inp.roll_arm, frequency_hz=frequency_hz),
         roll_gradient_model=roll_gradient_model,
         frequency_response_model=fr_model,
         variants=variants,
         lateral_accel_yaw_roll=yr_resp,
+        transient=transient,
+        transient_model=t_model,
+        notes=notes,
+        yaw_rate_response=yaw_resp,
+        transient_lateral_accel=ay_resp,
+        step_history=step_h,
     )
 
 

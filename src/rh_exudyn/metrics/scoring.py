@@ -23,12 +23,13 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.spec import HANDLING_METRICS
 from rh_exudyn.files.targets import AGGREGATIONS, DEFAULT_BALANCE_CONSTANT, SCHEMA_ID as TARGETS_SCHEMA, SHAPES
-from rh_exudyn.files.targets import read_targets
+from rh_exudyn.files.targets import SCORABLE_METRICS, read_targets
 
 __all__ = [
     "AGGREGATIONS",
     "DEFAULT_BALANCE_CONSTANT",
     "HANDLING_METRICS",
+    "SCORABLE_METRICS",
     "SHAPES",
     "TARGETS_SCHEMA",
     "MetricTarget",
@@ -274,6 +275,9 @@ class Targets:
     roll_gradient_model: str = "compliant"
     #: frequency-response figures (``printed``, ``derived``, ``bicycle`` or ``yaw_roll``)
     frequency_response_model: str = "yaw_roll"
+    #: what vehicles the zero points suit (``vehicle_class``, ``mass`` and ``wheelbase``
+    #: ranges in kg and m, each None when not said), or None
+    applies_to: Mapping | None = None
 
     @property
     def handling_weights(self) -> dict[str, float]:
@@ -316,4 +320,4 @@ def load_targets(path: str | os.PathLike | None = None) -> Targets:
     return Targets(name=v.name, handling=handling, ride_weights=dict(v.ride_weights), p_ride=v.p_ride,
                    p_handling=v.p_handling, balance_constant=v.balance_constant, aggregation=v.aggregation,
                    description=v.description, source=v.source, roll_gradient_model=v.roll_gradient_model,
-                   frequency_response_model=v.frequency_response_model)
+                   frequency_response_model=v.frequency_response_model, applies_to=v.applies_to)

@@ -246,16 +246,31 @@ def _instability_cause(speed: float, critical_speed: float | None) -> str:
             f"it: the steering input may exceed its grip or the model fails at this speed)")
 
 
+def excess_sideslip(h: dict, rear_distance: float) -> np.ndarray:
+    """Sideslip (rad) beyond the path's kinematic sideslip ``atan(b r / u)``: what the
+    measuring point (``rear_distance`` b, m, ahead of the rear axle) has on a slow turn
+    with no tyre slip.  A tight slow turn has a large kinematic sideslip and none of it
+    is a spin.  ``h`` holds ``sideslip``, ``yaw_rate`` and ``speed`` (SI)."""
+    beta = np.asarray(h["sideslip"], dtype=float)
+    kin = np.arctan2(rear_distance * np.asarray(h["yaw_rate"], dtype=float), np.asarray(h["speed"], dtype=float))
+    return beta - kin
+
+
 def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
                          fit_range: tuple[float, float] = (0.05 * G, 0.4 * G), *,
-                         critical_speed: float | None = None) -> SteadyState:
+                         critical_speed: float | None = None, max_sideslip: float | None = None,
+                         rear_distance: float | None = None) -> SteadyState:
     """Fit the ramp's gradients over ``fit_range`` of ``a_y`` (m/s^2).
 
     ``h`` holds ``steering_wheel_angle``, ``a_y``, ``roll``, ``speed`` (SI).  Samples are
     taken while the steering wheel turns (after it leaves zero) and ``a_y`` is inside the
     range, up to the first time ``a_y`` leaves the range at its top.  ``critical_speed``
     (m/s) of an oversteering car, if known, goes into the error messages; an
-    understeering car has none and no message claims one.
+    understeering car has none and no message claims one.  With ``max_sideslip`` (rad)
+    and ``rear_distance`` (m, the CG ahead of the rear axle) a run whose sideslip leaves
+    the path's kinematic sideslip by more (:func:`excess_sideslip`) is a spin; the
+    simulating model screens spins with the same threshold
+    (``rh_exudyn.sim.handling_model.MAX_SIDESLIP``, passed by ``rh_exudyn.study.correlate``).
 
     Raises
     ------
@@ -267,12 +282,14 @@ def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
                                                                        "speed"))
     lo, hi = fit_range
     moving = delta > 0.0
-    sideslip = np.asarray(h.get("sideslip", np.zeros_like(ay)))
     v_mean = float(np.mean(speed))
     cause = _instability_cause(v_mean, critical_speed)
-    if np.max(np.abs(sideslip)) > 0.3 or np.max(np.abs(ay)) > 3.0 * G:
-        raise SimulationError(f"the car spins in the steady-state ramp (sideslip {np.max(np.abs(sideslip)):.2f} rad, "
-                              f"a_y {np.max(np.abs(ay)) / G:.2f} g): {cause}")
+    excess = 0.0
+    if max_sideslip is not None and rear_distance is not None and "sideslip" in h:
+        excess = float(np.max(np.abs(excess_sideslip(h, rear_distance))))
+    if (max_sideslip is not None and excess > max_sideslip) or np.max(np.abs(ay)) > 3.0 * G:
+        raise SimulationError(f"the car spins in the steady-state ramp (sideslip {excess:.2f} rad beyond the path's "
+                              f"kinematic sideslip, a_y {np.max(np.abs(ay)) / G:.2f} g): {cause}")
     ay_max = float(np.max(ay[moving])) if np.any(moving) else 0.0
     if ay_max < hi:
         raise SimulationError(f"the car reaches {ay_max / G:.3f} g in the steady-state ramp, short of the "
@@ -299,6 +316,10 @@ def steady_state_metrics(h: dict, steering_ratio: float, wheelbase: float,
 # --------------------------------------------------------------------------------------
 #: ISO 4138's smallest path radius for the constant-radius method, m (100 m preferred)
 MIN_PATH_RADIUS = 30.0
+#: the handling tests refuse a speed above this (m/s), the test speed of the constant-speed
+#: ramp and the top speed of the constant-radius run alike: the model and its tyres are
+#: linear-range passenger-car models
+MAX_TEST_SPEED = 300.0 / 3.6
 
 
 @dataclass(frozen=True)
@@ -345,12 +366,14 @@ class ConstantRadiusTest:
 
 
 def check_path_radius(radius, wheelbase: float, steering_ratio: float, max_steering_wheel_angle: float,
-                      key: str = "constant_radius") -> float:
+                      key: str = "constant_radius", end_lateral_acceleration: float = 0.5 * G) -> float:
     """The path radius (m) if a constant-radius run can use it, else :class:`SpecError`.
 
-    It must be a finite number of at least :data:`MIN_PATH_RADIUS` (ISO 4138), and the
+    It must be a finite number of at least :data:`MIN_PATH_RADIUS` (ISO 4138), the
     Ackermann steering-wheel angle ``r_dir L / R`` of the path must use at most half of
-    ``max_steering_wheel_angle`` (rad), leaving the rest for the understeer part.
+    ``max_steering_wheel_angle`` (rad), leaving the rest for the understeer part, and the
+    speed of ``end_lateral_acceleration`` (m/s^2) on it, ``sqrt(a R)``, where the run's
+    speed ramp ends, must not exceed :data:`MAX_TEST_SPEED`.
     """
     if not (isinstance(radius, (int, float)) and not isinstance(radius, bool) and math.isfinite(radius)
             and radius > 0.0):
@@ -358,6 +381,12 @@ def check_path_radius(radius, wheelbase: float, steering_ratio: float, max_steer
     if radius < MIN_PATH_RADIUS:
         raise SpecError(f"expected a path radius >= {MIN_PATH_RADIUS:g} m (ISO 4138's smallest; 100 m preferred), "
                         f"found {radius:g} m", key=key)
+    r_max = MAX_TEST_SPEED**2 / end_lateral_acceleration
+    if radius > r_max:
+        raise SpecError(f"expected a path radius <= {r_max:.0f} m: the run drives to "
+                        f"{math.sqrt(end_lateral_acceleration * radius) * 3.6:.0f} km/h to reach "
+                        f"{end_lateral_acceleration / G:.2f} g on it, above the {MAX_TEST_SPEED * 3.6:.0f} km/h the "
+                        f"handling tests accept; found {radius:g} m", key=key)
     need = steering_ratio * wheelbase / radius
     if need > 0.5 * max_steering_wheel_angle:
         rmin = 2.0 * steering_ratio * wheelbase / max_steering_wheel_angle
@@ -472,13 +501,15 @@ class SweepResponse:
     """Frequency response of a sweep at the FFT bins inside the excited band.
 
     ``f`` (Hz); ``a_y`` = a_y/delta_sw (complex, (m/s^2)/rad); ``roll`` = roll/a_y
-    (complex, rad per m/s^2); ``coherence`` of a_y with delta_sw (Welch, 0-1).
+    (complex, rad per m/s^2); ``coherence`` of a_y with delta_sw (Welch, 0-1);
+    ``yaw_rate`` = r/delta_sw (complex, (rad/s)/rad), None if the run has no yaw rate.
     """
 
     f: np.ndarray
     a_y: np.ndarray
     roll: np.ndarray
     coherence: np.ndarray
+    yaw_rate: np.ndarray | None = None
 
     @property
     def gain(self) -> np.ndarray:
@@ -491,6 +522,10 @@ class SweepResponse:
     @property
     def roll_gain(self) -> np.ndarray:
         return np.abs(self.roll)
+
+    @property
+    def yaw_rate_phase_deg(self) -> np.ndarray:
+        return np.degrees(np.unwrap(np.angle(self.yaw_rate)))
 
 
 def frequency_response(h: dict, test: SweepTest, time_step: float, *, band=(1.25, 0.9)) -> SweepResponse:
@@ -513,8 +548,12 @@ def frequency_response(h: dict, test: SweepTest, time_step: float, *, band=(1.25
     keep = (f >= band[0] * test.f_start) & (f <= band[1] * test.f_end)
     nper = min(n, int(round(8.0 / dt)))
     fc, coh = signal.coherence(delta, ay, fs=1.0 / dt, nperseg=nper, noverlap=nper * 3 // 4)
+    yaw = None
+    if "yaw_rate" in h:
+        r = np.asarray(h["yaw_rate"], dtype=float)[start:]
+        yaw = (np.fft.rfft(r - r[0]) / X)[keep]
     return SweepResponse(f=f[keep], a_y=Y[keep] / X[keep], roll=R[keep] / Y[keep],
-                         coherence=np.interp(f[keep], fc, coh))
+                         coherence=np.interp(f[keep], fc, coh), yaw_rate=yaw)
 
 
 def identify_roll_mode(h: dict, test: SweepTest, time_step: float) -> tuple[float, float, float]:
@@ -536,7 +575,10 @@ def identify_roll_mode(h: dict, test: SweepTest, time_step: float) -> tuple[floa
 
 def oscillator_peak_ratio(zeta: float) -> float:
     """Peak of a second-order system's gain over its 0 Hz value, ``1/(2 zeta sqrt(1-zeta^2))``
-    for ``zeta < 1/sqrt(2)``, else 1."""
+    for ``0 < zeta < 1/sqrt(2)``, else 1; NaN for ``zeta <= 0`` (an undamped or unstable
+    oscillator has no finite peak: not a physical roll mode)."""
+    if not zeta > 0.0:
+        return math.nan
     if zeta >= 1.0 / math.sqrt(2.0):
         return 1.0
     return 1.0 / (2.0 * zeta * math.sqrt(1.0 - zeta * zeta))
@@ -593,8 +635,36 @@ def null_gain(f: np.ndarray, gain: np.ndarray, f_low: float) -> tuple[float, int
     return f_null, j, ""
 
 
+#: frequency (Hz) at which the sweep's gains and phases are read (ISO 7401 reports 1 Hz)
+PHASE_FREQUENCY_HZ = 1.0
+#: keys of the sweep's yaw-rate and phase figures in :func:`frequency_metrics`
+SWEEP_TRANSIENT_METRICS = ("yaw_rate_gain_1hz", "yaw_rate_phase_1hz_deg", "lateral_accel_phase_1hz_deg",
+                           "yaw_rate_bandwidth_hz")
+
+
+def _bandwidth(f: np.ndarray, gn: np.ndarray) -> float:
+    """First -3 dB crossing (Hz) of a normalised gain, linearly interpolated; NaN if none."""
+    below = np.nonzero(gn < _MINUS_3DB)[0]
+    if below.size and below[0] > 0:
+        i = int(below[0])
+        x0, x1, y0, y1 = f[i - 1], f[i], gn[i - 1], gn[i]
+        return float(x0 + (_MINUS_3DB - y0) * (x1 - x0) / (y1 - y0))
+    return math.nan
+
+
+def checked_peak_ratio(value: float, what: str, zeta: float | None = None) -> tuple[float, str]:
+    """A peak / steady-state ratio if it is physical (finite and >= 1: a peak is never below
+    the steady state), else ``(NaN, reason)``."""
+    if math.isfinite(value) and value >= 1.0:
+        return float(value), ""
+    damping = f" (identified roll damping ratio {zeta:.3g}, not > 0)" if zeta is not None and not zeta > 0 else ""
+    return math.nan, (f"the {what} is {value:.4g}{damping}: a peak / steady-state ratio is >= 1, so the sweep "
+                      f"does not identify a physical roll mode")
+
+
 def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
-                      roll_gradient: float | None = None, roll_mode: tuple | None = None) -> dict[str, float]:
+                      roll_gradient: float | None = None, roll_mode: tuple | None = None,
+                      notes: dict | None = None) -> dict[str, float]:
     """Bandwidth, null gain and roll peak of a sweep response.
 
     Parameters
@@ -619,18 +689,20 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
         ``steady_gain`` (the normalising gain), ``roll_peak_ratio``,
         ``roll_peak_ratio_raw`` (peak of |roll/a_y| below the null gain over its steady
         state), ``roll_frequency_hz``, ``roll_damping_ratio``, ``min_coherence`` (below
-        the null gain, or over the band when there is none).
+        the null gain, or over the band when there is none); with a yaw rate in
+        ``resp``, :data:`SWEEP_TRANSIENT_METRICS`: the yaw-rate gain at
+        :data:`PHASE_FREQUENCY_HZ` over its own low-frequency gain (same bins as the
+        ``a_y`` one), the phases of ``r/delta_sw`` and ``a_y/delta_sw`` there (deg, negative
+        = lagging the steering) and the yaw rate's -3 dB bandwidth.
+    notes : dict, optional
+        Filled with metric key -> why, for every figure refused as NaN (a roll peak
+        ratio outside its physical range, >= 1).
     """
+    notes = {} if notes is None else notes
     f, g = resp.f, resp.gain
     g0 = float(steady_gain) if steady_gain else low_frequency_gain(resp)
     gn = g / g0
-    below = np.nonzero(gn < _MINUS_3DB)[0]
-    if below.size and below[0] > 0:
-        i = int(below[0])
-        x0, x1, y0, y1 = f[i - 1], f[i], gn[i - 1], gn[i]
-        bw = float(x0 + (_MINUS_3DB - y0) * (x1 - x0) / (y1 - y0))
-    else:
-        bw = math.nan
+    bw = _bandwidth(f, gn)
     lo = bw if bw == bw else float(f[0])
     f_null, j, _ = null_gain(f, g, lo)
     rg = resp.roll_gain
@@ -645,32 +717,141 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
         "roll_peak_ratio_raw": raw,
         "min_coherence": float(np.min(resp.coherence[under])) if np.any(under) else math.nan,
     }
+    raw, why_raw = checked_peak_ratio(raw, "raw roll peak ratio")
+    out["roll_peak_ratio_raw"] = raw
+    if why_raw:
+        notes["roll_peak_ratio_raw"] = why_raw
     if roll_mode is not None:
         fr, zeta, _ = roll_mode
-        out.update(roll_peak_ratio=oscillator_peak_ratio(zeta), roll_frequency_hz=fr, roll_damping_ratio=zeta)
+        ratio, why = checked_peak_ratio(oscillator_peak_ratio(zeta), "identified roll peak ratio", zeta)
+        out.update(roll_peak_ratio=ratio, roll_frequency_hz=fr, roll_damping_ratio=zeta)
     else:
+        ratio, why = raw, why_raw
         out["roll_peak_ratio"] = raw
+    if why:
+        notes["roll_peak_ratio"] = why
+    if resp.yaw_rate is not None:
+        ok = np.nonzero(resp.coherence > LOW_FREQUENCY_COHERENCE)[0][:LOW_FREQUENCY_BINS]
+        yg = np.abs(resp.yaw_rate)
+        y0 = float(np.mean(yg[ok])) if ok.size else math.nan
+        inside = f[0] <= PHASE_FREQUENCY_HZ <= f[-1]
+        at = (lambda v: float(np.interp(PHASE_FREQUENCY_HZ, f, v))) if inside else (lambda v: math.nan)
+        out.update(yaw_rate_gain_1hz=at(yg) / y0, yaw_rate_phase_1hz_deg=at(resp.yaw_rate_phase_deg),
+                   lateral_accel_phase_1hz_deg=at(resp.phase_deg), yaw_rate_bandwidth_hz=_bandwidth(f, yg / y0))
+        if not inside:
+            for k in SWEEP_TRANSIENT_METRICS[:3]:
+                notes[k] = f"{PHASE_FREQUENCY_HZ:g} Hz is outside the swept band {f[0]:.3g}-{f[-1]:.3g} Hz"
+        if not math.isfinite(out["yaw_rate_bandwidth_hz"]):
+            notes["yaw_rate_bandwidth_hz"] = "the normalised yaw-rate gain does not fall to -3 dB inside the swept band"
     return out
 
 
 # --------------------------------------------------------------------------------------
 # step steer (ISO 7401)
 # --------------------------------------------------------------------------------------
-def step_metrics(h: dict, test: StepTest) -> dict[str, float]:
-    """Yaw-rate response of a step steer: ``response_time_s`` (from 50 % of the steering
-    input to 90 % of the steady yaw rate), ``peak_response_time_s`` (50 % input to the
-    yaw-rate peak), ``overshoot`` (peak / steady - 1); steady = mean of the last second."""
+#: a step response counts as settled when its last second stays within this fraction
+#: of its mean (a yaw rate still drifting there has no steady state to refer to)
+STEP_SETTLED_TOLERANCE = 0.02
+#: smallest overshoot (fraction) that counts as a yaw-rate peak: below it a peak is not
+#: told apart from the steady state's own ripple
+MIN_OVERSHOOT = 0.005
+#: keys of :func:`step_metrics`'s record (the transient metrics of the step steer)
+STEP_METRICS = ("yaw_rate_response_time_s", "yaw_rate_peak_response_time_s", "yaw_rate_overshoot_percent",
+                "lateral_accel_response_time_s")
+
+
+def _crossing_time(t: np.ndarray, y: np.ndarray, level: float) -> float:
+    """First time ``y`` reaches ``level`` (linear interpolation between samples); NaN if never."""
+    above = np.nonzero(y >= level)[0]
+    if above.size == 0:
+        return math.nan
+    i = int(above[0])
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]))
+
+
+def _peak(t: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """Time and value of the largest sample of ``y``, refined by the vertex of the
+    parabola through it and its neighbours (a sampled peak is quantised to the step)."""
+    i = int(np.argmax(y))
+    if 0 < i < y.size - 1:
+        y0, y1, y2 = y[i - 1], y[i], y[i + 1]
+        den = y0 - 2.0 * y1 + y2
+        if den < 0:
+            d = 0.5 * (y0 - y2) / den
+            dt = 0.5 * (t[i + 1] - t[i - 1])
+            return float(t[i] + d * dt), float(y1 - 0.25 * (y0 - y2) * d)
+    return float(t[i]), float(y[i])
+
+
+def step_metrics(h: dict, test: StepTest, notes: dict | None = None) -> dict[str, float]:
+    """Transient metrics of an ISO 7401 step steer, times from 50 % of the steering input
+    (``test.settle + test.rise / 2``):
+
+    * ``yaw_rate_response_time_s``: to 90 % of the steady yaw rate;
+    * ``yaw_rate_peak_response_time_s``: to the yaw-rate peak;
+    * ``yaw_rate_overshoot_percent``: ``100 (peak / steady - 1)`` (0 without a peak
+      :data:`MIN_OVERSHOOT` above the steady state; the peak time is then NaN);
+    * ``lateral_accel_response_time_s``: to 90 % of the steady lateral acceleration;
+    * ``steady_yaw_rate`` (rad/s) and ``steady_lateral_acceleration`` (m/s^2): means over
+      the last second.
+
+    ``response_time_s``, ``peak_response_time_s`` and ``overshoot`` (a fraction) repeat
+    the yaw-rate figures under their short names.
+
+    ``h`` holds ``t``, ``yaw_rate`` and, optionally, ``a_y`` (SI).  A response that never reaches 90 %
+    of its steady value, or has no settled steady state (the last second varies by more
+    than :data:`STEP_SETTLED_TOLERANCE`, or its mean is not of the steering's sign), gives
+    NaN for its figures, never 0 s; the reason goes into ``notes`` (metric key -> why)
+    when a dict is given.
+    """
+    notes = {} if notes is None else notes
     t = np.asarray(h["t"], dtype=float)
-    r = np.asarray(h["yaw_rate"], dtype=float)
     t50 = test.settle + 0.5 * test.rise
     last = t >= t[-1] - 1.0
-    r_ss = float(np.mean(r[last]))
-    if r_ss == 0:
-        raise SimulationError("the step steer gives no steady yaw rate")
     after = t >= t50
-    rr = r[after] / r_ss
-    tt = t[after]
-    i90 = int(np.argmax(rr >= 0.9))
-    ip = int(np.argmax(rr))
-    return {"response_time_s": float(tt[i90] - t50), "peak_response_time_s": float(tt[ip] - t50),
-            "overshoot": float(rr[ip] - 1.0), "steady_yaw_rate": r_ss}
+    out: dict[str, float] = {}
+    sign = 1.0 if test.amplitude >= 0 else -1.0
+    for label, key, keys in (("yaw rate", "yaw_rate", STEP_METRICS[:3]), ("lateral acceleration", "a_y",
+                                                                         STEP_METRICS[3:])):
+        if key not in h:
+            continue
+        y = np.asarray(h[key], dtype=float) * sign
+        ss = float(np.mean(y[last]))
+        spread = float(np.max(np.abs(y[last] - ss))) if np.any(last) else math.inf
+        steady_key = "steady_yaw_rate" if key == "yaw_rate" else "steady_lateral_acceleration"
+        out[steady_key] = ss * sign
+        why = ""
+        if not (math.isfinite(ss) and ss > 0.0):
+            why = f"the step steer gives no steady {label} of the steering's sign (mean of the last second {ss:.3g})"
+        elif spread > STEP_SETTLED_TOLERANCE * ss:
+            why = (f"the {label} has not settled in the last second of the step steer (it varies by "
+                   f"{100 * spread / ss:.1f} % of its mean, more than {100 * STEP_SETTLED_TOLERANCE:.0f} %)")
+        if why:
+            for k in keys:
+                out[k] = math.nan
+                notes[k] = why
+            continue
+        yy, tt = y[after] / ss, t[after]
+        t90 = _crossing_time(tt, yy, 0.9)
+        if math.isnan(t90):
+            why = f"the {label} never reaches 90 % of its steady value after the step"
+            out[keys[0]] = math.nan
+            notes[keys[0]] = why
+        else:
+            out[keys[0]] = t90 - t50
+        if key == "yaw_rate":
+            tp, yp = _peak(tt, yy)
+            if yp > 1.0 + MIN_OVERSHOOT:
+                out["yaw_rate_peak_response_time_s"] = tp - t50
+                out["yaw_rate_overshoot_percent"] = 100.0 * (yp - 1.0)
+            else:
+                out["yaw_rate_peak_response_time_s"] = math.nan
+                notes["yaw_rate_peak_response_time_s"] = (f"the yaw rate has no peak {100 * MIN_OVERSHOOT:.1f} % above "
+                                                          f"its steady value (no overshoot)")
+                out["yaw_rate_overshoot_percent"] = 0.0
+    out.update(response_time_s=out["yaw_rate_response_time_s"],
+               peak_response_time_s=out["yaw_rate_peak_response_time_s"],
+               overshoot=out["yaw_rate_overshoot_percent"] / 100.0)
+    return out

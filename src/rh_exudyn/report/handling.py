@@ -22,13 +22,22 @@ _ROWS = (
     ("roll gradient (selected form)", "roll_gradient_deg_per_g", "deg/g", 1.0, ".3f"),
     ("roll gradient with gravity moment", "roll_gradient_gravity_deg_per_g", "deg/g", 1.0, ".3f"),
     ("understeer gradient, eqs. 5-7", "understeer_gradient_deg_per_g", "deg/g", 1.0, ".3f"),
-    ("steering sensitivity, constant radius (eq. 8)", "steering_sensitivity_g_per_100deg", "g/100 deg SWA", 1.0,
-     ".3f"),
-    ("steering sensitivity, constant speed", "steering_sensitivity_constant_speed_g_per_100deg",
+    ("steering sensitivity, constant radius (eq. 8, pole at K = 0)", "steering_sensitivity_g_per_100deg",
+     "g/100 deg SWA", 1.0, ".3f"),
+    ("steering sensitivity, constant speed (bundled targets score it)",
+     "steering_sensitivity_constant_speed_g_per_100deg",
      "g/100 deg SWA", 1.0, ".3f"),
     ("lateral accel. bandwidth -3 dB (selected form)", "lateral_accel_bandwidth_hz", "Hz", 1.0, ".3f"),
     ("null-gain frequency (selected form)", "null_gain_frequency_hz", "Hz", 1.0, ".3f"),
     ("roll peak / steady-state ratio, eq. 10", "roll_peak_ratio", "-", 1.0, ".3f"),
+    ("yaw-rate response time (step, 90 %)", "yaw_rate_response_time_s", "s", 1.0, ".3f"),
+    ("yaw-rate peak response time (step)", "yaw_rate_peak_response_time_s", "s", 1.0, ".3f"),
+    ("yaw-rate overshoot (step)", "yaw_rate_overshoot_percent", "%", 1.0, ".1f"),
+    ("lateral accel. response time (step, 90 %)", "lateral_accel_response_time_s", "s", 1.0, ".3f"),
+    ("yaw-rate gain at 1 Hz / 0 Hz", "yaw_rate_gain_1hz", "-", 1.0, ".3f"),
+    ("yaw-rate phase at 1 Hz", "yaw_rate_phase_1hz_deg", "deg", 1.0, ".1f"),
+    ("lateral accel. phase at 1 Hz", "lateral_accel_phase_1hz_deg", "deg", 1.0, ".1f"),
+    ("yaw-rate bandwidth -3 dB", "yaw_rate_bandwidth_hz", "Hz", 1.0, ".3f"),
 )
 
 _INPUTS = (
@@ -79,21 +88,95 @@ def format_table(results: dict[str, HandlingMetrics], vehicle_name: str) -> str:
     wv = [max(len(n), *(len(r[2][i]) for r in rows[1:])) for i, n in enumerate(names)]
     first = next(iter(records.values()))
     lines = [f"vehicle {vehicle_name}: handling metrics (docs/handling.md); forms: roll gradient "
-             f"{first['roll_gradient_model']}, frequency response {first['frequency_response_model']}"]
+             f"{first['roll_gradient_model']}, frequency response {first['frequency_response_model']}, transient "
+             f"(step steer, yaw rate) {first.get('transient_model', '')}"]
     for k, (lab, unit, vals) in enumerate(rows):
         if k == 0:
             cells = [f"{n:>{wv[i]}}" for i, n in enumerate(names)]
         else:
             cells = [f"{v:>{wv[i]}}" for i, v in enumerate(vals)]
         lines.append(f"{lab:<{w0}}  {'  '.join(cells)}  {unit:<{w1}}".rstrip())
+    for n in names:
+        for key, why in records[n].get("notes", {}).items():
+            lines.append(f"{n}: {key}: n/a: {why}")
     return "\n".join(lines)
 
 
+def format_warnings(warnings_by_ballast: dict[str, list]) -> str:
+    """The plausibility warnings, one line each (``""`` when there is none)."""
+    lines = [f"warning ({b}): {w['sentence']}" for b, ws in warnings_by_ballast.items() for w in ws]
+    return "\n".join(lines)
+
+
+#: ticks of the frequency axes (Hz): labelled plainly so that they never overlap
+_FREQ_TICKS = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0)
+
+
+def _frequency_axis(ax, lo: float, hi: float, label: bool = True) -> None:
+    """Log frequency axis from ``lo`` to ``hi`` Hz with plain, non-overlapping labels."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    ax.set_xscale("log")
+    ax.set_xlim(lo, hi)
+    ticks = [t for t in _FREQ_TICKS if lo <= t <= hi]
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.grid(True, which="both", alpha=0.3)
+    if label:
+        ax.set_xlabel("steering frequency (Hz)")
+
+
+def _roll_panel(ax, m: HandlingMetrics, extra=None) -> None:
+    """Roll gradient over frequency of the model the table's peak ratio comes from, its
+    steady state and its peak (the marker sits on the curve); ``extra``: (f, deg/g, label)."""
+    r = m.roll
+    gain = r.gain * G / DEG  # deg/g
+    ss = abs(r.steady_state) * G / DEG
+    form = "eq. (10) with gravity's moment" if m.roll_gradient_model == "compliant" else "eq. (10)"
+    ax.plot(r.frequency_hz, gain, label=f"analytic, {form}")
+    if extra is not None:
+        ax.plot(extra[0], extra[1], ".", ms=3, color="C1", label=extra[2])
+    ax.axhline(ss, color="0.5", lw=0.8, ls=":", label=f"steady state {ss:.2f} deg/g")
+    ratio = m.roll_peak_ratio
+    if m.roll_peak_frequency_hz > 0 and math.isfinite(ratio):
+        ax.plot([m.roll_peak_frequency_hz], [ss * ratio], "o", color="C3",
+                label=f"peak x{ratio:.2f} at {m.roll_peak_frequency_hz:.2f} Hz")
+    ax.set_ylabel("roll / a_y (deg/g)")
+    ax.legend(fontsize=7)
+
+
+def _step_panels(ax1, ax2, curves) -> None:
+    """Normalised yaw rate and a_y of step steers: ``curves`` is a list of (history, label,
+    style); each normalised by its own last-second mean, time from the steering's 50 %."""
+    for h, label, style, t50 in curves:
+        t = np.asarray(h["t"]) - t50
+        last = t >= t[-1] - 1.0
+        for ax, key in ((ax1, "yaw_rate"), (ax2, "a_y")):
+            y = np.asarray(h[key])
+            ss = float(np.mean(y[last]))
+            if ss:
+                ax.plot(t, y / ss, style, label=label)
+    for ax, what in ((ax1, "yaw rate"), (ax2, "lateral acceleration")):
+        ax.axhline(0.9, color="0.5", lw=0.8, ls=":", label="90 %")
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.set_xlim(-0.3, 2.0)
+        ax.set_xlabel("time from 50 % steering input (s)")
+        ax.set_ylabel(f"{what} / steady state (-)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+
+
 def write_plots(results: dict[str, HandlingMetrics], out_dir, vehicle_name: str) -> list[Path]:
-    """Write ``lateral_accel_<ballast>.png`` (normalised a_y/delta gain of eq. 9 and of
-    the bicycle model, bandwidth and null gain marked; like the paper's figure 6) and
-    ``roll_<ballast>.png`` (roll gradient over frequency, peak and steady state marked;
-    figure 7) into the existing folder ``out_dir`` (the caller makes it atomic).
+    """Write into the existing folder ``out_dir`` (the caller makes it atomic), per ballast:
+
+    * ``lateral_accel_<ballast>.png``: normalised a_y/delta gain of eq. (9), the bicycle
+      and the yaw-roll models (bandwidth and null gain marked; the paper's figure 6) with
+      their phases beside, and the transient model's yaw-rate gain and phase below;
+    * ``roll_<ballast>.png``: roll gradient over frequency of the selected form, peak and
+      steady state marked (figure 7);
+    * ``step_steer_<ballast>.png``: the transient model's step-steer yaw rate and a_y.
+
     matplotlib is imported here, with the Agg canvas only."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -101,55 +184,76 @@ def write_plots(results: dict[str, HandlingMetrics], out_dir, vehicle_name: str)
     written = []
     tmp = Path(out_dir)
     for name, m in results.items():
-        fig = Figure(figsize=(7.0, 4.5))
+        fig = Figure(figsize=(11.0, 8.0))
         FigureCanvasAgg(fig)
-        ax = fig.add_subplot(1, 1, 1)
+        (ax, axp), (ay_, ayp) = fig.subplots(2, 2)
         la, lb = m.lateral_accel, m.lateral_accel_bicycle
-        ax.plot(la.frequency_hz, la.normalised_gain, label="eq. (9)")
-        ax.plot(lb.frequency_hz, lb.normalised_gain, "--", label="linear bicycle model")
+        curves = [(la, "-", "eq. (9)"), (lb, "--", "linear bicycle model")]
         if m.lateral_accel_yaw_roll is not None:
-            yr = m.lateral_accel_yaw_roll
-            ax.plot(yr.frequency_hz, yr.normalised_gain, "-.", label="yaw-roll model")
+            curves.append((m.lateral_accel_yaw_roll, "-.", "yaw-roll model"))
+        for resp, style, label in curves:
+            ax.plot(resp.frequency_hz, resp.normalised_gain, style, label=label)
+            axp.plot(resp.frequency_hz, resp.phase_deg, style, label=label)
         ax.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":", label="-3 dB")
         if m.lateral_accel_bandwidth_hz == m.lateral_accel_bandwidth_hz:
             ax.axvline(m.lateral_accel_bandwidth_hz, color="C2", lw=1.0,
                        label=f"bandwidth {m.lateral_accel_bandwidth_hz:.2f} Hz")
-        ax.axvline(m.null_gain_frequency_hz, color="C3", lw=1.0,
-                   label=f"null gain {m.null_gain_frequency_hz:.2f} Hz")
-        ax.set_xscale("log")
-        ax.set_xlim(0.05, 10.0)
+        if m.null_gain_frequency_hz == m.null_gain_frequency_hz:
+            ax.axvline(m.null_gain_frequency_hz, color="C3", lw=1.0,
+                       label=f"null gain {m.null_gain_frequency_hz:.2f} Hz")
         ax.set_ylim(0.0, max(1.2, float(lb.normalised_gain.max()) * 1.05))
-        ax.set_xlabel("steering frequency (Hz)")
         ax.set_ylabel("a_y / delta, normalised to 0 Hz (-)")
-        ax.set_title(f"{vehicle_name}, {name}: lateral acceleration response, "
+        axp.set_ylabel("a_y / delta phase (deg)")
+        for a_ in (ax, axp):
+            _frequency_axis(a_, 0.05, 10.0, label=False)
+            a_.legend(fontsize=7)
+        if m.yaw_rate_response is not None:
+            yr = m.yaw_rate_response
+            ay_.plot(yr.frequency_hz, yr.normalised_gain, label=f"{m.transient_model} model")
+            ay_.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":", label="-3 dB")
+            bw = m.transient.get("yaw_rate_bandwidth_hz", math.nan)
+            if bw == bw:
+                ay_.axvline(bw, color="C2", lw=1.0, label=f"yaw-rate bandwidth {bw:.2f} Hz")
+            ayp.plot(yr.frequency_hz, yr.phase_deg, label=f"{m.transient_model} model")
+            ph = m.transient.get("yaw_rate_phase_1hz_deg", math.nan)
+            if ph == ph:
+                ayp.plot([1.0], [ph], "o", color="C3", label=f"{ph:.1f} deg at 1 Hz")
+        ay_.set_ylabel("yaw rate / delta, normalised (-)")
+        ayp.set_ylabel("yaw rate / delta phase (deg)")
+        for a_ in (ay_, ayp):
+            _frequency_axis(a_, 0.05, 10.0)
+            a_.legend(fontsize=7)
+        fig.suptitle(f"{vehicle_name}, {name}: lateral acceleration and yaw-rate response, "
                      f"{m.inputs.test_speed * 3.6:.0f} km/h")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        fig.tight_layout()
         path = Path(tmp) / f"lateral_accel_{name}.png"
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=110)
         written.append(path)
 
         fig = Figure(figsize=(7.0, 4.5))
         FigureCanvasAgg(fig)
         ax = fig.add_subplot(1, 1, 1)
-        r = m.roll
-        gain = r.gain * G / DEG  # deg/g
-        ss = abs(r.steady_state) * G / DEG
-        ax.plot(r.frequency_hz, gain, label="eq. (10)")
-        ax.axhline(ss, color="0.5", lw=0.8, ls=":", label=f"steady state {ss:.2f} deg/g")
-        if m.roll_peak_frequency_hz > 0:
-            ax.plot([m.roll_peak_frequency_hz], [ss * m.roll_peak_ratio], "o", color="C3",
-                    label=f"peak x{m.roll_peak_ratio:.2f} at {m.roll_peak_frequency_hz:.2f} Hz")
-        ax.set_xscale("log")
-        ax.set_xlim(0.05, 10.0)
-        ax.set_xlabel("steering frequency (Hz)")
-        ax.set_ylabel("roll gradient (deg/g)")
+        _roll_panel(ax, m)
+        _frequency_axis(ax, 0.05, 10.0)
         ax.set_title(f"{vehicle_name}, {name}: roll response")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        fig.tight_layout()
         path = Path(tmp) / f"roll_{name}.png"
         fig.savefig(path, dpi=120)
         written.append(path)
+
+        if m.step_history is not None:
+            from rh_exudyn.metrics.handling import ANALYTIC_STEP
+
+            fig = Figure(figsize=(10.0, 4.0))
+            FigureCanvasAgg(fig)
+            ax1, ax2 = fig.subplots(1, 2)
+            _step_panels(ax1, ax2, [(m.step_history, f"{m.transient_model} model", "-",
+                                     ANALYTIC_STEP.settle + 0.5 * ANALYTIC_STEP.rise)])
+            fig.suptitle(f"{vehicle_name}, {name}: step steer (ISO 7401), {m.inputs.test_speed * 3.6:.0f} km/h")
+            fig.tight_layout()
+            path = Path(tmp) / f"step_steer_{name}.png"
+            fig.savefig(path, dpi=110)
+            written.append(path)
     return written
 
 
@@ -166,6 +270,14 @@ SIMULATED_ROWS = (
     ("lateral accel. bandwidth -3 dB", "lateral_accel_bandwidth_hz", "Hz", ".3f"),
     ("null-gain frequency", "null_gain_frequency_hz", "Hz", ".3f"),
     ("roll peak / steady-state ratio", "roll_peak_ratio", "-", ".3f"),
+    ("yaw-rate response time (step, 90 %)", "yaw_rate_response_time_s", "s", ".3f"),
+    ("yaw-rate peak response time (step)", "yaw_rate_peak_response_time_s", "s", ".3f"),
+    ("yaw-rate overshoot (step)", "yaw_rate_overshoot_percent", "%", ".1f"),
+    ("lateral accel. response time (step)", "lateral_accel_response_time_s", "s", ".3f"),
+    ("yaw-rate gain at 1 Hz / 0 Hz", "yaw_rate_gain_1hz", "-", ".3f"),
+    ("yaw-rate phase at 1 Hz", "yaw_rate_phase_1hz_deg", "deg", ".1f"),
+    ("lateral accel. phase at 1 Hz", "lateral_accel_phase_1hz_deg", "deg", ".1f"),
+    ("yaw-rate bandwidth -3 dB", "yaw_rate_bandwidth_hz", "Hz", ".3f"),
 )
 
 
@@ -189,7 +301,8 @@ def format_simulated(records: dict[str, dict], vehicle_name: str) -> str:
         lines.append(f"ballast {name}: {rec['test_speed'] * 3.6:.0f} km/h; {s['integrator']} at "
                      f"{s['time_step'] * 1e3:g} ms; analytic forms: roll gradient "
                      f"{rec['analytic_models']['roll_gradient_model']}, frequency response "
-                     f"{rec['analytic_models']['frequency_response_model']}; simulation "
+                     f"{rec['analytic_models']['frequency_response_model']}, transient "
+                     f"{rec.get('transient_model', '')}; simulation "
                      f"{sum(rec['wall_time'].values()):.1f} s")
         w = max(len(r[0]) for r in SIMULATED_ROWS)
         lines.append(f"{'metric':<{w}}  {'simulated':>9}  {'analytic':>9}  {'level':>6}  unit")
@@ -198,7 +311,11 @@ def format_simulated(records: dict[str, dict], vehicle_name: str) -> str:
             lines.append(f"{label:<{w}}  {_fmt(rec['simulated'][key], fmt):>9}  {_fmt(rec['analytic'][key], fmt):>9}"
                          f"  {_percent(lv):>6}  {unit}")
         for key, why in rec.get("simulated_notes", {}).items():
-            lines.append(f"  {key}: n/a: {why}")
+            lines.append(f"  simulated {key}: n/a: {why}")
+        for key, why in rec.get("analytic_notes", {}).items():
+            lines.append(f"  analytic {key}: n/a: {why}")
+        for w in rec.get("warnings", []):
+            lines.append(f"  warning: {w['sentence']}")
         if "constant_radius" in rec:
             lines += format_constant_radius(rec)
     return "\n".join(lines)
@@ -232,10 +349,12 @@ def write_columns(path, columns: dict[str, np.ndarray]) -> None:
 
 
 def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_dir, vehicle_name: str) -> list[Path]:
-    """``steady_state_<ballast>.png`` (steering-wheel angle and roll against a_y),
-    ``frequency_response_<ballast>.png`` (normalised gain of the sweep against the
-    analytic responses, coherence) and, after a constant-radius run,
-    ``constant_radius_<ballast>.png`` into the existing folder ``out_dir``."""
+    """Into the existing folder ``out_dir``, per ballast: ``steady_state_<ballast>.png``
+    (steering-wheel angle and roll against a_y), ``frequency_response_<ballast>.png``
+    (the sweep's a_y and yaw-rate gains with their phases beside, against the analytic
+    responses; the roll response of the table's form with its peak; coherence),
+    ``step_steer_<ballast>.png`` (simulated and analytic step steer) and, after a
+    constant-radius run, ``constant_radius_<ballast>.png``."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -243,7 +362,7 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
     for name, sim in sim_by_ballast.items():
         an = analytic_by_ballast[name]
         h = sim.ramp
-        fig = Figure(figsize=(9.0, 4.0))
+        fig = Figure(figsize=(10.0, 4.0))
         FigureCanvasAgg(fig)
         ax1, ax2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
         moving = np.asarray(h["steering_wheel_angle"]) > 0
@@ -257,7 +376,8 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         ax1.legend(fontsize=8)
         ax2.plot(ay_g, np.asarray(h["roll"])[moving] / DEG, label="simulated")
         grid = np.linspace(0.0, float(ay_g.max()), 20)
-        ax2.plot(grid, an.roll_gradient_deg_per_g * grid, "--", label=f"analytic ({an.roll_gradient_model})")
+        if math.isfinite(an.roll_gradient_deg_per_g):
+            ax2.plot(grid, an.roll_gradient_deg_per_g * grid, "--", label=f"analytic ({an.roll_gradient_model})")
         ax2.set_xlabel("a_y (g)")
         ax2.set_ylabel("roll (deg, left side up)")
         ax2.grid(True, alpha=0.3)
@@ -273,34 +393,66 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
 
         r = sim.response
         g0 = sim.metrics.get("steady_gain") or 1.0 / sim.steady.steer_gradient  # the sweep's own
-        fig = Figure(figsize=(7.0, 6.0))
+        f_lo, f_hi = 0.1, 4.0
+        fig = Figure(figsize=(11.0, 11.0))
         FigureCanvasAgg(fig)
-        ax1, ax2 = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 1, 2)
-        ax1.plot(r.f, r.gain / g0, label="simulated sweep")
-        ax1.plot(an.lateral_accel_bicycle.frequency_hz, an.lateral_accel_bicycle.normalised_gain, "--",
-                 label="bicycle model")
-        ax1.plot(an.lateral_accel.frequency_hz, an.lateral_accel.normalised_gain, ":", label="eq. (9)")
+        (ag, ap), (yg, yp), (rg, co) = fig.subplots(3, 2)
+        ag.plot(r.f, r.gain / g0, label="simulated sweep")
+        ap.plot(r.f, r.phase_deg, label="simulated sweep")
+        curves = [(an.lateral_accel_bicycle, "--", "bicycle model"), (an.lateral_accel, ":", "eq. (9)")]
         if an.lateral_accel_yaw_roll is not None:
-            yr = an.lateral_accel_yaw_roll
-            ax1.plot(yr.frequency_hz, yr.normalised_gain, "-.", label="yaw-roll model")
-        ax1.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":")
-        ax1.set_xscale("log")
-        ax1.set_xlim(0.1, 4.0)
-        ax1.set_ylabel("a_y / delta_sw, normalised")
-        ax1.grid(True, which="both", alpha=0.3)
-        ax1.legend(fontsize=8)
-        ax2.plot(r.f, r.coherence)
-        ax2.set_xscale("log")
-        ax2.set_xlim(0.1, 4.0)
-        ax2.set_ylim(0.0, 1.05)
-        ax2.set_xlabel("steering frequency (Hz)")
-        ax2.set_ylabel("coherence")
-        ax2.grid(True, which="both", alpha=0.3)
-        fig.suptitle(f"{vehicle_name}, {name}: ISO 7401 sweep")
+            curves.append((an.lateral_accel_yaw_roll, "-.", "yaw-roll model"))
+        for resp, style, label in curves:
+            ag.plot(resp.frequency_hz, resp.normalised_gain, style, label=label)
+            ap.plot(resp.frequency_hz, resp.phase_deg, style, label=label)
+        ag.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":", label="-3 dB")
+        ag.set_ylabel("a_y / delta_sw, normalised (-)")
+        ap.set_ylabel("a_y / delta_sw phase (deg)")
+        if r.yaw_rate is not None:
+            ok = np.nonzero(r.coherence > 0.95)[0][:3]
+            y0 = float(np.mean(np.abs(r.yaw_rate)[ok])) if ok.size else float(np.abs(r.yaw_rate)[0])
+            yg.plot(r.f, np.abs(r.yaw_rate) / y0, label="simulated sweep")
+            yp.plot(r.f, r.yaw_rate_phase_deg, label="simulated sweep")
+        if an.yaw_rate_response is not None:
+            yr = an.yaw_rate_response
+            yg.plot(yr.frequency_hz, yr.normalised_gain, "-.", label=f"{an.transient_model} model")
+            yp.plot(yr.frequency_hz, yr.phase_deg, "-.", label=f"{an.transient_model} model")
+        yg.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":", label="-3 dB")
+        yg.set_ylabel("yaw rate / delta_sw, normalised (-)")
+        yp.set_ylabel("yaw rate / delta_sw phase (deg)")
+        r0 = abs(sim.steady.roll_gradient) or float(r.roll_gain[0])
+        _roll_panel(rg, an, extra=(r.f, r.roll_gain / r0 * abs(an.roll.steady_state) * G / DEG,
+                                   "simulated |roll/a_y|, scaled to the analytic steady state"))
+        co.plot(r.f, r.coherence)
+        co.set_ylim(0.0, 1.05)
+        co.set_ylabel("coherence a_y / delta_sw")
+        for a_ in (ag, ap, yg, yp, rg, co):
+            _frequency_axis(a_, f_lo, f_hi, label=a_ in (rg, co))
+            if a_ is not co and a_ is not rg:
+                a_.legend(fontsize=7)
+        fig.suptitle(f"{vehicle_name}, {name}: ISO 7401 sweep, {an.inputs.test_speed * 3.6:.0f} km/h")
         fig.tight_layout()
         path = Path(out_dir) / f"frequency_response_{name}.png"
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=100)
         written.append(path)
+
+        if sim.step is not None:
+            from rh_exudyn.metrics.handling import ANALYTIC_STEP
+
+            fig = Figure(figsize=(10.0, 4.0))
+            FigureCanvasAgg(fig)
+            ax1, ax2 = fig.subplots(1, 2)
+            st = sim.step_test
+            curves = [(sim.step, "simulated", "-", st.settle + 0.5 * st.rise)]
+            if an.step_history is not None:
+                curves.append((an.step_history, f"analytic ({an.transient_model} model)", "--",
+                               ANALYTIC_STEP.settle + 0.5 * ANALYTIC_STEP.rise))
+            _step_panels(ax1, ax2, curves)
+            fig.suptitle(f"{vehicle_name}, {name}: ISO 7401 step steer, {an.inputs.test_speed * 3.6:.0f} km/h")
+            fig.tight_layout()
+            path = Path(out_dir) / f"step_steer_{name}.png"
+            fig.savefig(path, dpi=110)
+            written.append(path)
     return written
 
 

@@ -83,7 +83,11 @@ _CHASSIS = 5  # link index of the body (roll link)
 #: smallest steer compliance (rad per N m per wheel) used for a carrier; a file with no
 #: steer compliance gets this (a 1e5 N m/rad steer spring)
 MIN_STEER_COMPLIANCE = 1.0 / (2.0 * 1e5)
-#: sideslip (rad) beyond which a run is stopped as a spin
+#: sideslip (rad) of the sprung CG beyond the path's kinematic sideslip (``atan(b r / u)``,
+#: b the CG-to-rear-axle distance: what the CG has on a slow turn with no tyre slip) at
+#: which a run is a spin: 0.35 rad (20 deg) is a rear slip angle far past any passenger-car
+#: tyre's peak (4-8 deg), so the car is spinning, not cornering.  The one spin threshold
+#: of the handling tests (``metrics.virtual_tests`` is given it by ``study.correlate``).
 MAX_SIDESLIP = 0.35
 
 
@@ -565,18 +569,19 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
     node, ovt = model.node, exu.OutputVariableType
     spun = []
     interrupted = []
+    b_cg = vehicle.wheelbase + float(rv.cg[0])
 
     def pre_step(mbs, t):
         if interrupted:
             return False
         j = int(t * inv_dt + 0.5)
         set_delta(rows[j if j < steps else steps])
-        if j % 10 == 0:  # stop a spinning car early: sideslip beyond MAX_SIDESLIP
+        if j % 10 == 0:  # stop a spinning car early: sideslip beyond the path's by MAX_SIDESLIP
             qd = mbs.GetNodeOutput(node, ovt.Coordinates_t)
             q = mbs.GetNodeOutput(node, ovt.Coordinates)
             c, s_ = math.cos(q[3]), math.sin(q[3])
             u, v = c * qd[0] + s_ * qd[1], -s_ * qd[0] + c * qd[1]
-            if abs(math.atan2(v, u)) > MAX_SIDESLIP:
+            if abs(math.atan2(v, u) - math.atan2(b_cg * qd[3], u)) > MAX_SIDESLIP:
                 spun.append(t)
                 return False
         return True
@@ -591,7 +596,8 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
                      and math.isfinite(critical_speed) and speed >= critical_speed
                      else "the steering input exceeds its grip or the car is unstable at "
                           f"{speed * 3.6:.0f} km/h")
-            raise SimulationError(f"the car spins (sideslip beyond {MAX_SIDESLIP:g} rad at t = {spun[0]:.1f} s): "
+            raise SimulationError(f"the car spins (sideslip {MAX_SIDESLIP:g} rad beyond the path's kinematic "
+                                  f"sideslip at t = {spun[0]:.1f} s): "
                                   f"{cause}", test)
         if ok is False:
             raise SimulationError(f"the solver did not converge{_console_reason(console)}", test)
@@ -717,6 +723,7 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
     integ = np.zeros(steps + 1)
     delta[0] = L / R
     lost = []
+    b_cg = L + float(rv.cg[0])
 
     interrupted = []
 
@@ -734,8 +741,9 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
         v = math.hypot(qd[0], qd[1])
         ec = (math.atan2(qd[1], qd[0]) - math.atan2(dy, dx) - 0.5 * math.pi + math.pi) % two_pi - math.pi
         c, s_ = math.cos(q[3]), math.sin(q[3])
-        beta = math.atan2(-s_ * qd[0] + c * qd[1], c * qd[0] + s_ * qd[1])
-        if abs(e) > MAX_PATH_ERROR * R or abs(beta) > MAX_SIDESLIP:
+        u_f = c * qd[0] + s_ * qd[1]
+        beta = math.atan2(-s_ * qd[0] + c * qd[1], u_f)
+        if abs(e) > MAX_PATH_ERROR * R or abs(beta - math.atan2(b_cg * qd[3], u_f)) > MAX_SIDESLIP:
             lost.append((t, e, beta))
             return False
         kd = 1.0 / rho + (wp2 * e - c_e * v * math.sin(ec)) / (v * v)

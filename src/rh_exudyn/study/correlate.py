@@ -24,7 +24,7 @@ from scipy.stats import qmc
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.resolve import ResolvedVehicle, resolve
 from rh_exudyn.files.spec import Vehicle
-from rh_exudyn.metrics import handling, virtual_tests as vt
+from rh_exudyn.metrics import handling, plausibility, virtual_tests as vt
 from rh_exudyn.metrics.scoring import correlation_level
 from rh_exudyn.sim import handling_model as hm
 from rh_exudyn.study.factors import apply
@@ -39,7 +39,7 @@ METRICS = (
     "lateral_accel_bandwidth_hz",
     "null_gain_frequency_hz",
     "roll_peak_ratio",
-)
+) + handling.TRANSIENT_METRICS  # ISO 7401: step steer, the sweep's yaw rate and phases
 
 #: analytic alternatives recorded beside the defaults (``variants`` of HandlingMetrics)
 ALTERNATIVES = {
@@ -66,7 +66,10 @@ class VirtualTestSettings:
     the ISO 7401 sweep (m/s^2, linear range); ``sweep``: its frequencies and lengths
     (the amplitude is set from the ramp's gain); ``constant_radius_acceleration``: the
     speed ramp of the constant-radius run (m/s^2), fitted over the same ``fit_range``;
-    ``driver``: its path-following driver (steering limited like the ramp).
+    ``driver``: its path-following driver (steering limited like the ramp);
+    ``step_lateral_acceleration``: steady-state a_y of the ISO 7401 step steer (m/s^2,
+    the standard's 4 m/s^2; the amplitude is set from the ramp's gain), ``step``: its
+    timing (0.15 s rise, held 4 s).
     """
 
     solver: hm.HandlingSolver = hm.HandlingSolver()
@@ -80,6 +83,8 @@ class VirtualTestSettings:
     sweep: vt.SweepTest = vt.SweepTest()
     constant_radius_acceleration: float = 0.25
     driver: hm.PathDriver = hm.PathDriver(max_steering_wheel_angle=360.0 * DEG)
+    step_lateral_acceleration: float = 4.0
+    step: vt.StepTest = vt.StepTest(settle=1.0, rise=0.15, hold=4.0)
 
 
 #: columns of constant_radius.csv (SI: s, rad, m/s^2, rad, rad/s, m/s, m)
@@ -118,6 +123,8 @@ class SimulatedHandling:
     wall_time: dict = field(default_factory=dict)
     constant_radius: ConstantRadiusRun | None = None
     notes: dict = field(default_factory=dict)  # metric key -> why it is NaN
+    step: dict | None = field(repr=False, default=None)  # the step steer's time histories
+    step_test: vt.StepTest | None = None
 
     def steady_state_table(self) -> dict[str, np.ndarray]:
         """Columns of ``steady_state.csv`` (SI; roll positive left side up)."""
@@ -128,8 +135,16 @@ class SimulatedHandling:
         """Columns of ``frequency_response.csv``: f (Hz), gain |a_y/delta_sw| ((m/s^2)/rad),
         phase (rad), roll_gain |roll/a_y| (rad per m/s^2), coherence."""
         r = self.response
-        return {"f": r.f, "gain": r.gain, "phase": np.radians(r.phase_deg), "roll_gain": r.roll_gain,
-                "coherence": r.coherence}
+        out = {"f": r.f, "gain": r.gain, "phase": np.radians(r.phase_deg), "roll_gain": r.roll_gain,
+               "coherence": r.coherence}
+        if r.yaw_rate is not None:
+            out.update(yaw_rate_gain=np.abs(r.yaw_rate), yaw_rate_phase=np.radians(r.yaw_rate_phase_deg))
+        return out
+
+    def step_table(self) -> dict[str, np.ndarray]:
+        """Columns of ``step_steer.csv`` (SI): t, steering_wheel_angle, yaw_rate, a_y, roll."""
+        h = self.step or {}
+        return {k: np.asarray(h[k]) for k in ("t", "steering_wheel_angle", "yaw_rate", "a_y", "roll") if k in h}
 
 
 def _check_speed(vehicle: Vehicle) -> float:
@@ -147,9 +162,9 @@ def _check_speed(vehicle: Vehicle) -> float:
 #: gain for the frequency metrics to be defined (the bundled car: 4 %, from the gain's
 #: fall with a_y between the sweep's 0.15 g and the ramp's 0.05-0.4 g)
 SWEEP_GAIN_TOLERANCE = 0.15
-#: the handling tests refuse a test speed above this (m/s): the model and its tyres are
-#: linear-range passenger-car models
-MAX_TEST_SPEED = 300.0 / 3.6
+#: the handling tests refuse a test speed above this (m/s; the constant-radius run's top
+#: speed likewise, :func:`rh_exudyn.metrics.virtual_tests.check_path_radius`)
+MAX_TEST_SPEED = vt.MAX_TEST_SPEED
 
 
 def critical_speed(an: handling.HandlingMetrics) -> float:
@@ -221,19 +236,35 @@ def simulate_handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVeh
                                 options=settings.options, test="ISO 4138 ramp", critical_speed=v_crit)
     t1 = time.perf_counter()
     steady = vt.steady_state_metrics(ramp, vehicle.steering.ratio, vehicle.wheelbase, settings.fit_range,
-                                     critical_speed=v_crit)
+                                     critical_speed=v_crit, max_sideslip=hm.MAX_SIDESLIP,
+                                     rear_distance=vehicle.wheelbase + float(rv.cg[0]))
     sweep_test = vt.SweepTest(**{**settings.sweep.__dict__,
                                  "amplitude": settings.sweep_lateral_acceleration * steady.steer_gradient})
     sweep = hm.simulate_handling(vehicle, rv, vt.sweep_input(sweep_test, dt), speed, solver=settings.solver,
                                  options=settings.options, test="ISO 7401 sweep", critical_speed=v_crit)
     t2 = time.perf_counter()
     resp = vt.frequency_response(sweep, sweep_test, dt)
+    notes = {}
     # normalised by the sweep's own low-frequency gain (ISO 7401), not the ramp's
     # 0.05-0.4 g fit: the car's gain falls with a_y, the sweep runs at 0.15 g
-    fm = vt.frequency_metrics(resp, None, steady.roll_gradient, vt.identify_roll_mode(sweep, sweep_test, dt))
+    fm = vt.frequency_metrics(resp, None, steady.roll_gradient, vt.identify_roll_mode(sweep, sweep_test, dt),
+                              notes=notes)
     metrics = steady.metrics()
     metrics.update(fm)
-    notes = {}
+    step_test = vt.StepTest(**{**settings.step.__dict__,
+                               "amplitude": settings.step_lateral_acceleration * steady.steer_gradient})
+    step = None
+    try:
+        step = hm.simulate_handling(vehicle, rv, vt.step_input(step_test, dt), speed, solver=settings.solver,
+                                    options=settings.options, test="ISO 7401 step steer", critical_speed=v_crit)
+        sm = vt.step_metrics(step, step_test, notes)
+    except SimulationError as exc:  # the steady-state and sweep figures stand without it
+        sm = {k: math.nan for k in vt.STEP_METRICS}
+        notes.update({k: f"the step steer failed: {exc}" for k in vt.STEP_METRICS})
+    t3 = time.perf_counter()
+    metrics.update({k: sm[k] for k in vt.STEP_METRICS})
+    metrics.update(steady_yaw_rate=sm.get("steady_yaw_rate", math.nan),
+                   steady_lateral_acceleration=sm.get("steady_lateral_acceleration", math.nan))
     g_ramp, g_sweep = 1.0 / steady.steer_gradient, fm["steady_gain"]
     if not (math.isfinite(g_sweep) and abs(g_sweep / g_ramp - 1.0) <= SWEEP_GAIN_TOLERANCE):
         # the sweep's lowest bins are not the car's steady state (a yaw mode slower than
@@ -242,23 +273,25 @@ def simulate_handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVeh
                f"{100 * SWEEP_GAIN_TOLERANCE:.0f} % of the ramp's steady-state gain {g_ramp:.3g}: the sweep does not "
                f"start in the car's steady state (yaw time constant {yaw_time_constant(analytic):.2g} s"
                + (f", critical speed {v_crit * 3.6:.0f} km/h)" if v_crit == v_crit else ")"))
-        for k in ("lateral_accel_bandwidth_hz", "null_gain_frequency_hz", "roll_peak_ratio"):
+        for k in ("lateral_accel_bandwidth_hz", "null_gain_frequency_hz", "roll_peak_ratio",
+                  *vt.SWEEP_TRANSIENT_METRICS):
             metrics[k] = math.nan
             notes[k] = why
     bw = metrics["lateral_accel_bandwidth_hz"]
-    if not math.isfinite(bw) and not notes:
+    if not math.isfinite(bw) and "lateral_accel_bandwidth_hz" not in notes:
         notes["lateral_accel_bandwidth_hz"] = "the normalised gain does not fall to -3 dB inside the swept band"
     if not math.isfinite(metrics["null_gain_frequency_hz"]) and not notes.get("null_gain_frequency_hz"):
         notes["null_gain_frequency_hz"] = vt.null_gain(resp.f, resp.gain, bw if math.isfinite(bw) else resp.f[0])[2]
     return SimulatedHandling(ballast=ballast, metrics=metrics, steady=steady, response=resp, ramp=ramp, sweep=sweep,
-                             settings=settings, wall_time={"ramp": t1 - t0, "sweep": t2 - t1}, notes=notes)
+                             settings=settings, wall_time={"ramp": t1 - t0, "sweep": t2 - t1, "step": t3 - t2},
+                             notes=notes, step=step, step_test=step_test)
 
 
 def constant_radius_test(vehicle: Vehicle, radius, settings: VirtualTestSettings = VirtualTestSettings()
                          ) -> vt.ConstantRadiusTest:
     """The constant-radius test on ``radius`` (m; checked: :func:`vt.check_path_radius`)."""
     R = vt.check_path_radius(radius, vehicle.wheelbase, vehicle.steering.ratio,
-                             settings.driver.max_steering_wheel_angle)
+                             settings.driver.max_steering_wheel_angle, end_lateral_acceleration=settings.ramp_end)
     return vt.ConstantRadiusTest(radius=R, acceleration=settings.constant_radius_acceleration,
                                  end_lateral_acceleration=settings.ramp_end, fit_range=settings.fit_range)
 
@@ -361,6 +394,10 @@ def handling_record(vehicle: Vehicle, ballast: str, *, settings: VirtualTestSett
                             "frequency_response_model": an.frequency_response_model},
         "simulated_extra": {k: v for k, v in sim.metrics.items() if k not in METRICS},
         "simulated_notes": dict(sim.notes),
+        "analytic_notes": dict(an.notes),
+        "transient_model": an.transient_model,
+        "warnings": plausibility.check(analytic, simulated=simulated, total_mass=an.inputs.total_mass,
+                                       wheelbase=an.inputs.wheelbase, steering_ratio=an.inputs.steering_ratio),
         "fit_range_g": [settings.fit_range[0] / G, settings.fit_range[1] / G],
         "wall_time": sim.wall_time,
     }

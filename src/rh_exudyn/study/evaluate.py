@@ -67,8 +67,8 @@ class BallastEvaluation:
 
 
 FEATURE_RESPONSES = ("seat_aw", "seat_peak", "bumper_force_peak_front", "bumper_force_peak_rear")
-EXTRA_HANDLING = ("roll_gradient_gravity_deg_per_g", "steering_sensitivity_constant_speed_g_per_100deg",
-                  "null_gain_frequency_hz")
+EXTRA_HANDLING = ("roll_gradient_gravity_deg_per_g", "steering_sensitivity_g_per_100deg",
+                  "steering_sensitivity_constant_speed_g_per_100deg", "null_gain_frequency_hz")
 
 
 def response_names(targets: Targets) -> list[str]:
@@ -106,7 +106,7 @@ def evaluate_ballast(vehicle: Vehicle, ballast: str, events: list[Scenario], gra
         raise SpecError(f"the events give no grade for {missing}", key="events")
     hm = handling.handling_metrics(vehicle, ballast, rv=rv, roll_gradient_model=targets.roll_gradient_model,
                                    frequency_response_model=targets.frequency_response_model)
-    metrics = hm.metrics()
+    metrics = {k: v for k, v in hm.metrics().items() if k in targets.handling}  # the scored ones
     record = hm.to_dict()
     if handling_mode == "simulated":
         from rh_exudyn.study.correlate import simulate_handling_metrics
