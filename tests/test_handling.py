@@ -51,6 +51,10 @@ JSON_KEYS = {
     "roll_inertia_about_roll_axis", "yaw_inertia", "cg_to_front_axle", "wheelbase",
     "cornering_stiffness_front", "cornering_stiffness_rear", "steering_ratio", "test_speed",
     "roll_gradient_model", "frequency_response_model", "variants",
+    # ISO 7401 transient metrics, the model they come from, reasons for NaN, warnings
+    "yaw_rate_response_time_s", "yaw_rate_peak_response_time_s", "yaw_rate_overshoot_percent",
+    "lateral_accel_response_time_s", "yaw_rate_gain_1hz", "yaw_rate_phase_1hz_deg", "lateral_accel_phase_1hz_deg",
+    "yaw_rate_bandwidth_hz", "transient_model", "notes", "warnings",
 }
 
 
@@ -528,7 +532,7 @@ def test_cli_table_and_plots(capsys, tmp_path):
     assert "kerb_2front" in text and "gvm" in text
     names = sorted(p.name for p in out_dir.iterdir())
     assert names == ["lateral_accel_gvm.png", "lateral_accel_kerb_2front.png", "roll_gvm.png",
-                     "roll_kerb_2front.png"]
+                     "roll_kerb_2front.png", "step_steer_gvm.png", "step_steer_kerb_2front.png"]
     assert all((out_dir / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
 
 

@@ -136,12 +136,16 @@ def test_correlation_level_edge_cases():
 # ------------------------------------------------------------------- targets file
 def test_bundled_targets_file():
     t = sc.load_targets(TARGETS)
-    assert set(t.handling) == set(sc.HANDLING_METRICS)
+    # the paper's five, the steering sensitivity in its constant-speed form (no pole at K = 0)
+    assert set(t.handling) == (set(sc.HANDLING_METRICS) - {"steering_sensitivity_g_per_100deg"}
+                               | {"steering_sensitivity_constant_speed_g_per_100deg"})
     assert t.handling["roll_gradient_deg_per_g"].shape == "lower"
     assert t.handling["roll_gradient_deg_per_g"].target == 5.0
     assert t.handling["understeer_gradient_deg_per_g"].shape == "nominal"
     assert t.handling["understeer_gradient_deg_per_g"].target == 2.5
-    assert t.handling["steering_sensitivity_g_per_100deg"].target == 1.5
+    # Table 3's understeer target at 100 km/h, L = 2.42 m, r = 16.5: 1/((L/V^2 + K) r) = 1.42
+    assert t.handling["steering_sensitivity_constant_speed_g_per_100deg"].target == 1.4
+    assert t.applies_to == {"vehicle_class": "b_segment", "mass": (950.0, 1700.0), "wheelbase": (2.3, 2.65)}
     assert t.handling["roll_peak_ratio"].target == 1.5
     assert t.handling["lateral_accel_bandwidth_hz"].shape == "higher"
     assert t.handling["lateral_accel_bandwidth_hz"].target == 1.2

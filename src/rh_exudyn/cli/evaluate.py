@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rh_exudyn.metrics import ride
+from rh_exudyn.metrics import plausibility, ride
 from rh_exudyn.study.evaluate import evaluate, load_events
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.metrics.scoring import load_targets
@@ -31,8 +31,12 @@ def run(args) -> int:
     events = load_events(args.scenarios)
     result = evaluate(vehicle, events, grading, targets, args.ballast)
     by = result["by_ballast"]
+    warnings = {b: plausibility.check(e.handling, targets=targets, total_mass=e.handling.get("total_mass"),
+                                      wheelbase=e.handling.get("wheelbase"),
+                                      steering_ratio=e.handling.get("steering_ratio")) for b, e in by.items()}
     if args.json:
-        print(dumps({"vehicle": vehicle.name, "by_ballast": {b: e.to_dict() for b, e in by.items()},
+        print(dumps({"vehicle": vehicle.name,
+                     "by_ballast": {b: {**e.to_dict(), "warnings": warnings[b]} for b, e in by.items()},
                      "f_optimisation_mean": result["f_optimisation_mean"]}))
         return 0
     names = list(by)
@@ -48,4 +52,7 @@ def run(args) -> int:
     for label, attr in (("f(ride)", "f_ride"), ("f(handling)", "f_handling"), ("f(optimisation)", "f_optimisation")):
         print(f"{label:42s}" + "".join(f"{getattr(by[b], attr):16.3f}" for b in names))
     print(f"f(optimisation), mean over ballasts: {result['f_optimisation_mean']:.3f}")
+    for b, ws in warnings.items():
+        for w in ws:
+            print(f"warning ({b}): {w['sentence']}")
     return 0

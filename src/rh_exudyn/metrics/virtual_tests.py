@@ -437,6 +437,7 @@ class ConstantRadius:
             "lateral_accel_bandwidth_hz": math.nan,
             "null_gain_frequency_hz": math.nan,
             "roll_peak_ratio": math.nan,
+            **{k: math.nan for k in STEP_METRICS + SWEEP_TRANSIENT_METRICS},  # no step, no sweep
         }
 
     def extra(self) -> dict:
