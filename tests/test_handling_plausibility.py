@@ -4,6 +4,7 @@ code before the fix)."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -207,3 +208,33 @@ def test_a_constant_radius_run_beyond_300_km_h_is_refused(cli):
     assert vt.check_path_radius(0.99 * r_max, veh.wheelbase, veh.steering.ratio, 360 * DEG) == 0.99 * r_max
     code, out, err = cli("handling", "compact_hatchback", "--simulate", "--constant-radius", "2000")
     assert code == 2 and "300 km/h" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_roll_camber_near_1_builds_a_bounded_swing_arm():
+    # roll camber 1 (the wheel parallel to the body) puts the instant centre at infinity;
+    # the earlier 1e-3 clamp built a 690 m arm (the solver stopped; 0.99 gave a roll
+    # gradient of 3.2 deg/g against 5.7 analytic).  Now the arm is at most t / (2 * 0.05).
+    from rh_exudyn.files.resolve import resolve
+    from rh_exudyn.sim import handling_model as hm
+
+    veh = load_vehicle("compact_hatchback")
+    rv = resolve(veh, "kerb_2front")
+    front = dataclasses.replace(veh.front, compliance=dataclasses.replace(veh.front.compliance, roll_camber=1.0))
+    v1 = dataclasses.replace(veh, front=front)
+    g = hm.corner_geometry(v1, rv, 0, hm.HandlingModelOptions())
+    arm = abs(g.wheel_centre[1] - g.instant_centre[1])
+    assert arm == pytest.approx(veh.front.track / (2 * hm.MIN_ONE_MINUS_ROLL_CAMBER), rel=1e-12)
+    # the instant centre stays on the line from the contact patch through the roll centre
+    t2 = veh.front.track / 2
+    assert (g.instant_centre[2] + rv.cg[2]) / arm == pytest.approx(veh.front.roll_centre_height / t2, rel=1e-12)
+
+
+@pytest.mark.slow
+def test_a_roll_camber_of_1_simulates_and_agrees(variants):
+    from rh_exudyn.study.correlate import handling_record
+
+    v = load_vehicle(variants.change("axles.front.compliance.roll_camber", 1.0))
+    rec, _, _ = handling_record(v, "kerb_2front")
+    # measured: roll gradient 5.643 / 5.672 deg/g, understeer 3.913 / 3.929 deg/g
+    for k in ("roll_gradient_deg_per_g", "understeer_gradient_deg_per_g", "roll_peak_ratio"):
+        assert rec["simulated"][k] == pytest.approx(rec["analytic"][k], rel=0.03), k

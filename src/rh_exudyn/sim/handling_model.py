@@ -83,6 +83,15 @@ _CHASSIS = 5  # link index of the body (roll link)
 #: smallest steer compliance (rad per N m per wheel) used for a carrier; a file with no
 #: steer compliance gets this (a 1e5 N m/rad steer spring)
 MIN_STEER_COMPLIANCE = 1.0 / (2.0 * 1e5)
+#: smallest |1 - roll camber| the swing arm is built with: a roll camber of 1 (the wheel
+#: stays parallel to the body, a trailing arm or equal parallel wishbones) puts the instant
+#: centre at infinity, which a swing arm cannot have, and arms longer than t / 0.1 (14 m on
+#: a 1.4 m track) make the run ill-conditioned (measured on the bundled car: roll camber
+#: 0.99 and 0.995 gave roll gradients of 3.2 and 2.1 deg/g against 5.7 analytic, 1.0
+#: stopped the solver; 0.95 agrees within 1 %).  A file's roll camber within 0.05 of 1 is
+#: built as 1 -+ 0.05: the camber to the ground changes by at most 0.05 rad per rad of roll
+#: (0.004 deg/g of understeer on the bundled car); the roll centre is kept exactly.
+MIN_ONE_MINUS_ROLL_CAMBER = 0.05
 #: sideslip (rad) of the sprung CG beyond the path's kinematic sideslip (``atan(b r / u)``,
 #: b the CG-to-rear-axle distance: what the CG has on a slow turn with no tyre slip) at
 #: which a run is a spin: 0.35 rad (20 deg) is a rear slip angle far past any passenger-car
@@ -222,8 +231,8 @@ def corner_geometry(vehicle: Vehicle, rv: ResolvedVehicle, i: int,
     gamma = axle.compliance.roll_camber
     eps = axle.compliance.roll_steer
     one_minus = 1.0 - gamma
-    if abs(one_minus) < 1e-3:
-        one_minus = math.copysign(1e-3, one_minus if one_minus != 0 else 1.0)
+    if abs(one_minus) < MIN_ONE_MINUS_ROLL_CAMBER:
+        one_minus = math.copysign(MIN_ONE_MINUS_ROLL_CAMBER, one_minus if one_minus != 0 else 1.0)
     length = t / (2.0 * one_minus)  # lateral distance wheel -> instant centre (negative: outboard)
     beta = math.atan(eps / one_minus)
     x_axle = 0.0 if i < 2 else -vehicle.wheelbase
