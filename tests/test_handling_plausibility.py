@@ -238,3 +238,15 @@ def test_a_roll_camber_of_1_simulates_and_agrees(variants):
     # measured: roll gradient 5.643 / 5.672 deg/g, understeer 3.913 / 3.929 deg/g
     for k in ("roll_gradient_deg_per_g", "understeer_gradient_deg_per_g", "roll_peak_ratio"):
         assert rec["simulated"][k] == pytest.approx(rec["analytic"][k], rel=0.03), k
+
+
+@pytest.mark.parametrize("model", ["compliant", "paper"])
+def test_the_roll_response_and_its_peak_come_from_the_tables_form(model):
+    # the plot draws m.roll and marks (roll_peak_frequency_hz, steady * roll_peak_ratio); with
+    # the compliant form the ratio counts gravity's moment, and so must the curve (it used
+    # to be eq. 10 without it, the marker off the curve)
+    m = hd.handling_metrics(load_vehicle("compact_hatchback"), "gvm", roll_gradient_model=model)
+    g = m.roll.normalised_gain
+    assert float(np.max(g)) == pytest.approx(m.roll_peak_ratio, rel=2e-3)  # 601-point grid
+    f_peak = m.roll.frequency_hz[int(np.argmax(g))]
+    assert f_peak == pytest.approx(m.roll_peak_frequency_hz, rel=0.02)  # grid spacing 1.2 %

@@ -40,17 +40,23 @@ def run(args) -> int:
                      "f_optimisation_mean": result["f_optimisation_mean"]}))
         return 0
     names = list(by)
-    print(f"{vehicle.name}: ride and handling evaluation")
-    print(f"{'':42s}" + "".join(f"{b:>16s}" for b in names))
     first = by[names[0]]
+    # the paper's constant-radius steering sensitivity is reported beside the scored metrics
+    shown = [k for k in ("steering_sensitivity_g_per_100deg",) if k not in first.metrics]
+    w = max(40, *(len(k) + 14 for k in shown), *(len(k) for k in first.metrics))
+    print(f"{vehicle.name}: ride and handling evaluation")
+    print(f"{'':{w + 2}s}" + "".join(f"{b:>16s}" for b in names))
     print("handling metrics (value / score)")
     for k in first.metrics:
-        print(f"  {k:40s}" + "".join(f"{by[b].metrics[k]:9.3f} /{by[b].scores[k]:5.2f}" for b in names))
+        print(f"  {k:{w}s}" + "".join(f"{by[b].metrics[k]:9.3f} /{by[b].scores[k]:5.2f}" for b in names))
+    for k in shown:
+        print(f"  {k + ' (not scored)':{w}s}" + "".join(f"{by[b].handling.get(k, float('nan')):9.3f}       "
+                                                       for b in names))
     print("ride grades")
     for k in first.grades:
-        print(f"  {k:40s}" + "".join(f"{by[b].grades[k]:16.2f}" for b in names))
+        print(f"  {k:{w}s}" + "".join(f"{by[b].grades[k]:16.2f}" for b in names))
     for label, attr in (("f(ride)", "f_ride"), ("f(handling)", "f_handling"), ("f(optimisation)", "f_optimisation")):
-        print(f"{label:42s}" + "".join(f"{getattr(by[b], attr):16.3f}" for b in names))
+        print(f"{label:{w + 2}s}" + "".join(f"{getattr(by[b], attr):16.3f}" for b in names))
     print(f"f(optimisation), mean over ballasts: {result['f_optimisation_mean']:.3f}")
     for b, ws in warnings.items():
         for w in ws:

@@ -168,9 +168,10 @@ def _run_simulated(args, vehicle, names, targets) -> int:
     with _output_folders(paths) as tmp:
         for name in names:  # every run finishes before anything is written
             records[name], analytic[name], simulated[name] = handling_record(vehicle, name, constant_radius=radius)
-            inp = analytic[name].inputs
-            records[name]["warnings"] += plausibility.check({}, targets=targets, total_mass=inp.total_mass,
-                                                            wheelbase=inp.wheelbase)
+            if analytic[name] is not None:  # the targets file's scope, per ballast
+                inp = analytic[name].inputs
+                records[name].setdefault("warnings", []).extend(plausibility.check(
+                    {}, targets=targets, total_mass=inp.total_mass, wheelbase=inp.wheelbase))
         if paths:
             if "out" in tmp:
                 for name in names:
@@ -179,7 +180,7 @@ def _run_simulated(args, vehicle, names, targets) -> int:
                     report.write_columns(folder / "steady_state.csv", simulated[name].steady_state_table())
                     report.write_columns(folder / "frequency_response.csv",
                                          simulated[name].frequency_response_table())
-                    if simulated[name].step is not None:
+                    if getattr(simulated[name], "step", None) is not None:
                         report.write_columns(folder / "step_steer.csv", simulated[name].step_table())
                     if simulated[name].constant_radius is not None:
                         report.write_columns(folder / "constant_radius.csv",

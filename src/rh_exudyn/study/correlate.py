@@ -135,11 +135,8 @@ class SimulatedHandling:
         """Columns of ``frequency_response.csv``: f (Hz), gain |a_y/delta_sw| ((m/s^2)/rad),
         phase (rad), roll_gain |roll/a_y| (rad per m/s^2), coherence."""
         r = self.response
-        out = {"f": r.f, "gain": r.gain, "phase": np.radians(r.phase_deg), "roll_gain": r.roll_gain,
-               "coherence": r.coherence}
-        if r.yaw_rate is not None:
-            out.update(yaw_rate_gain=np.abs(r.yaw_rate), yaw_rate_phase=np.radians(r.yaw_rate_phase_deg))
-        return out
+        return {"f": r.f, "gain": r.gain, "phase": np.radians(r.phase_deg), "roll_gain": r.roll_gain,
+                "coherence": r.coherence}
 
     def step_table(self) -> dict[str, np.ndarray]:
         """Columns of ``step_steer.csv`` (SI): t, steering_wheel_angle, yaw_rate, a_y, roll."""
