@@ -250,3 +250,30 @@ def test_the_roll_response_and_its_peak_come_from_the_tables_form(model):
     assert float(np.max(g)) == pytest.approx(m.roll_peak_ratio, rel=2e-3)  # 601-point grid
     f_peak = m.roll.frequency_hz[int(np.argmax(g))]
     assert f_peak == pytest.approx(m.roll_peak_frequency_hz, rel=0.02)  # grid spacing 1.2 %
+
+
+def test_evaluate_prints_the_warnings_text_and_json(variants, capsys, monkeypatch):
+    # the ride events are stubbed (their grades are not the subject); the handling record
+    # is the real one of a near-neutral car
+    from rh_exudyn.cli import evaluate as cli_evaluate
+    from rh_exudyn.study.evaluate import BallastEvaluation
+
+    path = variants.change("axles.rear.compliance.roll_steer", 0.5)
+
+    def fake(vehicle, events, grading, targets, ballasts):
+        hm = hd.handling_metrics(vehicle, "gvm")
+        metrics = {k: v for k, v in hm.metrics().items() if k in targets.handling}
+        ev = BallastEvaluation(ballast="gvm", grades={"harshness": 5.0}, features={}, metrics=metrics,
+                               scores=sc.handling_scores(metrics, targets), f_ride=5.0,
+                               f_handling=targets.f_handling(metrics), f_optimisation=5.0, handling=hm.to_dict())
+        return {"by_ballast": {"gvm": ev}, "f_optimisation_mean": 5.0}
+
+    monkeypatch.setattr(cli_evaluate, "evaluate", fake)
+    monkeypatch.setattr(cli_evaluate, "load_events", lambda folder: [])
+    assert main(["evaluate", str(path), "--ballast", "gvm", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert "near_neutral_steer" in _kinds(d["by_ballast"]["gvm"]["warnings"])
+    assert main(["evaluate", str(path), "--ballast", "gvm"]) == 0
+    out = capsys.readouterr().out
+    assert "warning (gvm): near-neutral steer" in out
+    assert "steering_sensitivity_g_per_100deg (not scored)" in out

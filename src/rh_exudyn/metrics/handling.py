@@ -12,7 +12,12 @@ rates, wheel-referred damper curves, static tyre loads) it computes
 * the lateral-acceleration response to sinusoidal steering, eq. (9) (paper's model,
   left-hand side re-derived from the linear bicycle model), beside the full linear
   bicycle model: gain, phase, -3 dB bandwidth, null-gain frequency;
-* the roll response to sinusoidal steering, eq. (10): gain and peak/steady-state ratio.
+* the roll response to sinusoidal steering, eq. (10): gain and peak/steady-state ratio;
+* the ISO 7401 transient metrics of the linear yaw-roll (or bicycle) model: step-steer
+  response times and overshoot, the yaw rate's gain, phase and bandwidth, the a_y phase
+  (:func:`yaw_roll_state_space`, :func:`linear_transient_metrics`).
+
+Figures that cannot be computed are NaN with the reason in ``HandlingMetrics.notes``.
 
 Every quantity is SI inside (kg, m, s, N, rad); the conversions to deg/g, g/100 deg and
 Hz are made once, in :class:`HandlingMetrics`, whose field names carry the unit.
@@ -47,8 +52,10 @@ from rh_exudyn.metrics import virtual_tests as vt
 from rh_exudyn.units import DEG, G
 
 __all__ = [
+    "ANALYTIC_STEP",
     "AxleTyreState",
     "BUDGET_TERMS",
+    "TRANSIENT_METRICS",
     "DAMPER_REFERENCE_VELOCITY",
     "FREQUENCY_GRID_HZ",
     "UNSPRUNG_CG_HEIGHT",
@@ -63,6 +70,8 @@ __all__ = [
     "handling_inputs",
     "handling_metrics",
     "lateral_accel_response",
+    "linear_step_history",
+    "linear_transient_metrics",
     "null_gain_frequency_hz",
     "peak_ratio",
     "per_g_deg",
@@ -72,7 +81,9 @@ __all__ = [
     "roll_response",
     "steering_sensitivity_constant_radius",
     "steering_sensitivity_constant_speed",
+    "state_space_response",
     "understeer_budget",
+    "yaw_roll_state_space",
 ]
 
 #: Height of the unsprung masses' CG above the ground (m), used for the unsprung part

@@ -193,11 +193,14 @@ def _critical_speed_check(an: handling.HandlingMetrics, speed: float) -> None:
 def simulate_handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | None = None,
                               settings: VirtualTestSettings = VirtualTestSettings(),
                               analytic: handling.HandlingMetrics | None = None) -> SimulatedHandling:
-    """Run the ISO 4138 ramp and the ISO 7401 sweep on the handling model.
+    """Run the ISO 4138 ramp, the ISO 7401 sweep and the ISO 7401 step steer on the
+    handling model.
 
     The ramp is sized from the analytic constant-speed steering sensitivity (to reach
     ``settings.ramp_end`` with a 30 % margin, never beyond
-    ``max_steering_wheel_angle``); the sweep's amplitude from the ramp's measured gain.
+    ``max_steering_wheel_angle``); the sweep's and the step's amplitudes from the ramp's
+    measured gain.  A failed step steer leaves its figures NaN with the reason in
+    ``notes``; so does a figure outside its physical range (a roll peak ratio below 1).
 
     Raises
     ------
