@@ -42,7 +42,6 @@ from typing import Mapping
 
 import numpy as np
 from scipy import optimize
-from scipy.linalg import expm
 
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.resolve import ResolvedVehicle, resolve
@@ -381,15 +380,14 @@ def yaw_roll_state_space(total_mass: float, yaw_inertia: float, a: float, wheelb
 
 def state_space_response(ss, frequency_hz, output: int) -> np.ndarray:
     """Complex response of output ``output`` (0: yaw rate, 1: a_y) of
-    :func:`yaw_roll_state_space`'s ``ss`` per rad of road-wheel angle at ``frequency_hz``."""
+    :func:`yaw_roll_state_space`'s ``ss`` per rad of road-wheel angle at ``frequency_hz``:
+    ``C (j w I - A)^-1 B + D``."""
     A, B, C, D = ss
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    out = np.empty(f.shape, dtype=complex)
     n = A.shape[0]
-    for k, fk in enumerate(f):
-        x = np.linalg.solve(2j * np.pi * fk * np.eye(n) - A, B[:, 0])
-        out[k] = C[output] @ x + D[output, 0]
-    return out
+    M = 2j * np.pi * f[:, None, None] * np.eye(n) - A
+    x = np.linalg.solve(M, np.broadcast_to(B.astype(complex), (f.size, n, 1)))[:, :, 0]
+    return x @ C[output] + D[output, 0]
 
 
 #: the step steer the analytic transient metrics are extracted from (the simulated one's
@@ -401,30 +399,38 @@ ANALYTIC_STEP_TIME_STEP = 1e-3
 TRANSIENT_METRICS = vt.STEP_METRICS + vt.SWEEP_TRANSIENT_METRICS
 
 
+def _ramp_states(A: np.ndarray, B: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """States (rows per time) of ``x' = A x + B u`` from rest for the unit ramp ``u = t``
+    (``t >= 0``; zero before): ``A^-2 (e^{A t} - I) B - A^-1 B t``, with ``e^{A t}`` from the
+    eigen-decomposition of ``A`` (a stable, diagonalisable A)."""
+    lam, V = np.linalg.eig(A)
+    w = np.linalg.solve(V, B[:, 0].astype(complex))
+    tt = np.maximum(t, 0.0)
+    eat_b = ((np.exp(np.outer(tt, lam)) * w) @ V.T).real  # e^{A t} B, one row per t
+    Ainv = np.linalg.inv(A)
+    A2 = Ainv @ Ainv
+    x = (eat_b - B[:, 0]) @ A2.T - np.outer(tt, Ainv @ B[:, 0])
+    x[t <= 0.0] = 0.0
+    return x
+
+
 def linear_step_history(ss, steering_ratio: float, test: vt.StepTest = ANALYTIC_STEP,
                         time_step: float = ANALYTIC_STEP_TIME_STEP) -> dict[str, np.ndarray]:
     """Time histories ``t``, ``steering_wheel_angle``, ``yaw_rate``, ``a_y`` (SI) of the
-    linear model ``ss`` (:func:`yaw_roll_state_space`) driven by the step steer ``test``
-    (steering-wheel angle over ``steering_ratio``), by the exact zero-order-hold
-    discretisation of the state space at ``time_step`` (the input is piecewise linear,
-    so the step is fine enough for the 0.15 s rise)."""
+    stable linear model ``ss`` (:func:`yaw_roll_state_space`) driven by the step steer
+    ``test`` (steering-wheel angle over ``steering_ratio``), sampled at ``time_step``.
+
+    Exact: the input is two ramps, ``amplitude / rise`` times the ramp from ``settle``
+    less the ramp from ``settle + rise``, and the response to a unit ramp has the closed
+    form of :func:`_ramp_states`."""
     A, B, C, D = ss
     sw = vt.step_input(test, time_step)
+    t = np.arange(sw.size) * time_step
+    k = test.amplitude / (test.rise * steering_ratio)
+    x = k * (_ramp_states(A, B, t - test.settle) - _ramp_states(A, B, t - test.settle - test.rise))
     u = sw / steering_ratio
-    n = A.shape[0]
-    # exact discretisation of x' = A x + B u for u linear over each step (first-order hold)
-    M = np.zeros((n + 2, n + 2))
-    M[:n, :n], M[:n, n:n + 1], M[n, n + 1] = A * time_step, B * time_step, 1.0
-    Phi = expm(M)
-    Ad, G0, G1 = Phi[:n, :n], Phi[:n, n], Phi[:n, n + 1]
-    x = np.zeros(n)
-    ys = np.empty((u.size, 2))
-    for k in range(u.size):
-        ys[k] = C @ x + D[:, 0] * u[k]
-        if k + 1 < u.size:
-            x = Ad @ x + G0 * u[k] + G1 * (u[k + 1] - u[k])
-    t = np.arange(u.size) * time_step
-    return {"t": t, "steering_wheel_angle": sw, "yaw_rate": ys[:, 0], "a_y": ys[:, 1]}
+    y = x @ C.T + np.outer(u, D[:, 0])
+    return {"t": t, "steering_wheel_angle": sw, "yaw_rate": y[:, 0], "a_y": y[:, 1]}
 
 
 def linear_transient_metrics(ss, steering_ratio: float, notes: dict | None = None,
