@@ -1,6 +1,7 @@
 """``rh-exudyn handling``: analytic handling metrics of a vehicle per ballast, and with
-``--simulate`` the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep, and with
-``--constant-radius`` the ISO 4138 constant-radius run) beside them."""
+``--simulate`` the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep and step steer,
+and with ``--constant-radius`` the ISO 4138 constant-radius run) beside them; plausibility
+warnings under the table and in the JSON (``warnings``)."""
 
 from __future__ import annotations
 
@@ -28,9 +29,11 @@ def register(subparsers) -> None:
             "Compute the handling metrics of the paper's section 2.2 for a vehicle file: roll "
             "gradient (eq. 4), understeer gradient and its budget (eqs. 5-7), steering sensitivity "
             "(eq. 8), lateral-acceleration bandwidth and null-gain frequency (eq. 9) and roll "
-            "peak/steady-state ratio (eq. 10), with the resolved inputs they used.  With --simulate "
-            "the Exudyn full-vehicle model runs the ISO 4138 constant-speed ramp and the ISO 7401 "
-            "sweep and the simulated metrics are compared with the analytic ones (eq. 11).  All "
+            "peak/steady-state ratio (eq. 10) and the ISO 7401 transient metrics (step-steer response "
+            "times and overshoot, yaw-rate gain, phase and bandwidth) of the linear models, with the "
+            "resolved inputs they used and plausibility warnings.  With --simulate the Exudyn "
+            "full-vehicle model runs the ISO 4138 constant-speed ramp, the ISO 7401 sweep and step steer "
+            "and the simulated metrics are compared with the analytic ones (eq. 11).  All "
             "ballasts of the vehicle unless --ballast is given.  See docs/handling.md."
         ),
     )
@@ -41,7 +44,8 @@ def register(subparsers) -> None:
     parser.add_argument("--json", action="store_true",
                         help="print JSON: the flat record with --ballast, else {'by_ballast': {name: record}}")
     parser.add_argument("--out", metavar="DIR",
-                        help="with --simulate: write steady_state.csv and frequency_response.csv (and "
+                        help="with --simulate: write steady_state.csv, frequency_response.csv and "
+                             "step_steer.csv (and "
                              "constant_radius.csv with --constant-radius) into DIR "
                              "(into DIR/<ballast>/ when several ballasts run)")
     parser.add_argument("--constant-radius", metavar="R_M", nargs="?", const="", default=None,
