@@ -167,7 +167,8 @@ class MetricSpec:
 HANDLING_LABELS = {
     "understeer_gradient_deg_per_g": ("understeer gradient", "deg/g"),
     "roll_gradient_deg_per_g": ("roll gradient", "deg/g"),
-    "steering_sensitivity_g_per_100deg": ("steering sensitivity", "g/100deg"),
+    "steering_sensitivity_g_per_100deg": ("steering sensitivity (constant radius)", "g/100deg"),
+    "steering_sensitivity_constant_speed_g_per_100deg": ("steering sensitivity (constant speed)", "g/100deg"),
     "lateral_accel_bandwidth_hz": ("lateral-acceleration bandwidth", "Hz"),
     "roll_peak_ratio": ("roll peak ratio", "-"),
 }
