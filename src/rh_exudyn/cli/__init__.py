@@ -29,21 +29,82 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the top-level parser with every command module of this package."""
+#: Every command: name -> (module of this package, the one-line help of ``rh-exudyn --help``).
+#: Only the module of the command being run is imported (the others pull in scipy, pandas,
+#: statsmodels or Exudyn), so ``rh-exudyn --help``, ``list``, ``show`` and ``schema`` start at
+#: once.  A new command: add its module here with the help string its ``register`` uses
+#: (tests/test_cli_startup.py checks both); a command module missing from the table is still
+#: registered, by importing it at every start.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "calibrate-ride": ("calibrate_ride", "fit ride-grade weights to expert ratings (least squares)"),
+    "comfort": ("comfort", "ISO 2631-1 comfort metrics (a_w, MTVV, VDV) of an acceleration column"),
+    "correlate": ("correlate", "correlate the analytic handling metrics with the multibody virtual tests "
+                               "over a study's factors"),
+    "design": ("design", "print (and write) the study's coded design with its properties"),
+    "doe": ("doe", "run the study's design in batch, writing results.csv as runs finish"),
+    "evaluate": ("evaluate", "ride grades + handling scores -> f(optimisation) per ballast"),
+    "events": ("events", "run the four proving-ground events at every ballast and tabulate"),
+    "handling": ("handling", "handling metrics (roll and understeer gradients, steering sensitivity, "
+                             "frequency responses) per ballast, analytic or simulated"),
+    "list": ("list", "list the bundled data files with their descriptions"),
+    "optimise": ("optimise", "fit a response surface to a results CSV and maximise it (robust to noise)"),
+    "pareto": ("pareto", "trade-off front of f_ride and f_handling on a results folder"),
+    "ride": ("ride", "run a vehicle over a ride scenario (or a measured road CSV / OpenCRG file)"),
+    "robustness": ("robustness", "production tolerances at the baseline and the optimum of a results folder"),
+    "rsm": ("rsm", "fit a response surface (OLS, backward elimination) to a results CSV"),
+    "schema": ("schema", "print the JSON Schema of a file kind (for editors)"),
+    "sensitivity": ("sensitivity", "Sobol indices of the responses on the surfaces of a results folder"),
+    "show": ("show", "print a bundled data file (to copy and edit)"),
+    "study": ("study", "design, batch, response surface, optimum, confirmation and report"),
+    "vehicle": ("vehicle", "print the resolved 7-DOF model (SI) for a ballast"),
+}
+
+
+def _unlisted_modules() -> list[str]:
+    """Command modules of this package that the table does not name (imported at every start)."""
+    listed = {module for module, _ in COMMANDS.values()}
+    return sorted(info.name for info in pkgutil.iter_modules(__path__)
+                  if not info.name.startswith("_") and info.name not in listed)
+
+
+def _register(sub, module_name: str) -> None:
+    module = importlib.import_module(f"{__name__}.{module_name}")
+    register = getattr(module, "register", None)
+    if register is not None:
+        register(sub)
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The command word of ``argv``: its first argument that is not an option (the top-level
+    parser has only ``--help`` and ``--version``, neither takes a value)."""
+    for arg in argv:
+        if arg == "--":
+            return None
+        if not arg.startswith("-"):
+            return arg
+    return None
+
+
+def build_parser(load=None) -> argparse.ArgumentParser:
+    """The top-level parser.  ``load``: the commands whose modules are imported to build their
+    full sub-parser (``None``: all of them); every other command of :data:`COMMANDS` gets a
+    placeholder with its one-line help, enough for ``rh-exudyn --help`` and for argparse to
+    know the name."""
     from rh_exudyn import __version__
 
+    load = set(COMMANDS) if load is None else set(load)
     parser = _Parser(prog="rh-exudyn", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"rh-exudyn {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{__name__}.{info.name}")
-        register = getattr(module, "register", None)
-        if register is not None:
-            register(sub)
+    for name in sorted(COMMANDS):
+        module_name, help_text = COMMANDS[name]
+        if name in load:
+            _register(sub, module_name)
+        else:
+            sub.add_parser(name, help=help_text, add_help=False)
+    for module_name in _unlisted_modules():
+        _register(sub, module_name)
     return parser
 
 
@@ -73,7 +134,9 @@ def _as_typed(exc: SpecError, parser: argparse.ArgumentParser, command: str) -> 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``rh-exudyn`` console script."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else [*argv]  # not list(): the `list` command module shadows it here
+    command = _command_of(argv)
+    parser = build_parser(load=[command] if command in COMMANDS else [])
     args = parser.parse_args(argv)
     try:
         code = args.func(args)

@@ -25,7 +25,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize
 
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.spec import CORNERS, Curve, Vehicle
@@ -321,6 +320,8 @@ def _linear_guess(residual, q0: np.ndarray) -> np.ndarray:
 
 def _solve(residual, guess: np.ndarray):
     """Root of ``residual`` from ``guess``; returns (q, max |residual|) (residual scaled)."""
+    from scipy import optimize  # here, not at import: `rh-exudyn schema` needs no scipy
+
     if not np.all(np.isfinite(guess)):
         return guess, np.inf
     with np.errstate(all="ignore"):
