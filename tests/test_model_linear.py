@@ -242,3 +242,51 @@ def test_frequency_response_matches_exudyn_steady_state(f_hz):
     assert_allclose(amplitude(th["body_roll"]), q[1], rtol=3e-3)
     assert_allclose(amplitude(th["tyre_force_FL"]), tyre[0], rtol=3e-3)
     assert_allclose(amplitude(th["tyre_force_RL"]), tyre[2], rtol=3e-3)
+
+
+# ------------------------------------------------------------------------- unstable modes
+# A mode whose eigenvalue w^2 is negative diverges: it has no frequency.  sqrt(|w^2|) would
+# report a positive one and size the time-step guard with it.
+
+def test_oracle_reports_a_divergent_mode_as_nan_not_as_a_frequency(monkeypatch):
+    # planted diagonal system: w_j^2 = k_j / m_j in closed form, one k negative
+    m = np.array([900.0, 400.0, 1300.0, 38.0, 38.0, 32.0, 32.0])
+    k = np.array([3.0e4, -2.0e4, 5.0e4, 2.1e5, 2.2e5, 2.3e5, 2.4e5])
+    monkeypatch.setattr(linear, "mass_matrix", lambda rv, kinematics="rxyz": np.diag(m))
+    monkeypatch.setattr(linear, "stiffness_matrix", lambda rv, kinematics="rxyz": np.diag(k))
+    f_hz, shapes = linear.modes(None)
+    assert math.isnan(f_hz[0])  # the negative eigenvalue sorts first
+    stable = np.sort(k[k > 0] / m[k > 0])
+    assert_allclose(f_hz[1:], np.sqrt(stable) / (2 * math.pi), rtol=1e-12)  # closed form
+    assert np.argmax(np.abs(shapes[:, 0])) == 1  # the roll coordinate is the divergent one
+    assert math.isnan(linear.natural_frequencies(None)[0])
+
+
+def test_exudyn_frequencies_report_a_divergent_mode_as_nan(monkeypatch):
+    # Exudyn's eigenvalues planted: w^2 = (2 pi f)^2 with f = 1, 2, ... Hz, one negative
+    planted = [(2 * math.pi * f) ** 2 for f in (1.0, 2.0, 12.0, 12.5, 13.0, 13.5)] + [-(2 * math.pi * 3.0) ** 2]
+
+    class FakeModel:
+        def __init__(self, rv, with_sensors=True):
+            self.mbs = type("Mbs", (), {"ComputeODE2Eigenvalues": staticmethod(lambda: (planted, None))})()
+
+        def close(self):
+            pass
+
+    monkeypatch.setattr(model, "_Model", FakeModel)
+    f = model.natural_frequencies(None)
+    assert math.isnan(f[0])
+    assert_allclose(f[1:], [1.0, 2.0, 12.0, 12.5, 13.0, 13.5], rtol=1e-12)
+
+
+def test_a_car_with_a_divergent_mode_is_refused_not_simulated(monkeypatch):
+    from rh_exudyn.errors import SpecError
+    from rh_exudyn.sim import simulation
+
+    rv = resolve(vehicle(), "kerb_2front")
+    f_hz, shapes = linear.modes(rv)
+    f_bad = f_hz.copy()
+    f_bad[0] = np.nan  # as modes() reports a divergent mode
+    monkeypatch.setattr(linear, "modes", lambda rv, kinematics="rxyz": (f_bad, shapes))
+    with pytest.raises(SpecError, match="divergent mode"):
+        simulation.check_time_step(rv, 1e-3)

@@ -413,7 +413,9 @@ def modes(rv, kinematics: str = "rxyz") -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     f_hz : ndarray, shape (7,)
-        Natural frequencies, Hz, ascending.
+        Natural frequencies, Hz, in ascending order of ``w^2``.  A mode with ``w^2 < 0``
+        (the static state is not a minimum of the potential: the mode diverges) has no
+        frequency and is NaN; such modes come first.
     shapes : ndarray, shape (7, 7)
         Column ``j`` is the mode shape of ``f_hz[j]`` (``v^T M v = 1``).
     """
@@ -421,7 +423,15 @@ def modes(rv, kinematics: str = "rxyz") -> tuple[np.ndarray, np.ndarray]:
     K = stiffness_matrix(rv, kinematics)
     w2, v = linalg.eigh(K, M)
     order = np.argsort(w2)
-    return np.sqrt(np.abs(w2[order])) / (2.0 * math.pi), v[:, order]
+    return frequencies_hz(w2[order]), v[:, order]
+
+
+def frequencies_hz(w2) -> np.ndarray:
+    """``sqrt(w^2) / (2 pi)`` of eigenvalues ``w^2`` (rad^2/s^2), Hz; NaN where ``w^2 < 0``
+    (an unstable mode has no frequency, and ``sqrt(|w^2|)`` would invent one)."""
+    w2 = np.asarray(w2, dtype=float)
+    with np.errstate(invalid="ignore"):
+        return np.where(w2 >= 0.0, np.sqrt(np.maximum(w2, 0.0)), np.nan) / (2.0 * math.pi)
 
 
 def natural_frequencies(rv, kinematics: str = "rxyz") -> np.ndarray:
@@ -439,7 +449,7 @@ def natural_frequencies(rv, kinematics: str = "rxyz") -> np.ndarray:
     Returns
     -------
     ndarray, shape (7,)
-        ``w / (2 pi)``, Hz, ascending.
+        ``w / (2 pi)``, Hz, ascending; NaN (first) for an unstable mode, see :func:`modes`.
     """
     return modes(rv, kinematics)[0]
 

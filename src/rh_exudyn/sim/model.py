@@ -420,15 +420,17 @@ def _collect(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory:
 # linear analysis
 # --------------------------------------------------------------------------------------
 def natural_frequencies(rv: ResolvedVehicle) -> np.ndarray:
-    """The seven undamped natural frequencies (Hz, ascending) of the model linearised by
-    Exudyn about the static equilibrium (constraints projected out)."""
+    """The seven undamped natural frequencies (Hz, in ascending order of the eigenvalues
+    ``w^2``) of the model linearised by Exudyn about the static equilibrium (constraints
+    projected out).  An unstable mode (``w^2 < 0``) has no frequency: NaN, first."""
     model = _Model(rv, with_sensors=False)
     try:
         values = np.array(model.mbs.ComputeODE2Eigenvalues()[0], dtype=float)
     finally:
         model.close()
     values = np.sort(values)
-    return np.sqrt(np.abs(values)) / (2.0 * math.pi)
+    with np.errstate(invalid="ignore"):
+        return np.where(values >= 0.0, np.sqrt(np.maximum(values, 0.0)), np.nan) / (2.0 * math.pi)
 
 
 def linearized_matrices(rv: ResolvedVehicle) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -79,8 +79,13 @@ _COORDS = ("body heave", "body roll", "body pitch", "wheel hop FL", "wheel hop F
 def highest_mode(rv: ResolvedVehicle) -> tuple[float, str]:
     """The highest undamped natural frequency of the linearised model (Hz) and the
     coordinate that dominates it (largest share of the mode's kinetic energy), e.g.
-    ``(14.2, "wheel hop FL")``; from :mod:`rh_exudyn.sim.linear`."""
+    ``(14.2, "wheel hop FL")``; from :mod:`rh_exudyn.sim.linear`.  A model with an unstable
+    mode (NaN frequency) is refused: no step can be sized for it and it must not be run."""
     f_hz, shapes = linear.modes(rv)
+    if not np.all(np.isfinite(f_hz)):
+        raise SpecError(f"expected a vehicle stable about its static position, found {int(np.sum(~np.isfinite(f_hz)))} "
+                        f"divergent mode(s) of the linearised model (negative stiffness eigenvalue) at ballast "
+                        f"{rv.ballast}", key=f"ballasts.{rv.ballast}")
     v = shapes[:, -1]
     energy = v * (linear.mass_matrix(rv) @ v)
     return float(f_hz[-1]), _COORDS[int(np.argmax(np.abs(energy)))]
