@@ -49,6 +49,10 @@ MAX_RUNS = 2 ** 14
 # Minimum-aberration generators of regular 2^(k-p) designs, keyed by (k, p), with the
 # resolution the table states.  Source: Montgomery, D. C. (2012) Design and Analysis of
 # Experiments, 8th ed., Table 8.14 (same designs as NIST/SEMATECH e-Handbook 5.3.3.4.7).
+# The half fractions 2^(k-1) (generator: the product of all other factors, one word of
+# length k, resolution k; Montgomery section 8.2) and the 2^(10-2) of resolution VI (words
+# ABCDEJ, ABCFGK, DEFGJK; found by an exhaustive search over the two generators) complete
+# the table for resolutions above those it lists.
 # The stated resolution is re-checked from the matrix every time a design is built.
 _TABLE: dict[tuple[int, int], tuple[int, dict[str, str]]] = {
     (3, 1): (3, {"C": "AB"}),
@@ -62,13 +66,17 @@ _TABLE: dict[tuple[int, int], tuple[int, dict[str, str]]] = {
     (7, 2): (4, {"F": "ABCD", "G": "ABDE"}),
     (7, 3): (4, {"E": "ABC", "F": "BCD", "G": "ACD"}),
     (7, 4): (3, {"D": "AB", "E": "AC", "F": "BC", "G": "ABC"}),
+    (8, 1): (8, {"H": "ABCDEFG"}),
     (8, 2): (5, {"G": "ABCD", "H": "ABEF"}),
     (8, 3): (4, {"F": "ABC", "G": "ABD", "H": "BCDE"}),
     (8, 4): (4, {"E": "BCD", "F": "ACD", "G": "ABC", "H": "ABD"}),
+    (9, 1): (9, {"J": "ABCDEFGH"}),
     (9, 2): (6, {"H": "ACDFG", "J": "BCEFG"}),
     (9, 3): (4, {"G": "ABCD", "H": "ACEF", "J": "CDEF"}),
     (9, 4): (4, {"F": "BCDE", "G": "ACDE", "H": "ABDE", "J": "ABCE"}),
     (9, 5): (3, {"E": "ABC", "F": "BCD", "G": "ACD", "H": "ABD", "J": "ABCD"}),
+    (10, 1): (10, {"K": "ABCDEFGHJ"}),
+    (10, 2): (6, {"J": "ABCDE", "K": "ABCFG"}),
     (10, 3): (5, {"H": "ABCG", "J": "BCDE", "K": "ACDF"}),
     (10, 4): (4, {"G": "BCDF", "H": "ACDF", "J": "ABDE", "K": "ABCE"}),
     (10, 5): (4, {"F": "ABCD", "G": "ABCE", "H": "ABDE", "J": "ACDE", "K": "BCDE"}),
@@ -238,12 +246,16 @@ def fractional_factorial(
         if not np.array_equal(coded[:, gi], product):  # pragma: no cover - defensive
             raise SpecError(f"generated column {g} is not {word} in the constructed matrix",
                             key="generators")
-    if resolution is not None and analysis["words"] and analysis["resolution"] < resolution:
+    # the resolution asked for, or the default one a design without generators is built for
+    # (pydoe's search beyond the table is checked like everything else)
+    required = resolution if resolution is not None else (DEFAULT_RESOLUTION if generators is None else None)
+    if required is not None and analysis["words"] and analysis["resolution"] < required:
         short = [w for w in analysis["words"] if len(w.lstrip("-")) == analysis["resolution"]]
         raise SpecError(
             f"The generators {_gen_text(gens)} give a design of resolution "
             f"{roman(analysis['resolution'])} (shortest words: {', '.join(short)}); "
-            f"resolution {roman(resolution)} was requested.", key="generators")
+            f"resolution {roman(required)} was {'requested' if resolution is not None else 'expected (the default)'}.",
+            key="generators" if generators is not None else "resolution")
     kind = "full_factorial" if not gens else "fractional_factorial"
     if n_center:
         coded = np.vstack([coded, np.zeros((n_center, k))])
