@@ -22,7 +22,7 @@ ballasted sprung CG.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -65,7 +65,9 @@ class ResolvedVehicle:
     seat: tuple[float, float]  # (x, y) from the sprung CG, m
     corners: tuple[Corner, ...]
     q_static: np.ndarray  # static equilibrium coordinates (7,)
-    gravity: float = G
+    #: m/s^2; always :data:`rh_exudyn.units.G`, the one gravity of the package (the analytic
+    #: metrics use it too), so it is neither an argument nor replaceable
+    gravity: float = field(default=G, init=False)
 
     @property
     def roll_inertia(self) -> float:
@@ -299,7 +301,7 @@ def _resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
                          cg=tuple(float(v) for v in cg), wheelbase=vehicle.wheelbase,
                          seat=(sx - cg[0], sy - cg[1]), corners=tuple(corners), q_static=np.zeros(7))
     q0 = static_equilibrium(rv, vehicle.source)
-    return ResolvedVehicle(**{**rv.__dict__, "q_static": q0})
+    return replace(rv, q_static=q0)
 
 
 def _linear_guess(residual, q0: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from types import MappingProxyType
 import numpy as np
 
 from rh_exudyn.errors import SpecError
-from rh_exudyn.units import PSI
+from rh_exudyn.units import G, PSI
 
 CORNERS = ("FL", "FR", "RL", "RR")
 #: the four ride metrics of the method, one proving-ground event each
@@ -391,7 +391,7 @@ class TestConditions:
 
     speed: float = 100.0 / 3.6
     radius: float = 40.0
-    lateral_acceleration: float = 0.4 * 9.80665
+    lateral_acceleration: float = 0.4 * G
 
 
 @dataclass(frozen=True)

@@ -759,7 +759,7 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
             t_l, e_l, b_l = lost[0]
             v_l = float(speed) + ramp.acceleration * min(ramp.duration, max(0.0, t_l - ramp.start))
             raise SimulationError(f"the driver loses the {R:g} m circle at t = {t_l:.1f} s, {v_l * 3.6:.0f} km/h, "
-                                  f"{v_l**2 / R / 9.80665:.2f} g (radial error {e_l:+.2f} m, sideslip "
+                                  f"{v_l**2 / R / rv.gravity:.2f} g (radial error {e_l:+.2f} m, sideslip "
                                   f"{b_l:+.2f} rad): the car cannot reach this lateral acceleration at this "
                                   f"radius (grip, steering lock or critical speed)", test)
         if ok is False:
