@@ -794,6 +794,23 @@ def histories(t, delta, q, qd, qdd) -> dict[str, np.ndarray]:
     return out
 
 
+def linearized_system(vehicle: Vehicle, rv: ResolvedVehicle, speed: float,
+                      options: HandlingModelOptions = HandlingModelOptions(),
+                      steering_angle: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mass, stiffness and damping matrices (14 x 14, :data:`COORDINATES` order, SI) of the
+    handling model linearised by Exudyn (``mbs.ComputeLinearizedSystem``) about its initial
+    state: straight running at ``speed`` from the ride model's static equilibrium, road-wheel
+    angle ``steering_angle`` (rad).  ``M q'' + D q' + K q`` are the linearised forces; no time
+    step is taken.  For tests: the lateral/yaw blocks are the bicycle model's."""
+    model = _Model(vehicle, rv, float(speed), options)
+    try:
+        model.delta.SetValue(float(steering_angle))
+        M, K, D = model.mbs.ComputeLinearizedSystem(exu.SimulationSettings())
+        return np.array(M), np.array(K), np.array(D)
+    finally:
+        model.close()
+
+
 def exudyn_version() -> str:
     """Version of the Exudyn in use."""
     return getattr(exu, "__version__", None) or exu.GetVersionString()
