@@ -150,8 +150,16 @@ def test_unstable_ramp_is_detected_by_the_extraction():
     # independent of the analytic pre-check: the oversteering car driven through the ramp
     veh = _oversteering(load_vehicle("compact_hatchback"))
     rv = resolve(veh, "kerb_2front")
-    with pytest.raises(SimulationError, match="unstable|spins|solver|non-finite"):
+    # the model's own guard stops the run when the car spins (not any solver failure)
+    with pytest.raises(SimulationError, match=r"the car spins \(sideslip beyond 0\.35 rad at t = 3\.\d s\)"):
         _ramp(veh, rv, duration=4.0)
+    # the extraction, on the history cut before the spin (t < 3.0 s), finds no steady
+    # rise of a_y with the steering wheel: it refuses the gradients instead of fitting them
+    test = vt.RampTest(rate=8 * DEG, duration=4.0)
+    delta = vt.ramp_input(test, 0.02)[:150]
+    h = hm.simulate_handling(veh, rv, delta, veh.test_conditions.speed, solver=hm.HandlingSolver(time_step=0.02))
+    with pytest.raises(SimulationError, match=r"a_y does not rise steadily with the steering wheel .*not a steady turn"):
+        vt.steady_state_metrics(h, veh.steering.ratio, veh.wheelbase)
 
 
 def test_car_that_cannot_reach_the_ramp_fails_clearly():
@@ -244,20 +252,61 @@ def test_design_points_baseline_axial_and_latin_hypercube():
 
 
 # ------------------------------------------------------------------ command line
-@pytest.mark.slow
-def test_cli_simulate_json_and_csv(tmp_path, capsys):
-    out = tmp_path / "out"
-    assert main(["handling", "compact_hatchback", "--simulate", "--ballast", "kerb_2front", "--json",
-                 "--out", str(out)]) == 0
-    d = json.loads(capsys.readouterr().out)
+def _check_simulate_output(d: dict, out, veh, ballast: str):
+    """Values of ``rh-exudyn handling --simulate --json --out``, not only its keys."""
     keys = set(corr.METRICS)
     assert {"simulated", "analytic", "correlation_level", "wheelbase", "steering_ratio", "test_speed",
             "ballast", "solver"} <= set(d)
     for block in ("simulated", "analytic", "correlation_level"):
         assert set(d[block]) == keys
         assert all(v is not None for v in d[block].values())
-    assert (out / "steady_state.csv").read_text().splitlines()[0] == "t,steering_wheel_angle,a_y,roll,yaw_rate,speed"
-    assert (out / "frequency_response.csv").read_text().splitlines()[0] == "f,gain,phase,roll_gain,coherence"
+    # the analytic block is the library's metrics of the same car and ballast
+    m = hd.handling_metrics(veh, ballast)
+    for k in keys:
+        assert d["analytic"][k] == pytest.approx(getattr(m, k), rel=1e-9), k
+    # eq. (11): min / max of the two values
+    for k in keys:
+        a, s_ = abs(d["analytic"][k]), abs(d["simulated"][k])
+        assert d["correlation_level"][k] == pytest.approx(min(a, s_) / max(a, s_), rel=1e-9), k
+    # the steady-state CSV reproduces the simulated gradients by a least-squares fit over
+    # 0.05-0.4 g (ISO 4138): d(delta_sw / ratio)/d(a_y) - L/V^2 and d(roll)/d(a_y)
+    lines = (out / "steady_state.csv").read_text().splitlines()
+    assert lines[0] == "t,steering_wheel_angle,a_y,roll,yaw_rate,speed"
+    data = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    ay = data[:, 2]
+    band = (ay >= 0.05 * G) & (ay <= 0.4 * G)
+    assert band.sum() > 20
+    delta = data[band, 1] / d["steering_ratio"]
+    k_us = np.polyfit(ay[band], delta, 1)[0] - d["wheelbase"] / d["test_speed"] ** 2
+    assert k_us * G / DEG == pytest.approx(d["simulated"]["understeer_gradient_deg_per_g"], rel=0.02)
+    k_roll = np.polyfit(ay[band], data[band, 3], 1)[0]
+    assert k_roll * G / DEG == pytest.approx(d["simulated"]["roll_gradient_deg_per_g"], rel=0.02)
+    fr = (out / "frequency_response.csv").read_text().splitlines()
+    assert fr[0] == "f,gain,phase,roll_gain,coherence"
+    assert len(fr) > 10
+
+
+@pytest.mark.slow
+def test_cli_simulate_json_and_csv(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["handling", "compact_hatchback", "--simulate", "--ballast", "kerb_2front", "--json",
+                 "--out", str(out)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    _check_simulate_output(d, out, load_vehicle("compact_hatchback"), "kerb_2front")
+    # the bundled car's simulated understeer is close to its analytic one (94-98 %, docs/handling.md)
+    assert d["correlation_level"]["understeer_gradient_deg_per_g"] > 0.9
+
+
+def test_cli_simulate_values_with_short_tests(tmp_path, capsys, monkeypatch):
+    # the same checks on short virtual tests (20 ms steps, a fast ramp, a 12 s sweep)
+    fast = corr.VirtualTestSettings(solver=hm.HandlingSolver(time_step=0.02), ramp_rate=8 * DEG,
+                                    sweep=vt.SweepTest(f_start=0.2, f_end=3.0, duration=12.0, tail=2.0))
+    monkeypatch.setitem(corr.handling_record.__kwdefaults__, "settings", fast)
+    out = tmp_path / "out"
+    assert main(["handling", "compact_hatchback", "--simulate", "--ballast", "gvm", "--json",
+                 "--out", str(out)]) == 0
+    d = json.loads(capsys.readouterr().out)
+    _check_simulate_output(d, out, load_vehicle("compact_hatchback"), "gvm")
 
 
 # ------------------------------------------------------------------ model selection in the files
@@ -292,30 +341,76 @@ def test_targets_select_the_analytic_forms(tmp_path):
         load_targets(path)
 
 
-def test_selected_forms_are_the_variants():
-    veh = load_vehicle("compact_hatchback")
-    for rg in hd.ROLL_GRADIENT_MODELS:
-        for fr in hd.FREQUENCY_RESPONSE_MODELS:
-            m = hd.handling_metrics(veh, "gvm", roll_gradient_model=rg, frequency_response_model=fr)
-            assert m.roll_gradient_deg_per_g == m.variants[f"roll_gradient_{rg}_deg_per_g"]
-            peak = "gravity" if rg == "compliant" else "eq10"
-            assert m.roll_peak_ratio == m.variants[f"roll_peak_ratio_{peak}"]
-            assert m.lateral_accel_bandwidth_hz == m.variants[f"lateral_accel_bandwidth_{fr}_hz"]
-            null = fr if fr in ("bicycle", "yaw_roll") else "eq9"
-            assert m.null_gain_frequency_hz == m.variants[f"null_gain_frequency_{null}_hz"]
+def _bicycle_oracle(total_mass, yaw_inertia, a, wheelbase, c_axle_f, c_axle_r, speed, f):
+    """a_y / delta of the bicycle model solved from its two balances at each frequency
+    (``M (v' + V r) = F_f + F_r``, ``J r' = a F_f - b F_r``, ``F_i = C_i alpha_i``), not
+    from a polynomial."""
+    b = wheelbase - a
+    out = []
+    for sk in 2j * np.pi * np.asarray(f):
+        A = np.array([[total_mass * sk + (c_axle_f + c_axle_r) / speed,
+                       total_mass * speed + (a * c_axle_f - b * c_axle_r) / speed],
+                      [(a * c_axle_f - b * c_axle_r) / speed, yaw_inertia * sk + (a * a * c_axle_f + b * b * c_axle_r) / speed]])
+        v, r = np.linalg.solve(A, [c_axle_f, a * c_axle_f])
+        out.append(sk * v + speed * r)
+    return np.array(out)
+
+
+def test_selected_roll_gradient_forms_are_their_closed_forms():
+    # planted car: linear tyres, no compliance, tyres 1000 x stiffer (their roll negligible)
+    veh = limiting_vehicle(tyre_scale=1000.0)
+    inp = hd.handling_inputs(veh, resolve(veh, "gvm"))
+    ms_h, k_t = inp.sprung_mass * inp.roll_arm, inp.roll_stiffness
+    closed = {"paper": ms_h / k_t,  # eq. (4): M_s H / K_T
+              "compliant": ms_h / (k_t - ms_h * G)}  # with gravity's overturning moment M_s g H phi
+    assert closed["compliant"] > 1.05 * closed["paper"]  # the two forms are told apart
+    for rg, phi in closed.items():
+        m = hd.handling_metrics(veh, "gvm", roll_gradient_model=rg)
+        assert m.roll_gradient_deg_per_g * DEG / G == pytest.approx(phi, rel=2e-3)  # tyre roll ~1e-3
+
+
+@pytest.mark.parametrize("fr", ["bicycle", "yaw_roll"])
+def test_selected_frequency_forms_are_the_bicycle_models_on_a_car_without_roll_arm(fr):
+    # roll axis through the sprung CG (no roll arm): the yaw-roll model has no roll input
+    # and both forms are the bicycle model, whose -3 dB bandwidth and gain minimum are found
+    # here by a fine grid search on the response solved from its balances
+    veh = limiting_vehicle(tyre_scale=1000.0)
+    rv = resolve(veh, "kerb_2front")
+    inp0 = hd.handling_inputs(veh, rv)
+    veh = limiting_vehicle(tyre_scale=1000.0, roll_centre=inp0.sprung_cg_height)
+    inp = hd.handling_inputs(veh, resolve(veh, "kerb_2front"))
+    assert abs(inp.roll_arm) < 1e-9
+    m = hd.handling_metrics(veh, "kerb_2front", frequency_response_model=fr)
+    f = np.logspace(-2, math.log10(20.0), 20001)
+    g = np.abs(_bicycle_oracle(inp.total_mass, inp.yaw_inertia, inp.cg_to_front_axle, inp.wheelbase,
+                               2 * C_FRONT, 2 * C_REAR, inp.test_speed, f))
+    g0 = abs(_bicycle_oracle(inp.total_mass, inp.yaw_inertia, inp.cg_to_front_axle, inp.wheelbase,
+                             2 * C_FRONT, 2 * C_REAR, inp.test_speed, [1e-5])[0])
+    i = int(np.argmax(g / g0 < 10 ** (-3 / 20)))
+    assert i > 0
+    assert m.lateral_accel_bandwidth_hz == pytest.approx(f[i], rel=2e-3)
+    j = int(np.argmin(g[f < 10.0]))
+    assert m.null_gain_frequency_hz == pytest.approx(f[j], rel=2e-3)
 
 
 def test_printed_eq9_coefficients():
-    # the paper's printed left-hand side, written out here term by term (b -> a, c -> b)
-    M, Jz, a, L, cf, cr, V = 1250.0, 1750.0, 1.0, 2.42, 40000.0, 38000.0, 27.0
-    b = L - a
-    meff = M + 2 / V**2 * (cf * a - cr * b)
-    y = 2 * (cf + cr)
-    num, den = hd.eq9_printed_polynomials(M, Jz, a, L, cf, cr, V)
-    expected = [meff * Jz / y, Jz / V, 2 / V**2 * (a * a * cf + b * b * cr) - meff * 2 * (a * cf - b * cr) / y]
-    np.testing.assert_allclose(den, expected, rtol=1e-13)
-    # the right-hand side 2 C_f (a - (2 (a C_f - b C_r) + J_z w^2) / (2 (C_f + C_r))) at s = 0
-    assert np.polyval(num, 0.0) == pytest.approx(2 * cf * (a - 2 * (a * cf - b * cr) / y), rel=1e-13)
+    # eq. (9) as printed, evaluated by hand for two planted cars (per-tyre C_f, C_r;
+    # Y = 2(C_f + C_r), N = 2(a C_f - b C_r), Q = 2(a^2 C_f + b^2 C_r), m = M + N/V^2):
+    # den = [m J_z / Y, J_z / V, Q/V^2 - m N / Y], num = C_F [J_z, 0, L C_R] / Y.
+    # Neutral car M = 1000, J_z = 1500, a = b = 1, C_f = C_r = 10000, V = 20:
+    #   Y = 40000, N = 0, Q = 40000, m = 1000: den = [37.5, 75, 100], num = [750, 0, 20000]
+    num, den = hd.eq9_printed_polynomials(1000.0, 1500.0, 1.0, 2.0, 10000.0, 10000.0, 20.0)
+    np.testing.assert_allclose(den, [37.5, 75.0, 100.0], rtol=1e-13)
+    np.testing.assert_allclose(num, [750.0, 0.0, 20000.0], rtol=1e-13, atol=1e-9)
+    # C_r = 15000: Y = 50000, N = -10000, Q = 50000, m = 975:
+    #   den = [29.25, 75, 125 + 195 = 320], num = 20000 [1500, 0, 60000] / 50000 = [600, 0, 24000]
+    num, den = hd.eq9_printed_polynomials(1000.0, 1500.0, 1.0, 2.0, 10000.0, 15000.0, 20.0)
+    np.testing.assert_allclose(den, [29.25, 75.0, 320.0], rtol=1e-13)
+    np.testing.assert_allclose(num, [600.0, 0.0, 24000.0], rtol=1e-13, atol=1e-9)
+    # the constant coefficients are the bicycle model's divided by Y (same steady-state gain)
+    numb, denb = hd.bicycle_polynomials(1000.0, 1500.0, 1.0, 2.0, 10000.0, 15000.0, 20.0)
+    assert den[-1] * 50000.0 == pytest.approx(denb[-1], rel=1e-13)
+    assert num[-1] * 50000.0 == pytest.approx(numb[-1], rel=1e-13)
 
 
 def test_study_handling_key(tmp_path):
@@ -356,15 +451,51 @@ def test_yaw_roll_model_reduces_to_the_bicycle_model():
 
 
 def test_compliant_budget_roll_steer_follows_each_axles_suspension_roll():
-    veh = load_vehicle("compact_hatchback")
+    # planted car, tyres 1000 x stiffer: each axle's suspension roll is the body roll
+    # M_s H / (K_T - M_s g H) (closed form), so roll steer eps_f phi - eps_r phi
+    base = limiting_vehicle(tyre_scale=1000.0)
+    veh = dc.replace(base, front=dc.replace(base.front, compliance=AxleCompliance(roll_steer=0.08)),
+                     rear=dc.replace(base.rear, compliance=AxleCompliance(roll_steer=-0.05)))
+    inp = hd.handling_inputs(veh, resolve(veh, "kerb_2front"))
+    ms_h = inp.sprung_mass * inp.roll_arm
+    phi = ms_h / (inp.roll_stiffness - ms_h * G)
     m = hd.handling_metrics(veh, "kerb_2front")  # compliant (default)
-    rv = resolve(veh, "kerb_2front")
-    phi, ptf, ptr = hd.roll_gradient_compliant(*hd._compliant_roll_inputs(veh, rv, m.inputs, hd.UNSPRUNG_CG_HEIGHT),
-                                               full=True)
-    # the 3x3 balance of roll_gradient_compliant; body roll = suspension roll + tyre roll
-    expected = veh.front.compliance.roll_steer * (phi - ptf) - veh.rear.compliance.roll_steer * (phi - ptr)
-    assert m.understeer_budget_deg_per_g["roll_steer"] == pytest.approx(expected * G / DEG, rel=1e-12)
-    assert m.roll_gradient_deg_per_g == pytest.approx(phi * G / DEG, rel=1e-12)
+    assert m.understeer_budget_deg_per_g["roll_steer"] * DEG / G == pytest.approx((0.08 + 0.05) * phi, rel=2e-3)
+    # soft tyres roll the axles too: the suspension roll, and so the roll steer, is less than
+    # the body roll would give
+    soft = dc.replace(veh, front=dc.replace(veh.front, tyre=load_vehicle("compact_hatchback").front.tyre))
+    m_soft = hd.handling_metrics(soft, "kerb_2front")
+    phi_soft = m_soft.roll_gradient_deg_per_g * DEG / G
+    assert m_soft.understeer_budget_deg_per_g["roll_steer"] * DEG / G < (0.08 + 0.05) * phi_soft * 0.999
+
+
+def _ranks(x):
+    return np.argsort(np.argsort(x)).astype(float)  # no ties in simulated metrics
+
+
+def _check_correlate_output(d: dict, out, n_points: int):
+    """Values of ``rh-exudyn correlate --json``: each metric's statistics recomputed from
+    correlation.csv (eq. 11 per row, Pearson, Spearman by ranks, mean error)."""
+    assert d["points"] == n_points
+    text = (out / "correlation.csv").read_text().splitlines()
+    header = text[0].split(",")
+    rows = [line.split(",") for line in text[1:]]
+    assert len(rows) == 2 * d["points"]  # one row per point and ballast
+    col = {name: i for i, name in enumerate(header)}
+    for k in corr.METRICS:
+        a = np.array([float(r[col[f"analytic_{k}"]]) for r in rows])
+        s_ = np.array([float(r[col[f"simulated_{k}"]]) for r in rows])
+        lv = np.array([float(r[col[f"correlation_{k}"]]) for r in rows])
+        ok = np.isfinite(a) & np.isfinite(s_)
+        a, s_, lv = a[ok], s_[ok], lv[ok]
+        np.testing.assert_allclose(lv, np.minimum(abs(a), abs(s_)) / np.maximum(abs(a), abs(s_)), rtol=1e-5)
+        st = d["metrics"][k]
+        assert st["mean_correlation"] == pytest.approx(lv.mean(), rel=1e-5)
+        assert st["min_correlation"] == pytest.approx(lv.min(), rel=1e-5)
+        assert st["mean_error"] == pytest.approx(np.mean(a - s_), rel=1e-4, abs=1e-9)
+        if a.size >= 3 and np.ptp(a) > 0 and np.ptp(s_) > 0:
+            assert st["pearson_r"] == pytest.approx(np.corrcoef(a, s_)[0, 1], rel=1e-4, abs=1e-6)
+            assert st["spearman_rho"] == pytest.approx(np.corrcoef(_ranks(a), _ranks(s_))[0, 1], rel=1e-4, abs=1e-6)
 
 
 @pytest.mark.slow
@@ -372,14 +503,55 @@ def test_cli_correlate_files_and_json(tmp_path, capsys):
     out = tmp_path / "c"
     assert main(["correlate", "paper_study", "--out", str(out), "--points", "2", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["points"] == 1 + 16 + 2
+    _check_correlate_output(d, out, 1 + 16 + 2)
     for k in corr.METRICS:
-        assert set(d["metrics"][k]) == {"mean_correlation", "min_correlation", "pearson_r", "spearman_rho",
+        assert set(d["metrics"][k]) >= {"mean_correlation", "min_correlation", "pearson_r", "spearman_rho",
                                         "mean_error"}
-    lines = (out / "correlation.csv").read_text().splitlines()
-    assert len(lines) == 1 + 2 * d["points"]  # one row per point and ballast
     assert "Table 1" in (out / "correlation.md").read_text()
     assert sorted(p.name for p in out.glob("scatter_*.png")) == sorted(f"scatter_{k}.png" for k in corr.METRICS)
+    # the understeer gradient correlates well over the design space (docs/handling.md: > 0.9)
+    assert d["metrics"]["understeer_gradient_deg_per_g"]["mean_correlation"] > 0.9
+
+
+ONE_FACTOR_STUDY = """\
+schema: rh-exudyn/study
+version: 1
+name: one_factor
+vehicle: compact_hatchback
+targets: targets
+grading: ride_grading
+events: [belgian_blocks, cats_eyes, potholes, cross_ditch]
+factors:
+  - {name: x2, parameter: front.spring.rate, low: 18 N/mm, high: 22 N/mm}
+noise: {name: ballast, levels: [kerb_2front, gvm]}
+design: {type: full_factorial, seed: 3}
+response: f_optimisation
+"""
+
+
+def test_cli_correlate_values_on_a_one_factor_study(tmp_path, capsys, monkeypatch):
+    # baseline + 2 axial + 1 Latin-hypercube point; the virtual tests planted (no time
+    # stepping): simulated = 0.9 analytic + 0.001, so eq. (11) is known per row and the
+    # Pearson and Spearman coefficients are 1 (an increasing affine map)
+    class Planted:
+        def __init__(self, analytic):
+            ad = analytic.to_dict()
+            self.metrics = {k: 0.9 * ad[k] + 0.001 for k in corr.METRICS}
+            self.notes, self.wall_time = {}, 0.0
+
+    monkeypatch.setattr(corr, "simulate_handling_metrics", lambda vehicle, ballast, *, rv, settings, analytic:
+                        Planted(analytic))
+    study = tmp_path / "study.yaml"
+    study.write_text(ONE_FACTOR_STUDY)
+    out = tmp_path / "c"
+    assert main(["correlate", str(study), "--out", str(out), "--points", "1", "--json", "--workers", "1"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    _check_correlate_output(d, out, 1 + 2 + 1)
+    for k in corr.METRICS:
+        st = d["metrics"][k]
+        if st["pearson_r"] is not None:
+            assert st["pearson_r"] == pytest.approx(1.0, abs=1e-9)
+            assert st["spearman_rho"] == pytest.approx(1.0, abs=1e-9)
 
 
 def test_step_metrics_on_a_known_second_order_response():
@@ -397,23 +569,44 @@ def test_step_metrics_on_a_known_second_order_response():
     assert 0 < m["response_time_s"] < m["peak_response_time_s"]
 
 
+def _tent_tyres(veh, spread=1500.0):
+    """Cornering stiffness over load a tent at each axle's static load F_s: 500, 800, 600
+    N/deg at F_s - spread, F_s, F_s + spread (per tyre), any pressure."""
+    inp = hd.handling_inputs(veh, resolve(veh, "gvm"))
+    out = {}
+    for ax, fs in ((veh.front, inp.tyre_load_front), (veh.rear, inp.tyre_load_rear)):
+        t = ax.tyre
+        table = Table2D(t.cornering_stiffness.x, (fs - spread, fs, fs + spread),
+                        tuple((500.0 / DEG, 800.0 / DEG, 600.0 / DEG) for _ in t.cornering_stiffness.x))
+        out[ax.name] = dc.replace(ax, tyre=dc.replace(t, cornering_stiffness=table))
+    return dc.replace(veh, front=out["front"], rear=out["rear"]), spread
+
+
 def test_compliant_budget_load_transfer_and_table_secant():
-    veh = load_vehicle("compact_hatchback")
+    veh, spread = _tent_tyres(limiting_vehicle(tyre_scale=1000.0))
     m = hd.handling_metrics(veh, "gvm")  # compliant (default)
-    rv = resolve(veh, "gvm")
     inp, b = m.inputs, m.budget
-    phi, ptf, ptr = hd.roll_gradient_compliant(*hd._compliant_roll_inputs(veh, rv, inp, hd.UNSPRUNG_CG_HEIGHT),
-                                               full=True)
     ay, L, a_s = inp.test_lateral_acceleration, inp.wheelbase, inp.sprung_cg_to_front_axle
-    for axle, st, k_phi, share, ps in ((veh.front, b.front, inp.roll_stiffness_front, (L - a_s) / L, phi - ptf),
-                                       (veh.rear, b.rear, inp.roll_stiffness_rear, a_s / L, phi - ptr)):
-        # elastic part from the axle's suspension roll (gravity included), geometric, unsprung
-        d = ay * (k_phi * ps + inp.sprung_mass * share * axle.roll_centre_height
+    ms_h = inp.sprung_mass * inp.roll_arm
+    phi = ms_h / (inp.roll_stiffness - ms_h * G)  # rigid tyres: closed-form body roll per m/s^2
+    moment = 0.0
+    for axle, st, k_phi, share in ((veh.front, b.front, inp.roll_stiffness_front, (L - a_s) / L),
+                                   (veh.rear, b.rear, inp.roll_stiffness_rear, a_s / L)):
+        # lateral load transfer (Milliken ch. 18): elastic K_phi,i phi a_y, geometric
+        # M_s,i h_rc,i a_y and unsprung 2 m_u h_u a_y, over the track
+        d = ay * (k_phi * phi + inp.sprung_mass * share * axle.roll_centre_height
                   + 2 * axle.unsprung_mass * hd.UNSPRUNG_CG_HEIGHT) / axle.track
-        assert st.load_transfer == pytest.approx(d, rel=1e-12)
-        # the loaded axle stiffness is the table at the outer and the inner load
-        assert st.cornering_axle_loaded == pytest.approx(
-            axle.tyre.cornering(st.static_load + d) + axle.tyre.cornering(st.static_load - d), rel=1e-12)
+        assert st.load_transfer == pytest.approx(d, rel=2e-3)
+        moment += st.load_transfer * axle.track
+        # the tent: C(F_s + d) + C(F_s - d) = 2 C(F_s) + (C_hi - 2 C_mid + C_lo) d / spread
+        assert 0 < d < spread
+        secant = (2 * 800.0 + (600.0 - 1600.0 + 500.0) * st.load_transfer / spread) / DEG
+        assert st.cornering_axle_loaded == pytest.approx(secant, rel=1e-9)
+    # moment balance of the whole car: the load transfer times the track is the lateral
+    # inertia force at the CG heights plus gravity's moment of the sprung CG's roll shift
+    ref = ay * (inp.sprung_mass * (inp.roll_axis_height_at_cg + inp.roll_arm) + inp.sprung_mass * G * inp.roll_arm * phi
+                + 4 * 0.5 * (veh.front.unsprung_mass + veh.rear.unsprung_mass) * hd.UNSPRUNG_CG_HEIGHT)
+    assert moment == pytest.approx(ref, rel=5e-3)
 
 
 def test_saturating_tyres_limit_the_lateral_acceleration():
