@@ -20,7 +20,7 @@ from scipy import signal as sps
 
 from rh_exudyn.cli import main
 from rh_exudyn.cli import handling as cli_handling
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.files.resolve import resolve
 from rh_exudyn.metrics import virtual_tests as vt
@@ -101,10 +101,14 @@ def test_understeering_car_is_never_said_to_be_above_a_critical_speed():
     delta = np.maximum(0.0, 0.05 * (t - 1.0))
     ay = 6.0 * delta + 2.0 * np.sin(3.0 * t) * (delta > 0)  # reaches 0.4 g but not steadily
     h = {"steering_wheel_angle": delta, "a_y": ay, "roll": 0.0 * ay, "speed": np.full_like(t, 27.0)}
-    with pytest.raises(Exception) as info:
+    # no critical speed (an understeering car has none): the refusal says the response is
+    # not a steady turn and that no critical speed is known, never that it is above one
+    with pytest.raises(SimulationError, match=r"a_y does not rise steadily with the steering wheel .*"
+                                              r"not a steady turn \(no critical speed is known") as info:
         vt.steady_state_metrics(h, 16.5, 2.42)
     assert "above its critical speed" not in str(info.value)
-    with pytest.raises(Exception, match="above its critical speed 20 km/h"):
+    with pytest.raises(SimulationError, match=r"a_y does not rise steadily .*unstable or not quasi-steady at "
+                                              r"97 km/h, above its critical speed 20 km/h"):
         vt.steady_state_metrics(h, 16.5, 2.42, critical_speed=20 / 3.6)
 
 
