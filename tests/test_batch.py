@@ -98,7 +98,17 @@ def test_manifest_records_versions_hashes_and_design(serial_out):
     for key in ("version", "exudyn", "numpy", "inputs", "seeds", "design"):
         assert key in man
     assert set(man["inputs"]) >= {"study", "vehicle", "targets", "grading"}
-    assert all(len(v["sha256"]) == 64 for v in man["inputs"].values())
+    # each recorded hash is the SHA-256 of the file it names, read here with hashlib
+    import hashlib
+
+    import exudyn
+
+    for role, entry in man["inputs"].items():
+        assert entry["sha256"] == hashlib.sha256(Path(entry["path"]).read_bytes()).hexdigest(), role
+    study = load_study(STUDY)
+    assert Path(man["inputs"]["study"]["path"]).resolve() == STUDY.resolve()
+    assert Path(man["inputs"]["vehicle"]["path"]).resolve() == Path(study.vehicle_path).resolve()
+    assert man["exudyn"] == exudyn.__version__ and man["numpy"] == np.__version__
     assert man["design"]["n_runs"] == N_RUNS
     assert man["results_format"] == 2 and man["columns"][:4] == ["run_id", "std_order", "ballast", "coded_x2"]
     assert [f["name"] for f in man["factors"]] == ["x2", "x4", "x7"]
@@ -237,6 +247,24 @@ def test_optimise_confirm_simulates_the_optimum(copy_of, capsys, serial_rows):
         seen = [float(r["f_optimisation"]) for r in serial_rows if r["ballast"] == level]
         assert min(seen) - 0.5 <= value <= max(seen) + 0.5
     assert conf["gain"] == pytest.approx(conf["optimum_mean"] - conf["baseline_mean"], abs=1e-12)
+    # the simulated optimum is the optimum's car evaluated on its own: a vehicle file with the
+    # optimum's natural values written in (tests/data/mini/study.yaml: x2 = 20 + 2 c N/mm,
+    # x4 = 20 + 2 c mm, x7 = damper scale 1 + 0.2 c), run by `rh-exudyn evaluate` on the
+    # study's events
+    c = data["coded"]
+    car = yaml.safe_load(open(load_study(STUDY).vehicle_path).read())
+    car["axles"]["front"]["spring"]["rate"] = f"{20.0 + 2.0 * c['x2']!r} N/mm"
+    car["axles"]["front"]["anti_roll"]["diameter"] = f"{20.0 + 2.0 * c['x4']!r} mm"
+    car["axles"]["front"]["damper"]["scale"] = 1.0 + 0.2 * c["x7"]
+    vehicle_file = out / "optimum_vehicle.yaml"
+    vehicle_file.write_text(yaml.safe_dump(car, sort_keys=False))
+    assert main(["evaluate", str(vehicle_file), "--scenarios", str(DATA), "--json"]) == 0
+    evaluated = json.loads(capsys.readouterr().out)["by_ballast"]
+    assert set(conf["optimum"]) == {"kerb_2front", "gvm"}
+    for level, value in conf["optimum"].items():
+        assert value == pytest.approx(evaluated[level]["f_optimisation"], abs=1e-6), level
+    assert conf["optimum_mean"] == pytest.approx(np.mean([evaluated[b]["f_optimisation"] for b in conf["optimum"]]),
+                                                 abs=1e-6)
     # no manifest, no confirmation: a clear error
     (out / "manifest.json").unlink()
     assert main(["optimise", str(out / "results.csv"), "--confirm"]) == 2
