@@ -1,5 +1,7 @@
 """Sequential trust-region refinement on planted functions (no simulation)."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -30,8 +32,25 @@ def test_local_design_is_a_composite_on_a_resolution_iv_fraction():
     # 2^(8-4) factorial runs + 16 axial + 1 centre (Montgomery Table 8.14: 2^(8-4)_IV is the smallest)
     assert d.shape == (33, 8)
     assert np.all(np.abs(d) <= 1.0)
-    assert np.sum(np.all(np.abs(d) == 1.0, axis=1)) == 16
-    assert np.sum(np.all(d == 0.0, axis=1)) == 1
+    factorial = d[np.all(np.abs(d) == 1.0, axis=1)]
+    axial = d[np.sum(d != 0.0, axis=1) == 1]
+    centre = d[np.all(d == 0.0, axis=1)]
+    assert len(factorial) == 16 and len(axial) == 16 and len(centre) == 1
+    # factorial part: 16 distinct runs, balanced, main effects orthogonal
+    assert len({tuple(r) for r in factorial}) == 16
+    np.testing.assert_array_equal(factorial.T @ factorial, 16 * np.eye(8))
+    # resolution IV from the design's words: the shortest product of columns that is
+    # constant over the runs has four letters (exhaustive search) ...
+    words = [cols for r in range(1, 9) for cols in itertools.combinations(range(8), r)
+             if np.ptp(np.prod(factorial[:, cols], axis=1)) == 0]
+    assert min(len(w) for w in words) == 4
+    assert len(words) == 2 ** 4 - 1  # a 2^(8-4): 15 words in the defining relation
+    # ... so no main effect is aliased with a two-factor interaction
+    for i in range(8):
+        for j, k in itertools.combinations([c for c in range(8) if c != i], 2):
+            assert factorial[:, i] @ (factorial[:, j] * factorial[:, k]) == 0
+    # axial points: each factor alone at -1 and at +1 (face-centred, alpha = 1)
+    assert sorted(map(tuple, axial)) == sorted(tuple(s * e) for e in np.eye(8) for s in (-1.0, 1.0))
 
 
 def test_trust_region_stays_inside_the_box_with_its_full_width():
