@@ -146,6 +146,40 @@ def test_robustness_command_on_the_surface(tmp_path, capsys):
     assert (out / "robustness.json").is_file() and (out / "tolerance_histogram.png").is_file()
 
 
+def _check_study_values(s: dict, out: Path):
+    """Values of study.json against the runs the study wrote and the analyses' own laws."""
+    # every confirmed front point is the mean over the ballasts of its simulated rows in
+    # pareto/results.csv (matched by coded values)
+    with open(out / "pareto" / "results.csv", newline="") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["status"] == "ok"]
+    front = s["pareto"]["front"]
+    confirmed = [p for p in front if "confirmed" in p]
+    assert len(confirmed) == s["pareto"]["confirmed_points"]
+    for p in confirmed:
+        mine = [r for r in rows if all(abs(float(r[f"coded_{n}"]) - v) < 1e-6 for n, v in p["coded"].items())]
+        assert len(mine) == 2, p["coded"]  # one run per ballast
+        for key in ("f_ride", "f_handling"):
+            assert p["confirmed"][key] == pytest.approx(np.mean([float(r[key]) for r in mine]), rel=1e-9)
+    # the front is non-dominated on the surfaces
+    for p in front:
+        for q in front:
+            assert not (q["f_ride"] > p["f_ride"] + 1e-9 and q["f_handling"] > p["f_handling"] + 1e-9)
+    # Sobol indices: 0 <= S1 <= ST (within their intervals) and sum S1 <= 1
+    for resp, by_factor in s["sensitivity"].items():
+        total = 0.0
+        for f, e in by_factor.items():
+            assert e["ST"] + e["ST_conf"] >= e["S1"] - e["S1_conf"], (resp, f)
+            total += e["S1"]
+        assert total <= 1.0 + 0.1, resp
+    # the refinement's best point is no worse than its start, by the confirmed values it lists
+    ref = s["refinement"]
+    seen = [ref["start"]["confirmed"]] + [r["confirmed"] for r in ref["rounds"]]
+    assert ref["best"]["confirmed"] == pytest.approx(max(v for v in seen if v is not None and np.isfinite(v)),
+                                                     rel=1e-12)
+    assert ref["best"]["confirmed"] == pytest.approx(np.mean(list(ref["best"]["confirmed_per_noise"].values())),
+                                                     rel=1e-12)
+
+
 @pytest.mark.slow
 def test_study_carries_every_analysis(tmp_path, capsys):
     # the mini study end to end (simulated): study.json and report.md carry every analysis
@@ -159,6 +193,7 @@ def test_study_carries_every_analysis(tmp_path, capsys):
     assert s["pareto"]["confirmed_points"] == min(5, len(s["pareto"]["front"]))
     assert set(s["sensitivity"]) == {"f_optimisation", "f_ride", "f_handling"}
     assert s["robustness"]["simulated_check"]["optimum"]["n"] == 4
+    _check_study_values(s, out)
     text = (out / "report.md").read_text()
     for title in ("Headline", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
         assert title in text, title
