@@ -157,9 +157,15 @@ def _check_study_values(s: dict, out: Path):
     assert len(confirmed) == s["pareto"]["confirmed_points"]
     for p in confirmed:
         mine = [r for r in rows if all(abs(float(r[f"coded_{n}"]) - v) < 1e-6 for n, v in p["coded"].items())]
-        assert len(mine) == 2, p["coded"]  # one run per ballast
+        by_ballast = {}
+        for r in mine:  # one run per ballast (twice if the point is also an anchor: the same values)
+            by_ballast.setdefault(r["ballast"], []).append(r)
+        assert len(by_ballast) == 2, p["coded"]
         for key in ("f_ride", "f_handling"):
-            assert p["confirmed"][key] == pytest.approx(np.mean([float(r[key]) for r in mine]), rel=1e-9)
+            per = [float(runs[0][key]) for runs in by_ballast.values()]
+            for runs in by_ballast.values():
+                assert all(float(r[key]) == pytest.approx(float(runs[0][key]), rel=1e-9) for r in runs)
+            assert p["confirmed"][key] == pytest.approx(np.mean(per), rel=1e-9)
     # the front is non-dominated on the surfaces
     for p in front:
         for q in front:
@@ -199,6 +205,60 @@ def test_study_carries_every_analysis(tmp_path, capsys):
         assert title in text, title
     for png in ("tradeoff_front.png", "sobol_indices.png", "tolerance_histogram.png"):
         assert (out / png).is_file(), png
+
+
+class _PlantedEvaluation:
+    """What evaluate_ballast returns, for the planted responses of results_folder:
+    f_ride = 6 - (x7 - 0.5)^2 - 0.2 x2 - 0.3 b, f_handling = 7 - (x7 + 0.5)^2 + 0.4 x4 - 0.1 b,
+    f_optimisation their mean; x2, x4, x7 read back from the car (tests/data/mini/study.yaml:
+    front spring 20 +- 2 N/mm, front bar 20 +- 2 mm, front damping +-20 %)."""
+
+    def __init__(self, vehicle, ballast, targets):
+        from rh_exudyn.study.evaluate import response_names
+
+        x2 = (vehicle.front.spring.rate - 20e3) / 2e3
+        x4 = (vehicle.front.anti_roll.diameter - 0.020) / 0.002
+        x7 = (vehicle.front.damper.scale - 1.0) / 0.2
+        b = 1.0 if ballast == "gvm" else -1.0
+        r = 6 - (x7 - 0.5) ** 2 - 0.2 * x2 - 0.3 * b
+        h = 7 - (x7 + 0.5) ** 2 + 0.4 * x4 - 0.1 * b
+        self.values = {name: 5.0 for name in response_names(targets)}
+        self.values.update(f_ride=r, f_handling=h, f_optimisation=(r + h) / 2)
+
+    def responses(self):
+        return dict(self.values)
+
+
+def test_study_carries_every_analysis_on_planted_evaluations(tmp_path, capsys, monkeypatch):
+    # the whole study command (design, batch, surface, optimum, refinement, front,
+    # tolerances, Sobol indices, report) with the simulation planted: no Exudyn run
+    from rh_exudyn.study import evaluate as evaluate_mod
+    from rh_exudyn.study import pipeline
+
+    def planted(vehicle, ballast, events, grading, targets, handling_mode="analytic"):
+        return _PlantedEvaluation(vehicle, ballast, targets)
+
+    monkeypatch.setattr(evaluate_mod, "evaluate_ballast", planted)
+    monkeypatch.setattr(pipeline, "evaluate_ballast", planted)
+    study = study_file(tmp_path, [{"factor": "x2", "value": "5 %", "distribution": "uniform"}])
+    out = tmp_path / "study"
+    assert main(["study", str(study), "--out", str(out), "--executor", "serial", "--quiet", "--no-plots"]) == 0
+    s = json.loads((out / "study.json").read_text())
+    _check_study_values(s, out)
+    ref = s["refinement"]
+    # closed forms of the planted objective: 6.25 at the centre (b averages out), at most
+    # (13 - 0.5 + 0.2 + 0.4) / 2 = 6.55 at x2 = -1, x4 = +1, x7 = 0
+    assert ref["baseline_confirmed_value"] == pytest.approx(6.25, abs=1e-9)
+    assert ref["start"]["confirmed"] - 1e-9 <= ref["best"]["confirmed"] <= 6.55 + 1e-9
+    assert ref["gain"] == pytest.approx(ref["best"]["confirmed"] - 6.25, abs=1e-9)
+    for p in s["pareto"]["front"]:  # x2 = -1 and x4 = +1 are best for both objectives
+        assert p["coded"]["x2"] == pytest.approx(-1.0, abs=1e-6) and p["coded"]["x4"] == pytest.approx(1.0, abs=1e-6)
+    # f_ride does not depend on x4 nor f_handling on x2: their total Sobol indices vanish
+    assert s["sensitivity"]["f_ride"]["x4"]["ST"] == pytest.approx(0.0, abs=0.02)
+    assert s["sensitivity"]["f_handling"]["x2"]["ST"] == pytest.approx(0.0, abs=0.02)
+    text = (out / "report.md").read_text()
+    for title in ("Headline", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
+        assert title in text, title
 
 
 def test_sample_counts_outside_their_bounds_are_refused(tmp_path, capsys):
