@@ -208,3 +208,21 @@ def test_the_scipy_optimize_importers_are_the_ones_the_docs_name():
     assert _importers("scipy.optimize") == {
         "rh_exudyn.study.optimize", "rh_exudyn.files.resolve", "rh_exudyn.metrics.handling",
         "rh_exudyn.study.robustness"}
+
+
+PY_PATH = re.compile(r"(?<![\w/.-])((?:[a-z_]+/)*[a-z_]+\.py)\b")
+
+
+def _py_paths() -> list[tuple[str, str]]:
+    return sorted({(where, m.group(1)) for where, text in _texts().items() for m in PY_PATH.finditer(text)})
+
+
+@pytest.mark.parametrize("where, path", _py_paths())
+def test_every_documented_python_file_exists(where, path):
+    # a path relative to the repository or to the package; a bare name anywhere in it
+    pkg = ROOT / "src" / "rh_exudyn"
+    if "/" in path:
+        assert (ROOT / path).is_file() or (pkg / path).is_file(), f"{where}: {path} does not exist"
+    else:
+        assert any(next(d.rglob(path), None) for d in (pkg, ROOT / "tests", ROOT / "benchmarks")), \
+            f"{where}: {path} does not exist"
