@@ -22,10 +22,9 @@ ballasted sprung CG.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
-from scipy import optimize
 
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.spec import CORNERS, Curve, Vehicle
@@ -66,7 +65,9 @@ class ResolvedVehicle:
     seat: tuple[float, float]  # (x, y) from the sprung CG, m
     corners: tuple[Corner, ...]
     q_static: np.ndarray  # static equilibrium coordinates (7,)
-    gravity: float = G
+    #: m/s^2; always :data:`rh_exudyn.units.G`, the one gravity of the package (the analytic
+    #: metrics use it too), so it is neither an argument nor replaceable
+    gravity: float = field(default=G, init=False)
 
     @property
     def roll_inertia(self) -> float:
@@ -300,7 +301,7 @@ def _resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
                          cg=tuple(float(v) for v in cg), wheelbase=vehicle.wheelbase,
                          seat=(sx - cg[0], sy - cg[1]), corners=tuple(corners), q_static=np.zeros(7))
     q0 = static_equilibrium(rv, vehicle.source)
-    return ResolvedVehicle(**{**rv.__dict__, "q_static": q0})
+    return replace(rv, q_static=q0)
 
 
 def _linear_guess(residual, q0: np.ndarray) -> np.ndarray:
@@ -321,6 +322,8 @@ def _linear_guess(residual, q0: np.ndarray) -> np.ndarray:
 
 def _solve(residual, guess: np.ndarray):
     """Root of ``residual`` from ``guess``; returns (q, max |residual|) (residual scaled)."""
+    from scipy import optimize  # here, not at import: `rh-exudyn schema` needs no scipy
+
     if not np.all(np.isfinite(guess)):
         return guess, np.inf
     with np.errstate(all="ignore"):

@@ -776,7 +776,7 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
             t_l, e_l, b_l = lost[0]
             v_l = float(speed) + ramp.acceleration * min(ramp.duration, max(0.0, t_l - ramp.start))
             raise SimulationError(f"the driver loses the {R:g} m circle at t = {t_l:.1f} s, {v_l * 3.6:.0f} km/h, "
-                                  f"{v_l**2 / R / 9.80665:.2f} g (radial error {e_l:+.2f} m, sideslip "
+                                  f"{v_l**2 / R / rv.gravity:.2f} g (radial error {e_l:+.2f} m, sideslip "
                                   f"{b_l:+.2f} rad): the car cannot reach this lateral acceleration at this "
                                   f"radius (grip, steering lock or critical speed)", test)
         if ok is False:
@@ -809,6 +809,23 @@ def histories(t, delta, q, qd, qdd) -> dict[str, np.ndarray]:
     for i, c in enumerate(CORNERS):
         out[f"road_wheel_angle_{c}"] = q[:, 10 + i]
     return out
+
+
+def linearized_system(vehicle: Vehicle, rv: ResolvedVehicle, speed: float,
+                      options: HandlingModelOptions = HandlingModelOptions(),
+                      steering_angle: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mass, stiffness and damping matrices (14 x 14, :data:`COORDINATES` order, SI) of the
+    handling model linearised by Exudyn (``mbs.ComputeLinearizedSystem``) about its initial
+    state: straight running at ``speed`` from the ride model's static equilibrium, road-wheel
+    angle ``steering_angle`` (rad).  ``M q'' + D q' + K q`` are the linearised forces; no time
+    step is taken.  For tests: the lateral/yaw blocks are the bicycle model's."""
+    model = _Model(vehicle, rv, float(speed), options)
+    try:
+        model.delta.SetValue(float(steering_angle))
+        M, K, D = model.mbs.ComputeLinearizedSystem(exu.SimulationSettings())
+        return np.array(M), np.array(K), np.array(D)
+    finally:
+        model.close()
 
 
 def exudyn_version() -> str:
