@@ -49,6 +49,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "list": ("list", "list the bundled data files with their descriptions"),
     "optimise": ("optimise", "fit a response surface to a results CSV and maximise it (robust to noise)"),
     "pareto": ("pareto", "trade-off front of f_ride and f_handling on a results folder"),
+    "predict": ("predict", "the response surfaces of a results folder at one point"),
     "ride": ("ride", "run a vehicle over a ride scenario (or a measured road CSV / OpenCRG file)"),
     "robustness": ("robustness", "production tolerances at the baseline and the optimum of a results folder"),
     "rsm": ("rsm", "fit a response surface (OLS, backward elimination) to a results CSV"),
