@@ -56,7 +56,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "schema": ("schema", "print the JSON Schema of a file kind (for editors)"),
     "sensitivity": ("sensitivity", "Sobol indices of the responses on the surfaces of a results folder"),
     "show": ("show", "print a bundled data file (to copy and edit)"),
-    "study": ("study", "design, batch, response surface, optimum, confirmation and report"),
+    "study": ("study", "design, batch, response surface, optimum, confirmation, one recommendation against "
+                       "the car, and report"),
     "vehicle": ("vehicle", "print the resolved 7-DOF model (SI) for a ballast"),
 }
 
