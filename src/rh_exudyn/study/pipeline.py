@@ -288,6 +288,39 @@ def _design_columns(results_csv, names) -> tuple[dict[str, list[float]], int]:
     return {n: [an._number(r.get(n)) for r in ok] for n in names}, len(rows)
 
 
+def rec_mod_responses(rec: dict, cands, base_responses) -> dict:
+    """The recommended candidate's simulated responses per level (the car's when it is kept)."""
+    if rec["stage"] == "baseline":
+        return base_responses
+    return next((c.responses for c in cands if c.stage == rec["stage"]), base_responses)
+
+
+def _plausibility_flags(sctx, designs: dict) -> list[dict]:
+    """``plausibility`` flags: the handling checks of :mod:`rh_exudyn.metrics.plausibility` on the
+    simulated metrics of the car and of the recommendation, at every noise level (one flag per
+    warning kind and metric, naming where it holds)."""
+    from rh_exudyn.files.resolve import resolve
+    from rh_exudyn.metrics import plausibility
+
+    study, seen = sctx.study, {}
+    for level in study.noise_levels:
+        rv = resolve(sctx.vehicle, level)
+        for label, responses in designs.items():
+            metrics = responses.get(level) or {}
+            for w in plausibility.check(metrics, targets=sctx.targets, total_mass=rv.total_mass,
+                                        wheelbase=rv.wheelbase):
+                key = (w["kind"], w.get("metric"))
+                entry = seen.setdefault(key, {"warning": w, "where": []})
+                entry["where"].append(f"{label} at {level}")
+    out = []
+    for (kind, metric), e in seen.items():
+        w = e["warning"]
+        out.append({"kind": "plausibility", "factors": [], "metrics": [metric] if metric else [],
+                    "sentence": f"{w['sentence']} ({', '.join(e['where'])})",
+                    "figures": dict(w.get("figures") or {}, check=kind, where=e["where"])})
+    return out
+
+
 def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness, direct,
             direct_responses, path, batch, ledger, outside, pareto=None, beyond=None) -> dict:
     """The recommendation, the flags and the baseline record (orchestration of study.recommend)."""
@@ -359,6 +392,8 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
         flags.append(f)
     if beyond is not None:
         flags.append(bb.flag(beyond.record, rec, study.factors))
+    flags += _plausibility_flags(sctx, {"car": base_responses, "recommendation": rec_mod_responses(rec, cands,
+                                                                                                    base_responses)})
     sim_base = {lv: base_responses[lv][resp] for lv in levels}
     base_pred = surface_at(surface, car, noise, robust=study.robust, k=study.k)
     baseline_record = {"source": "vehicle file", "coded": dict(car), "natural": _natural(study, car),
