@@ -223,7 +223,8 @@ def test_ride_scenario_writes_timeseries_and_summary(cli, tmp_path):
     # rates) may follow
     header = header_of(out)
     assert header[:len(CONTRACT_COLUMNS)] == CONTRACT_COLUMNS
-    assert header[len(CONTRACT_COLUMNS):] == ["body_z_acc", "body_z_rate", "body_roll_rate", "body_pitch_rate"]
+    assert header[len(CONTRACT_COLUMNS):] == ["body_z_acc", "body_z_rate", "body_roll_rate", "body_pitch_rate",
+                                             "seat_ax", "seat_ay"]
     cols = read_timeseries(out)
     t = cols["t"]
     # scenario file: duration 4.2 s, time_step 1 ms -> 4200 steps, t = 0 included

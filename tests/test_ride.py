@@ -70,13 +70,70 @@ def test_grade_is_clipped_to_0_10():
 
 
 def test_harshness_anchor_on_iso_comfort_scale():
-    # ISO 2631-1 Annex C: a_w 0.315 / 1.0 m/s^2 are the "not uncomfortable" and "fairly
-    # uncomfortable" boundaries; the default grades them 10 - 3.5 a_w (damper term 0).
+    # ISO 2631-1 Annex C: a total value of 0.315 / 1.0 m/s^2 is the "not uncomfortable" /
+    # "fairly uncomfortable" boundary; the default grades them 10 - 3.5 a_v (damper term 0).
     m = ride.load_grading(GRADING).metrics["harshness"]
-    feats = {"seat_aw": 0.315, "damper_force_rms_front": 0.0}
+    feats = {"seat_av": 0.315, "damper_force_rms_front": 0.0}
     assert m.grade(feats) == pytest.approx(10 - 3.5 * 0.315, abs=1e-12)
-    feats["seat_aw"] = 1.0
+    feats["seat_av"] = 1.0
     assert m.grade(feats) == pytest.approx(6.5, abs=1e-12)
+
+
+def test_default_grading_sees_roll_and_the_vertical_one_stays_bundled(cli):
+    default, vertical = ride.load_grading(GRADING), ride.load_grading("ride_grading_vertical")
+    # the default grades the ISO 2631-1 total value and head toss (roll) ...
+    assert "seat_av" in default.metrics["harshness"].weights
+    assert {"seat_av", "roll_acc_we_rms"} <= set(default.metrics["absorption"].weights)
+    # ... the vertical-only one is the paper's: seat_aw, no rotation or horizontal axis
+    for m in vertical.metrics.values():
+        assert not set(m.weights) & {"seat_av", "seat_ax_aw", "seat_ay_aw", "roll_acc_we_rms"}
+    assert vertical.metrics["harshness"].weights == {"seat_aw": -3.5, "damper_force_rms_front": -0.0015}
+    code, out, _ = cli("list")
+    assert code == 0 and "ride_grading_vertical" in out
+
+
+def test_mtvv_of_a_run_under_one_second_is_nan_with_a_reason():
+    """The 1 s running r.m.s. of a 0.8 s run never covers a window: MTVV is not defined
+    (before: silently a_w).  A 2 s run keeps it, >= a_w (a maximum of 1 s means)."""
+    from rh_exudyn.sim.model import column_names
+
+    fs = 1000.0
+
+    def hist(duration):
+        t = np.arange(int(duration * fs) + 1) / fs
+        cols = {n: np.zeros_like(t) for n in column_names()}
+        cols["t"], cols["seat_az"] = t, np.sin(2 * np.pi * 4.0 * t)
+        return cols
+
+    short = ride.features(hist(0.8), np.zeros(4))
+    assert np.isnan(short["seat_mtvv"]) and np.isfinite(short["seat_aw"])
+    reasons = ride.nan_reasons(short, hist(0.8))
+    assert list(reasons) == ["seat_mtvv"] and "shorter than the 1 s" in reasons["seat_mtvv"]
+    long = ride.features(hist(2.0), np.zeros(4))
+    assert long["seat_mtvv"] >= long["seat_aw"]
+
+
+def test_ride_json_names_a_nan_mtvv(cli):
+    code, out, err = cli("ride", VEHICLE, ROOT / "scenarios" / "cross_ditch.yaml", "--duration", "0.5", "--json")
+    assert code == 0, err
+    import json
+    data = json.loads(out)
+    assert data["features"]["seat_mtvv"] is None  # NaN in JSON is null
+    assert "seat_mtvv" in data["nan_features"]
+
+
+def test_front_rear_phase_keeps_its_sign():
+    """Rear travel 60 deg behind the front: +60; 60 deg ahead: -60 (before: abs(), +60
+    for both).  Planted sines, 1.2 Hz, whole record after the obstacle."""
+    dt = 1e-3
+    t = np.arange(0, 6, dt)
+    w = 2 * np.pi * 1.2
+    flat = np.zeros_like(t)
+    lag = ride.pitch_after_obstacle(_history(t, flat, flat, np.sin(w * t), np.sin(w * t - np.pi / 3)))
+    lead = ride.pitch_after_obstacle(_history(t, flat, flat, np.sin(w * t), np.sin(w * t + np.pi / 3)))
+    # windowed FFT at the nearest bin: within 3 deg of the planted phase
+    assert lag["front_rear_phase_deg"] == pytest.approx(60.0, abs=3.0)
+    assert lead["front_rear_phase_deg"] == pytest.approx(-60.0, abs=3.0)
 
 
 def _history(t, pitch, road_rear, travel_f=None, travel_r=None):
@@ -127,7 +184,7 @@ def _planted(n, noise, seed=1):
     return [["harshness", a, d, g] for a, d, g in zip(aw, damp, grade)]
 
 
-COLUMNS = ["metric", "seat_aw", "damper_force_rms_front", "subjective_grade"]
+COLUMNS = ["metric", "seat_av", "damper_force_rms_front", "subjective_grade"]
 
 
 def test_calibration_recovers_planted_weights_exactly(tmp_path):
@@ -136,7 +193,7 @@ def test_calibration_recovers_planted_weights_exactly(tmp_path):
     h = grading.metrics["harshness"]
     # planted values; noise-free least squares is exact up to round-off
     assert h.offset == pytest.approx(9.2, abs=1e-9)
-    assert h.weights["seat_aw"] == pytest.approx(-3.1, abs=1e-9)
+    assert h.weights["seat_av"] == pytest.approx(-3.1, abs=1e-9)
     assert h.weights["damper_force_rms_front"] == pytest.approx(-0.0021, abs=1e-12)
     assert fits[0].r2 == pytest.approx(1.0, abs=1e-12)
     # metrics without ratings keep the base weights
@@ -147,7 +204,7 @@ def test_calibration_noisy_weights_inside_confidence_intervals(tmp_path):
     _write_ratings(tmp_path / "r.csv", _planted(40, 0.2, seed=7), COLUMNS)
     _, fits = calibrate(str(tmp_path / "r.csv"), ride.load_grading(GRADING))
     ci = fits[0].conf_int
-    for name, true in (("Intercept", 9.2), ("seat_aw", -3.1), ("damper_force_rms_front", -0.0021)):
+    for name, true in (("Intercept", 9.2), ("seat_av", -3.1), ("damper_force_rms_front", -0.0021)):
         lo, hi = ci[name]
         assert lo <= true <= hi, (name, lo, hi)
     # leave-one-out error of a correct model ~ the planted noise (0.2), never far below
@@ -161,7 +218,7 @@ def test_calibrate_ride_cli_writes_a_usable_grading(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "confidence interval" in text and "leave-one-out" in text
     g = ride.load_grading(out)
-    assert g.metrics["harshness"].weights["seat_aw"] == pytest.approx(-3.1, abs=1e-9)
+    assert g.metrics["harshness"].weights["seat_av"] == pytest.approx(-3.1, abs=1e-9)
 
 
 def test_calibrate_ride_refuses_a_row_with_extra_cells_in_one_line(tmp_path, cli):
@@ -206,7 +263,7 @@ def test_calibration_refuses_underdetermined_fit(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("rows,columns,match", [
-    ([["harshness", 0.5, 300, 7]], ["metric", "seat_aw", "damper_force_rms_front"], "subjective_grade"),
+    ([["harshness", 0.5, 300, 7]], ["metric", "seat_av", "damper_force_rms_front"], "subjective_grade"),
     ([["comfort", 0.5, 300, 7]] * 5, COLUMNS, "unknown ride metric in row 2"),
     ([["harshness", "abc", 300, 7]] * 5, COLUMNS, "expected a number in row 2"),
     ([["harshness", 0.5, 300, 12]] * 5, COLUMNS, r"\[0, 10\]"),

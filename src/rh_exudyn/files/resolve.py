@@ -67,6 +67,8 @@ class ResolvedVehicle:
     corners: tuple[Corner, ...]
     q_static: np.ndarray  # static equilibrium coordinates (7,)
     gravity: float = G
+    #: seat-surface height above the sprung CG (the body's roll / pitch reference), m
+    seat_height: float = 0.0
 
     @property
     def roll_inertia(self) -> float:
@@ -295,10 +297,11 @@ def _resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
                 rebound_curve=axle.rebound_stop.wheel_curve(),
             ))
             k += 1
-    sx, sy, _ = vehicle.seat
+    sx, sy, sz = vehicle.seat
     rv = ResolvedVehicle(name=vehicle.name, ballast=ballast, sprung_mass=m, inertia_tensor=J,
                          cg=tuple(float(v) for v in cg), wheelbase=vehicle.wheelbase,
-                         seat=(sx - cg[0], sy - cg[1]), corners=tuple(corners), q_static=np.zeros(7))
+                         seat=(sx - cg[0], sy - cg[1]), corners=tuple(corners), q_static=np.zeros(7),
+                         seat_height=float(sz - cg[2]))
     q0 = static_equilibrium(rv, vehicle.source)
     return ResolvedVehicle(**{**rv.__dict__, "q_static": q0})
 

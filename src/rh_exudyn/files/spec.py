@@ -38,7 +38,7 @@ HANDLING_METRICS = MappingProxyType({
 RIDE_FEATURES: dict[str, tuple[str, str]] = {
     "seat_aw": ("m/s^2", "ISO 2631-1 Wk-weighted RMS vertical seat acceleration"),
     "seat_vdv": ("m/s^1.75", "vibration dose value of the Wk-weighted seat acceleration"),
-    "seat_mtvv": ("m/s^2", "maximum transient vibration value (1 s running RMS, Wk)"),
+    "seat_mtvv": ("m/s^2", "maximum transient vibration value (1 s running RMS, Wk); NaN for a run under 1 s"),
     "seat_peak": ("m/s^2", "peak |vertical seat acceleration| (unweighted)"),
     "seat_rms": ("m/s^2", "RMS vertical seat acceleration (unweighted)"),
     "seat_jerk_peak": ("m/s^3", "peak |seat jerk|, acceleration low-passed at 30 Hz before differentiating"),
@@ -46,6 +46,16 @@ RIDE_FEATURES: dict[str, tuple[str, str]] = {
     "pitch_acc_peak": ("rad/s^2", "peak |body pitch acceleration|"),
     "roll_acc_we_rms": ("rad/s^2", "We-weighted RMS body roll acceleration"),
     "roll_acc_peak": ("rad/s^2", "peak |body roll acceleration|"),
+    "seat_ax_aw": ("m/s^2", "ISO 2631-1 Wd-weighted RMS fore-aft seat acceleration (body x, tilt's gravity "
+                            "share included)"),
+    "seat_ay_aw": ("m/s^2", "ISO 2631-1 Wd-weighted RMS lateral seat acceleration (body y, tilt's gravity "
+                            "share included)"),
+    "seat_ax_vdv": ("m/s^1.75", "vibration dose value of the Wd-weighted fore-aft seat acceleration"),
+    "seat_ay_vdv": ("m/s^1.75", "vibration dose value of the Wd-weighted lateral seat acceleration"),
+    "pitch_acc_vdv": ("rad/s^1.75", "vibration dose value of the We-weighted body pitch acceleration"),
+    "roll_acc_vdv": ("rad/s^1.75", "vibration dose value of the We-weighted body roll acceleration"),
+    "seat_av": ("m/s^2", "ISO 2631-1 point vibration total value at the seat surface, comfort factors: "
+                         "sqrt(ax^2 + ay^2 + az^2 + (0.63 roll)^2 + (0.4 pitch)^2) of the weighted RMS"),
 }
 for _axle in ("front", "rear"):
     RIDE_FEATURES.update({
@@ -65,8 +75,9 @@ RIDE_FEATURES.update({
     "pitch_overshoots_after": ("-", "number of pitch overshoots (zero crossings beyond 10 % of the first "
                                     "deviation) after the obstacle"),
     "pitch_settling_time": ("s", "time after the obstacle until |pitch - final| stays within 10 % of its peak"),
-    "front_rear_phase_deg": ("deg", "phase of rear travel behind front travel at the dominant frequency "
-                                    "after the obstacle (0 = in phase, flat ride)"),
+    "front_rear_phase_deg": ("deg", "lag of rear travel behind front travel at the dominant frequency "
+                                    "after the obstacle, (-180, 180]: positive = rear lags, negative = rear "
+                                    "leads, 0 = in phase"),
 })
 
 
@@ -400,7 +411,9 @@ class Vehicle:
 
     ``sprung_mass`` (kg) at ``cg`` = (x, y, z) in the vehicle frame; ``inertia`` =
     (roll, pitch, yaw) moments of inertia of the sprung mass about its CG (kg m^2);
-    ``seat``: driver's seat reference point (x, y, z) on the body.
+    ``seat``: driver's seat-surface point (x, y, z) on the body, where ISO 2631-1
+    measures; its height above the sprung CG (the body's roll / pitch reference in the
+    ride model) sets the fore-aft and lateral seat accelerations of pitch and roll.
     """
 
     name: str

@@ -447,7 +447,9 @@ VEHICLE = Obj({
     }, "sprung body"),
     "geometry": Obj({"wheelbase": Quantity("length", "wheelbase", lo=0.5, hi=10.0)}, "geometry"),
     "axles": Obj({"front": _axle("front"), "rear": _axle("rear")}, "the two axles"),
-    "seat": _position("driver's seat reference point on the body"),
+    "seat": _position("driver's seat on the body: the seat-surface point where ISO 2631-1 measures; z is the "
+                      "seat-surface height, which sets the fore-aft / lateral seat acceleration that pitch and "
+                      "roll produce about the sprung CG"),
     "ballasts": MapOf(_BALLAST, "named load conditions (at least kerb_2front and gvm)",
                       key_what="a ballast name", build=_ballasts),
     "steering": Obj({

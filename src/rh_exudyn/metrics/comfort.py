@@ -45,6 +45,9 @@ __all__ = [
     "starts_at_rest",
     "sample_rate_warning",
     "MIN_SAMPLE_RATE_HZ",
+    "SEAT_AXIS_WEIGHTINGS",
+    "SEAT_COMFORT_FACTORS",
+    "vibration_total_value",
     "vdv",
     "weighted_rms",
     "weighting_magnitude",
@@ -103,6 +106,20 @@ COMFORT_BOUNDARIES: tuple[tuple[float, str], ...] = (
     (1.6, "very uncomfortable"),
     (2.5, "extremely uncomfortable"),
 )
+
+#: Frequency weighting of each axis at the seat surface of a seated person (ISO 2631-1:1997
+#: Table 1 / clause 8.2.2): Wd fore-aft (x) and lateral (y), Wk vertical (z), We on the
+#: rotations roll (rx), pitch (ry) and yaw (rz).  ISO 8855 axes: x forward, y left, z up.
+SEAT_AXIS_WEIGHTINGS: Mapping[str, str] = MappingProxyType(
+    {"x": "Wd", "y": "Wd", "z": "Wk", "rx": "We", "ry": "We", "rz": "We"})
+
+#: Multiplying factors k of the point vibration total value for comfort at the seat
+#: surface (ISO 2631-1:1997 clause 8.2.2 / Table 1): x, y, z 1.0; rotations rx 0.63,
+#: ry 0.40, rz 0.20 m/rad (so k a_w is m/s^2 for a rotational a_w in rad/s^2).  The
+#: health set (clause 7.2.3: x, y 1.4, z 1.0) is for long-term exposure and takes no
+#: rotations; ride grading is comfort, so this is the comfort set (docs/comfort.md).
+SEAT_COMFORT_FACTORS: Mapping[str, float] = MappingProxyType(
+    {"x": 1.0, "y": 1.0, "z": 1.0, "rx": 0.63, "ry": 0.40, "rz": 0.20})
 
 _Q_BUTTERWORTH = 1.0 / math.sqrt(2.0)
 #: Relative level to which the filter's impulse response has decayed at the end of
@@ -520,6 +537,40 @@ def vdv(aw, fs: float) -> float:
     fs = _check_fs(fs)
     sq = aw * aw
     return float((np.sum(sq * sq) / fs) ** 0.25)
+
+
+def vibration_total_value(a_w: Mapping[str, float], factors: Mapping[str, float] = SEAT_COMFORT_FACTORS) -> float:
+    """Point vibration total value a_v = sqrt(sum_i (k_i a_wi)^2), ISO 2631-1 8.2.2-8.2.3.
+
+    Parameters
+    ----------
+    a_w : mapping
+        Weighted r.m.s. per axis, keys of ``factors`` (``"x"``, ``"y"``, ``"z"`` in
+        m/s^2; ``"rx"``, ``"ry"``, ``"rz"`` in rad/s^2); an axis not given is taken as
+        not vibrating (the 7-DOF ride model has no yaw).
+    factors : mapping, optional
+        Multiplying factors k per axis (-, m/rad for rotations); default the comfort,
+        seat-surface set :data:`SEAT_COMFORT_FACTORS`.
+
+    Returns
+    -------
+    float
+        a_v (m/s^2); NaN if any given a_w is NaN.
+
+    Raises
+    ------
+    SpecError
+        An axis without a factor, or a negative a_w.
+    """
+    total = 0.0
+    for axis, value in a_w.items():
+        if axis not in factors:
+            raise SpecError(f"expected an axis of {sorted(factors)}, got {axis!r}", key="a_w")
+        value = float(value)
+        if value < 0.0:
+            raise SpecError(f"expected a weighted r.m.s. >= 0 on axis {axis}, got {value!r}", key="a_w")
+        total += (float(factors[axis]) * value) ** 2
+    return float(math.sqrt(total))
 
 
 def crest_factor(aw) -> float:

@@ -56,15 +56,21 @@ def features(history, static_spring_force) -> dict:
     out = {
         "seat_aw": comfort.weighted_rms(aw),
         "seat_vdv": comfort.vdv(aw, fs),
-        "seat_mtvv": float(np.max(comfort.running_rms(aw, fs, 1.0))) if t[-1] >= 1.0 else comfort.weighted_rms(aw),
+        "seat_mtvv": _mtvv(aw, fs),
         "seat_peak": float(np.max(np.abs(seat))),
         "seat_rms": float(np.sqrt(np.mean(seat**2))),
         "seat_jerk_peak": _jerk_peak(seat, fs),
     }
     for name, col in (("pitch", "body_pitch_acc"), ("roll", "body_roll_acc")):
         acc = np.asarray(history[col])
-        out[f"{name}_acc_we_rms"] = comfort.weighted_rms(comfort.apply_weighting(acc, fs, "We"))
+        weighted = comfort.apply_weighting(acc, fs, "We")
+        out[f"{name}_acc_we_rms"] = comfort.weighted_rms(weighted)
         out[f"{name}_acc_peak"] = float(np.max(np.abs(acc)))
+        out[f"{name}_acc_vdv"] = comfort.vdv(weighted, fs)
+    out.update(seat_axes(history, fs))
+    out["seat_av"] = comfort.vibration_total_value(
+        {"x": out["seat_ax_aw"], "y": out["seat_ay_aw"], "z": out["seat_aw"],
+         "rx": out["roll_acc_we_rms"], "ry": out["pitch_acc_we_rms"]})
     static = np.asarray(static_spring_force, dtype=float)
     corners = {"front": ("FL", "FR"), "rear": ("RL", "RR")}
     for axle, names in corners.items():
@@ -87,6 +93,29 @@ def features(history, static_spring_force) -> dict:
         out[f"tyre_load_cov_{axle}"] = float(np.max(tyre.std(axis=0) / np.where(mean > 0, mean, np.inf)))
         out[f"liftoff_time_{axle}"] = float(np.max(lift.sum(axis=0)) * dt)
     out.update(pitch_after_obstacle(history))
+    return out
+
+
+#: shortest run whose MTVV (maximum of the 1 s running r.m.s., ISO 2631-1 6.3.1) is defined, s
+MTVV_WINDOW_S = 1.0
+
+
+def _mtvv(aw: np.ndarray, fs: float) -> float:
+    """MTVV of a weighted signal; NaN for a run shorter than one 1 s window (its running
+    r.m.s. never covers a full window, and a_w over the whole run is not the MTVV)."""
+    if aw.size < int(round(MTVV_WINDOW_S * fs)):
+        return float("nan")
+    return float(np.max(comfort.running_rms(aw, fs, MTVV_WINDOW_S)))
+
+
+def seat_axes(history, fs: float) -> dict:
+    """Fore-aft (x, Wd) and lateral (y, Wd) seat-surface comfort figures: a_w and VDV of
+    the ``seat_ax`` / ``seat_ay`` columns (ISO 2631-1 Table 1, seat surface)."""
+    out = {}
+    for axis in ("x", "y"):
+        weighted = comfort.apply_weighting(np.asarray(history[f"seat_a{axis}"]), fs, comfort.SEAT_AXIS_WEIGHTINGS[axis])
+        out[f"seat_a{axis}_aw"] = comfort.weighted_rms(weighted)
+        out[f"seat_a{axis}_vdv"] = comfort.vdv(weighted, fs)
     return out
 
 
@@ -133,7 +162,9 @@ def pitch_after_obstacle(history) -> dict:
 
 
 def _phase_deg(front: np.ndarray, back: np.ndarray, dt: float) -> float:
-    """Phase (deg, in [0, 180]) of ``back`` relative to ``front`` at front's dominant frequency."""
+    """Lag (deg, in (-180, 180]) of ``back`` behind ``front`` at front's dominant frequency:
+    positive when the rear travel lags the front (its peaks come later), negative when it
+    leads, 0 in phase."""
     f = front - front.mean()
     b = back - back.mean()
     if not np.any(f) or not np.any(b):
@@ -142,8 +173,8 @@ def _phase_deg(front: np.ndarray, back: np.ndarray, dt: float) -> float:
     F = np.fft.rfft(f * window)
     B = np.fft.rfft(b * window)
     k = int(np.argmax(np.abs(F[1:]))) + 1
-    phase = np.angle(B[k] / F[k], deg=True)
-    return float(abs(phase))
+    lag = -float(np.angle(B[k] / F[k], deg=True))
+    return 180.0 if lag == -180.0 else lag
 
 
 # --------------------------------------------------------------------------------------
@@ -225,12 +256,34 @@ def event_grade(ride, grading: Grading | None = None) -> tuple[str | None, float
     return metric.name, metric.grade(feats), feats
 
 
+def nan_reasons(feats: dict, history) -> dict[str, str]:
+    """Why each NaN feature of a run is NaN (feature -> one-line reason)."""
+    t = np.asarray(history["t"])
+    duration = float(t[-1] - t[0])
+    out = {}
+    for name, value in feats.items():
+        if isinstance(value, float) and math.isnan(value):
+            if name == "seat_mtvv":
+                out[name] = (f"the run lasts {duration:.3g} s, shorter than the {MTVV_WINDOW_S:g} s running "
+                             "r.m.s. window of the MTVV (ISO 2631-1 6.3.1)")
+            elif name == "seat_jerk_peak":
+                out[name] = f"the run has {t.size} samples, too few for the 30 Hz low-pass (16 needed)"
+            else:
+                out[name] = "not defined for this run"
+    return out
+
+
 def event_report(ride, grading: Grading | None = None) -> dict:
-    """``{"features": ..., "grade": ..., "ride_metric": ...}`` for the ``ride`` command."""
+    """``{"features": ..., "grade": ..., "ride_metric": ...}`` for the ``ride`` command;
+    ``"nan_features"`` names each NaN feature with its reason (the grade is NaN, shown
+    as null, when its metric weighs one of them)."""
     metric, grade, feats = event_grade(ride, grading)
     out = {"features": feats, "grade": grade}
     if metric is not None:
         out["ride_metric"] = metric
+    reasons = nan_reasons(feats, ride.history)
+    if reasons:
+        out["nan_features"] = reasons
     return out
 
 

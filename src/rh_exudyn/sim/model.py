@@ -45,8 +45,10 @@ _ids = itertools.count()
 CORNER_COLUMNS = ("road_z", "travel", "spring_force", "damper_force", "bumper_force", "rebound_force",
                   "antiroll_force", "tyre_force", "liftoff")
 BODY_COLUMNS = ("t", "seat_az", "body_z", "body_roll", "body_pitch", "body_roll_acc", "body_pitch_acc")
-#: columns beyond the contract, appended after it
-EXTRA_COLUMNS = ("body_z_acc", "body_z_rate", "body_roll_rate", "body_pitch_rate")
+#: columns beyond the contract, appended after it; ``seat_ax`` / ``seat_ay``: fore-aft and
+#: lateral acceleration a seat-surface accelerometer reads in the body frame (gravity's
+#: share from the body's tilt included), minus its reading at rest (:func:`seat_accelerations`)
+EXTRA_COLUMNS = ("body_z_acc", "body_z_rate", "body_roll_rate", "body_pitch_rate", "seat_ax", "seat_ay")
 
 
 def column_names() -> list[str]:
@@ -249,6 +251,13 @@ class _Model:
         sx, sy = self.rv.seat
         s["seat"] = mbs.AddSensor(eii.SensorBody(bodyNumber=self.body, localPosition=[sx, sy, 0.0],
                                                  outputVariableType=ovt.Acceleration, **kw))
+        # the seat surface, seat_height above the CG: its acceleration (global frame) and
+        # the body's orientation, for the body-frame accelerometer reading
+        s["seat_surface"] = mbs.AddSensor(eii.SensorBody(
+            bodyNumber=self.body, localPosition=[sx, sy, self.rv.seat_height],
+            outputVariableType=ovt.Acceleration, **kw))
+        s["body_R"] = mbs.AddSensor(eii.SensorNode(nodeNumber=self.body_node, outputVariableType=ovt.RotationMatrix,
+                                                   **kw))
         for i, node in enumerate(self.wheel_nodes):
             s[f"w{i}"] = mbs.AddSensor(eii.SensorNode(nodeNumber=node, outputVariableType=ovt.Coordinates, **kw))
             s[f"wd{i}"] = mbs.AddSensor(eii.SensorNode(nodeNumber=node, outputVariableType=ovt.Coordinates_t, **kw))
@@ -376,6 +385,40 @@ def _console_reason(text: str) -> str:
     return ""
 
 
+def seat_accelerations(acc: np.ndarray, rotation: np.ndarray, gravity: float) -> np.ndarray:
+    """Fore-aft and lateral seat accelerations a body-mounted accelerometer reads.
+
+    An accelerometer measures the specific force ``a - g_vec`` (``g_vec = (0, 0, -g)``,
+    ISO 8855 z up) along its own axes: ``f = R^T (a + g e_z)``, R the body's rotation
+    matrix (body -> global).  For small angles, roll ``phi`` (about x, left side up)
+    and pitch ``theta`` (about y, nose down), ``f_x = a_x - g sin(theta)`` and
+    ``f_y = a_y + g sin(phi)`` with ``a_x = h theta''``, ``a_y = -h phi''`` for a seat
+    ``h`` above the CG.  The reading at rest (the first row: the run starts in static
+    equilibrium, where the body's static tilt gives a constant reading) is removed, so
+    both columns are 0 at rest, as ``seat_az`` is.
+
+    Parameters
+    ----------
+    acc : ndarray, shape (n, 3)
+        Acceleration of the seat point, global frame, m/s^2.
+    rotation : ndarray, shape (n, 9)
+        Body rotation matrix per row, row-major (Exudyn's ``RotationMatrix`` output).
+    gravity : float
+        g, m/s^2.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        (f_x, f_y) minus their first row, m/s^2.
+    """
+    acc = np.asarray(acc, dtype=float)
+    R = np.asarray(rotation, dtype=float).reshape(-1, 3, 3)
+    spec = acc + np.array([0.0, 0.0, gravity])
+    body = np.einsum("nji,nj->ni", R, spec)  # R^T f per row
+    xy = body[:, :2]
+    return xy - xy[0]
+
+
 def _collect(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory:
     rv = model.rv
     bq, bqd, bqdd = model.sensor("body_q"), model.sensor("body_qd"), model.sensor("body_qdd")
@@ -391,15 +434,17 @@ def _collect(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory:
         q[:, 3 + i] = model.sensor(f"w{i}")[:, 1]
         qd[:, 3 + i] = model.sensor(f"wd{i}")[:, 1]
     seat = model.sensor("seat")[:, 3]
+    seat_xy = seat_accelerations(model.sensor("seat_surface")[:, 1:4], model.sensor("body_R")[:, 1:10], rv.gravity)
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(seat))
-            and np.all(np.isfinite(bqdd))):
-        bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, seat])), axis=1)))
+            and np.all(np.isfinite(bqdd)) and np.all(np.isfinite(seat_xy))):
+        bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, seat, seat_xy])), axis=1)))
         raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", scenario)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run is caught by the physical bounds
         f = corner_forces(rv, q, qd, road_z, road_v)
     cols = {"t": t, "seat_az": seat, "body_z": q[:, 0], "body_roll": q[:, 1], "body_pitch": q[:, 2],
             "body_roll_acc": bqdd[:, 4], "body_pitch_acc": bqdd[:, 5], "body_z_acc": bqdd[:, 3],
-            "body_z_rate": qd[:, 0], "body_roll_rate": qd[:, 1], "body_pitch_rate": qd[:, 2]}
+            "body_z_rate": qd[:, 0], "body_roll_rate": qd[:, 1], "body_pitch_rate": qd[:, 2],
+            "seat_ax": seat_xy[:, 0], "seat_ay": seat_xy[:, 1]}
     # output travel is measured from this ballast's static position on a level road, the
     # origin of the resolved model's bump_clearance / rebound_clearance (the force laws
     # above work from the kerb design position)

@@ -58,6 +58,9 @@ class BallastEvaluation:
         for metric, feats in self.features.items():
             for key in FEATURE_RESPONSES:
                 out[f"{metric}_{key}"] = feats[key]
+        for metric, feats in self.features.items():
+            for key in COMFORT_RESPONSES:
+                out[f"{metric}_{key}"] = feats[key]
         return out
 
     def to_dict(self) -> dict:
@@ -67,6 +70,10 @@ class BallastEvaluation:
 
 
 FEATURE_RESPONSES = ("seat_aw", "seat_peak", "bumper_force_peak_front", "bumper_force_peak_rear")
+#: ISO 2631-1 seat comfort on every axis of the 7-DOF body, per ride metric's event: the
+#: point vibration total value and the weighted r.m.s. of the axes beyond the vertical
+#: (fore-aft, lateral: Wd; roll, pitch: We)
+COMFORT_RESPONSES = ("seat_av", "seat_ax_aw", "seat_ay_aw", "roll_acc_we_rms", "pitch_acc_we_rms")
 EXTRA_HANDLING = ("roll_gradient_gravity_deg_per_g", "steering_sensitivity_constant_speed_g_per_100deg",
                   "null_gain_frequency_hz")
 
@@ -79,6 +86,7 @@ def response_names(targets: Targets) -> list[str]:
     out += list(targets.handling)
     out += [k for k in EXTRA_HANDLING if k not in targets.handling]
     out += [f"{m}_{k}" for m in ride.RIDE_METRICS for k in FEATURE_RESPONSES]
+    out += [f"{m}_{k}" for m in ride.RIDE_METRICS for k in COMFORT_RESPONSES]
     return out
 
 

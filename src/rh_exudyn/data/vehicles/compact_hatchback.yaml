@@ -168,10 +168,12 @@ axles:
       roll_camber: 0.5         # deg/deg
       aligning_torque_steer: 0.0005 deg/Nm
 
-seat:                          # driver's seat reference point (H-point region) on the body
+seat:                          # driver's seat: where ISO 2631-1 measures (the seat surface) on the body
   x: -1.05 m                   # about 1.05 m behind the front axle
   y: 0.37 m                    # left-hand drive: driver on the left
-  z: 0.55 m
+  z: 0.45 m                    # seat-surface height: H-point ~0.55 m above the ground for a
+                               # B hatch (SAE J1100 H5), the cushion surface under the seat pad
+                               # ~0.1 m below it; 0.09 m below the sprung CG at kerb_2front
 
 steering:
   ratio: 16.5                  # overall steering-wheel / road-wheel ratio, manual rack B car
