@@ -117,7 +117,8 @@ def format_summary(s: dict) -> str:
         f"{s['vehicle']} at {s['ballast']} over {s['scenario']} "
         f"({s['speed'] * 3.6:.0f} km/h, {s['duration']:.2f} s, step {s['time_step'] * 1e3:g} ms, "
         f"enveloping {s['enveloping']})",
-        f"  seat vertical acceleration: peak {s['seat_az_peak']:.2f} m/s^2, RMS {s['seat_az_rms']:.3f} m/s^2",
+        f"  seat vertical acceleration: peak {s['seat_az_peak']:.2f} m/s^2, RMS {s['seat_az_rms']:.3f} m/s^2; "
+        f"fore-aft peak {s['seat_ax_peak']:.3f} m/s^2, lateral peak {s['seat_ay_peak']:.3f} m/s^2",
         f"  body pitch acc peak {s['body_pitch_acc_peak']:.2f} rad/s^2 ({s['body_pitch_acc_peak'] / DEG:.0f} deg/s^2), "
         f"roll acc peak {s['body_roll_acc_peak']:.2f} rad/s^2",
         "  corner   spring pk   damper pk   bumper pk   rebound pk   tyre min..max     travel +/- (mm)  "
@@ -136,7 +137,16 @@ def format_summary(s: dict) -> str:
                      f"and the curves' range")
     for text in s.get("warnings", []):
         lines.append(f"  WARNING: {text}")
-    if "grade" in s and s["grade"] is not None:
+    feats = s.get("features") or {}
+    if "seat_av" in feats:
+        lines.append(f"  ISO 2631-1 seat a_w: x {feats['seat_ax_aw']:.3f}, y {feats['seat_ay_aw']:.3f}, "
+                     f"z {feats['seat_aw']:.3f} m/s^2, roll {feats['roll_acc_we_rms']:.3f}, pitch "
+                     f"{feats['pitch_acc_we_rms']:.3f} rad/s^2; total value a_v {feats['seat_av']:.3f} m/s^2")
+    for name, reason in (s.get("nan_features") or {}).items():
+        lines.append(f"  {name}: not defined ({reason})")
+    if "grade" in s and s["grade"] is not None and s["grade"] == s["grade"]:
         lines.append(f"  ride grade ({s.get('ride_metric', '')}): {s['grade']:.2f} / 10")
+    elif "grade" in s and s["grade"] is not None:
+        lines.append(f"  ride grade ({s.get('ride_metric', '')}): not defined (a feature it weighs is NaN)")
     return "\n".join(lines)
 

@@ -6,7 +6,8 @@ One PNG per group, each a function of a finished :class:`~rh_exudyn.sim.simulati
 * ``road.png`` - the road under each wheel: the surface at the contact point (dashed)
   and the tyre's effective input after enveloping (solid), front and rear;
 * ``seat.png`` - seat vertical acceleration, raw and ISO 2631-1 Wk-weighted, with the
-  weighted 1 s running r.m.s.;
+  weighted 1 s running r.m.s., and the fore-aft and lateral seat accelerations
+  Wd-weighted;
 * ``body.png`` - body heave, roll and pitch;
 * ``travel.png`` - suspension travel per corner against the bump and rebound clearances
   (where the bumper and the rebound stop engage);
@@ -90,12 +91,13 @@ def road_figure(ride: RideRun, path: Path) -> Path:
 
 
 def seat_figure(ride: RideRun, path: Path) -> Path:
-    """Seat vertical acceleration, raw and Wk-weighted, and the weighted 1 s running r.m.s."""
+    """Seat vertical acceleration, raw and Wk-weighted, the weighted 1 s running r.m.s.,
+    and the Wd-weighted fore-aft and lateral seat accelerations."""
     h = ride.history
     t, seat = h.t, h["seat_az"]
     fs = 1.0 / ride.scenario.time_step
     weighted = comfort.apply_weighting(seat, fs, "Wk")
-    fig, axes = _figure(2, 1)
+    fig, axes = _figure(3, 1)
     ax = axes[0, 0]
     ax.plot(t, seat, color="0.55", lw=0.8, label="raw")
     ax.plot(t, weighted, color="tab:blue", lw=1.0, label="ISO 2631-1 Wk weighted")
@@ -109,6 +111,12 @@ def seat_figure(ride: RideRun, path: Path) -> Path:
                 label="weighted running r.m.s. (1 s)")
     ax.axhline(comfort.weighted_rms(weighted), color="k", lw=0.8, ls="--", label="a_w (whole run)")
     ax.set_ylabel("r.m.s. (m/s^2)")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3)
+    ax = axes[2, 0]
+    for name, label, color in (("seat_ax", "fore-aft (x)", "tab:green"), ("seat_ay", "lateral (y)", "tab:red")):
+        ax.plot(t, comfort.apply_weighting(h[name], fs, "Wd"), color=color, lw=0.9, label=f"{label}, Wd weighted")
+    ax.set_ylabel("seat acceleration (m/s^2)")
     ax.set_xlabel("time (s)")
     ax.legend(loc="upper right", fontsize=8)
     ax.grid(alpha=0.3)

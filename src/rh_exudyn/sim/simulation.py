@@ -366,7 +366,8 @@ def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "
 
 
 def summary(ride: RideRun) -> dict:
-    """Headline figures of a run (SI): seat acceleration, peak forces, lift-off, travel."""
+    """Headline figures of a run (SI): seat acceleration (vertical, and fore-aft / lateral
+    peaks), peak forces, lift-off, travel."""
     h, rv, sc = ride.history, ride.vehicle, ride.scenario
     dt = sc.time_step
     seat = h["seat_az"]
@@ -381,6 +382,8 @@ def summary(ride: RideRun) -> dict:
         "enveloping": sc.enveloping,
         "seat_az_peak": float(np.max(np.abs(seat))),
         "seat_az_rms": float(np.sqrt(np.mean(seat**2))),
+        "seat_ax_peak": float(np.max(np.abs(h["seat_ax"]))),
+        "seat_ay_peak": float(np.max(np.abs(h["seat_ay"]))),
         "body_pitch_acc_peak": float(np.max(np.abs(h["body_pitch_acc"]))),
         "body_roll_acc_peak": float(np.max(np.abs(h["body_roll_acc"]))),
         "corners": {},
