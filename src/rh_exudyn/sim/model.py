@@ -14,6 +14,11 @@ the road height and rate under each contact patch are fed once per step, at the 
 end time, through named symbolic parameters (the rate the caller supplies: the runs of
 :mod:`rh_exudyn.sim.simulation` feed the secant over the step).
 
+The seat has two body sensors: its vertical acceleration at CG height (``seat_az``) and
+the acceleration of the seat surface, ``seat_height`` above the CG, which with the body's
+rotation matrix gives the fore-aft and lateral readings of a seat-mounted accelerometer
+(``seat_ax``, ``seat_ay``: :func:`seat_accelerations`).
+
 Every run builds a fresh ``SystemContainer`` (safe in a process pool), writes no
 solution files and stores sensors in memory at every time step.  Link forces in the
 outputs are the same laws (``rh_exudyn.files.resolve.corner_forces``) evaluated on the
