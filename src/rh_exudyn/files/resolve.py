@@ -68,6 +68,8 @@ class ResolvedVehicle:
     #: m/s^2; always :data:`rh_exudyn.units.G`, the one gravity of the package (the analytic
     #: metrics use it too), so it is neither an argument nor replaceable
     gravity: float = field(default=G, init=False)
+    #: seat-surface height above the sprung CG (the body's roll / pitch reference), m
+    seat_height: float = 0.0
 
     @property
     def roll_inertia(self) -> float:
@@ -296,10 +298,11 @@ def _resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
                 rebound_curve=axle.rebound_stop.wheel_curve(),
             ))
             k += 1
-    sx, sy, _ = vehicle.seat
+    sx, sy, sz = vehicle.seat
     rv = ResolvedVehicle(name=vehicle.name, ballast=ballast, sprung_mass=m, inertia_tensor=J,
                          cg=tuple(float(v) for v in cg), wheelbase=vehicle.wheelbase,
-                         seat=(sx - cg[0], sy - cg[1]), corners=tuple(corners), q_static=np.zeros(7))
+                         seat=(sx - cg[0], sy - cg[1]), corners=tuple(corners), q_static=np.zeros(7),
+                         seat_height=float(sz - cg[2]))
     q0 = static_equilibrium(rv, vehicle.source)
     return replace(rv, q_static=q0)
 
