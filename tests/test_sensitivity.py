@@ -67,3 +67,18 @@ def test_constant_response_and_bad_sample_size():
     assert all(v["S1"] == 0.0 and v["ST"] == 0.0 for v in ind.values())
     with pytest.raises(SpecError):
         sobol_indices(lambda X: X[:, 0], ["a", "b"], n=1000)
+
+
+@pytest.mark.parametrize("seed", [0, 7])
+def test_same_seed_same_intervals_bit_for_bit(seed):
+    # the bootstrap intervals depend only on the seed, not on numpy's global random state
+    # (SALib treats a falsy seed as "unseeded": seed 0 must still reproduce)
+    def f(X):
+        return X[:, 0] + 0.5 * X[:, 1] * X[:, 2]
+    np.random.seed(1)
+    a = sobol_indices(f, ["a", "b", "c"], n=256, seed=seed)
+    np.random.seed(2)
+    b = sobol_indices(f, ["a", "b", "c"], n=256, seed=seed)
+    assert a == b
+    c = sobol_indices(f, ["a", "b", "c"], n=256, seed=seed + 1)
+    assert any(a[k]["ST_conf"] != c[k]["ST_conf"] for k in a)  # the seed does drive the bootstrap

@@ -40,7 +40,8 @@ def sobol_indices(func: Callable[[np.ndarray], np.ndarray], names: Sequence[str]
     bounds : sequence of (low, high), optional
         Uniform range of each factor; default the coded box [-1, 1].
     seed, num_resamples, conf_level
-        Seed of the sample and of the bootstrap; bootstrap resamples; confidence level.
+        Seed of the sample and of the bootstrap (any integer, 0 included: two calls with the same
+        seed agree bit for bit); bootstrap resamples; confidence level.
 
     Returns
     -------
@@ -66,8 +67,10 @@ def sobol_indices(func: Callable[[np.ndarray], np.ndarray], names: Sequence[str]
     if np.ptp(Y) <= 1e-12 * max(1.0, float(np.max(np.abs(Y)))):
         return {f: {"S1": 0.0, "S1_conf": 0.0, "ST": 0.0, "ST_conf": 0.0, "S1_interval": [0.0, 0.0],
                     "ST_interval": [0.0, 0.0]} for f in names}
+    # SALib's analyze seeds its bootstrap only for a truthy seed (``if seed:``), so seed 0 would draw from
+    # numpy's global state; a Generator is always truthy and gives the same draws as the integer seed
     res = sobol_analyze.analyze(problem, Y, calc_second_order=False, num_resamples=int(num_resamples),
-                                conf_level=float(conf_level), seed=seed)
+                                conf_level=float(conf_level), seed=np.random.default_rng(seed))
     out = {}
     for i, f in enumerate(names):
         s1, c1, st, ct = (float(res[key][i]) for key in ("S1", "S1_conf", "ST", "ST_conf"))
