@@ -191,14 +191,104 @@ def manifest(inputs: dict[str, str], design: dict, seeds: dict, layout: rf.Layou
     return out
 
 
-def _progress(total: int, quiet: bool):
-    if quiet or not sys.stderr.isatty():
-        return None
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        return None
-    return tqdm(total=total, unit="run", file=sys.stderr, dynamic_ncols=True)
+#: seconds between two plain progress lines when stderr is not a terminal (a log, CI)
+PROGRESS_INTERVAL = 10.0
+
+#: short stage names of the analyses' batches, by the start of their ``purpose``
+_STAGE_NAMES = (("confirmation of trade-off front", "trade-off front"), ("simulated tolerance", "robustness"))
+
+
+def stage_label(design_record: dict | None) -> str:
+    """The progress label of a batch: its ``purpose`` (shortened), else base design or augmentation."""
+    record = design_record or {}
+    purpose = str(record.get("purpose") or "").strip()
+    if not purpose:
+        return "augmentation" if record.get("augmented_runs") else "base design"
+    for start, name in _STAGE_NAMES:
+        if purpose.startswith(start):
+            return name
+    return purpose if len(purpose) <= 40 else purpose[:39] + "\u2026"
+
+
+def _clock_text(seconds: float) -> str:
+    seconds = max(0.0, seconds)
+    if seconds < 100:
+        return f"{seconds:.0f} s"
+    m, s = divmod(int(round(seconds)), 60)
+    return f"{m} min {s:02d} s" if m < 60 else f"{m // 60} h {m % 60:02d} min"
+
+
+class Progress:
+    """Progress of a batch on ``stream`` (stderr): a tqdm bar on a terminal, else a plain line
+    (``[base design] 64/132 runs, 2 failed, 41 s, ETA 44 s``) at most every ``interval``
+    seconds and one when the batch ends; nothing when ``quiet``.
+
+    ``done`` runs were finished before (a resume): they count in the total, not in the ETA.
+    """
+
+    def __init__(self, total: int, label: str, *, done: int = 0, quiet: bool = False, stream=None,
+                 interval: float = PROGRESS_INTERVAL, clock=time.monotonic, tty: bool | None = None):
+        self.total, self.label, self.done, self.failed = int(total), label, int(done), 0
+        self.stream = sys.stderr if stream is None else stream
+        self.quiet, self.interval, self.clock = quiet, float(interval), clock
+        self.start = self.last = clock()
+        self.first_done = self.done
+        self.bar = None
+        if quiet:
+            return
+        if tty is None:
+            isatty = getattr(self.stream, "isatty", None)
+            tty = bool(isatty and isatty())
+        self.tty = tty
+        if tty:
+            try:
+                from tqdm import tqdm
+            except ImportError:  # pragma: no cover
+                self.tty = False
+            else:
+                self.bar = tqdm(total=self.total, initial=self.done, unit="run", file=self.stream,
+                                dynamic_ncols=True, desc=label)
+
+    def update(self, n: int = 1, failures: int | None = None) -> None:
+        self.done += n
+        if failures is not None:
+            self.failed = failures
+        if self.quiet:
+            return
+        if self.bar is not None:
+            self.bar.update(n)
+            self.bar.set_postfix(failed=self.failed)
+            return
+        now = self.clock()
+        if now - self.last >= self.interval:
+            self.last = now
+            self._line(now)
+
+    def line(self, now: float | None = None) -> str:
+        """The plain progress line at clock time ``now``."""
+        now = self.clock() if now is None else now
+        elapsed = now - self.start
+        text = f"[{self.label}] {self.done}/{self.total} runs, {self.failed} failed, {_clock_text(elapsed)}"
+        ran, left = self.done - self.first_done, self.total - self.done
+        if left > 0 and ran > 0:
+            text += f", ETA {_clock_text(elapsed / ran * left)}"
+        return text
+
+    def _line(self, now: float) -> None:
+        try:
+            print(self.line(now), file=self.stream, flush=True)
+        except (OSError, ValueError):  # a closed or broken log must not stop the batch
+            pass
+
+    def close(self) -> None:
+        if self.quiet:
+            return
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+        else:
+            self._line(self.clock())
+            self.quiet = True  # closed: no further line
 
 
 class _WriteError(Exception):
@@ -258,10 +348,12 @@ def capped_workers(workers: int | None, n_tasks: int) -> int:
 def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, executor: str = "process",
               workers: int | None = None, scheduler: str | None = None, resume: bool = False,
               quiet: bool = False, inputs: dict[str, str] | None = None, design_record: dict | None = None,
-              seeds: dict | None = None) -> dict:
+              seeds: dict | None = None, label: str | None = None) -> dict:
     """Run ``tasks`` and write ``out/results.csv`` and ``out/manifest.json``.
 
-    The caller holds ``out``'s :class:`~rh_exudyn.study.results.FolderLock`.
+    The caller holds ``out``'s :class:`~rh_exudyn.study.results.FolderLock`.  Progress goes
+    to stderr (:class:`Progress`) under ``label``, by default :func:`stage_label` of
+    ``design_record``; ``quiet`` silences it.
     Returns a summary: runs, run now, skipped (resumed), failures, workers, wall time.
 
     Raises
@@ -301,7 +393,8 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
     if executor == "dask":  # connect before any file is written: a bad --scheduler leaves nothing behind
         client, cluster = _dask_client(scheduler, n_workers)
     try:
-        return _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client)
+        return _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client,
+                      label or stage_label(design_record))
     finally:
         if client is not None:
             client.close()
@@ -309,7 +402,7 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
             cluster.close()
 
 
-def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client) -> dict:
+def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client, label) -> dict:
     done = fin.rows if fin is not None else {}
     if fin is not None and fin.torn:
         os.truncate(results, fin.good_bytes)
@@ -320,9 +413,8 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
     todo = [t for t in tasks if t.run_id not in done]
     failures = sum(1 for r in done.values() if r[rf.STATUS] != STATUS_OK)
     first_error = next((r[rf.ERROR] for r in done.values() if r[rf.STATUS] != STATUS_OK), "")
-    bar = _progress(len(tasks), quiet)
-    if bar is not None:
-        bar.update(len(done))
+    bar = Progress(len(tasks), label, done=len(done), quiet=quiet)
+    bar.failed = failures
     start = time.perf_counter()
     new = {"rows": 0, "failures": 0}
 
@@ -338,9 +430,7 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
         if row["status"] != STATUS_OK:
             new["failures"] += 1
             first_error = first_error or row["error"]
-        if bar is not None:
-            bar.update(1)
-            bar.set_postfix(failures=failures + new["failures"])
+        bar.update(1, failures + new["failures"])
         signals.deliver()
 
     try:
@@ -361,8 +451,7 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
                         f"of {len(tasks)} runs are in the file: resume the batch to continue", str(results)) from None
     finally:
         signals.__exit__()
-        if bar is not None:
-            bar.close()
+        bar.close()
     n_failed = failures + new["failures"]
     if tasks and n_failed == len(tasks):
         raise SimulationError(f"every run of the batch failed ({n_failed} of {len(tasks)}; rows in {results}); "

@@ -631,8 +631,11 @@ class FolderLock:
     A POSIX record lock (``fcntl.lockf``) on ``DIR/results.lock``: it is held by this
     process only (forked pool workers do not inherit it) and the kernel releases it when
     the process exits or is killed, so it never outlives its batch.  The file also holds
-    the owner's pid, host and start time, for the refusal message.  Use as a context
-    manager; acquiring a folder another process holds raises a SpecError at once.
+    the owner's pid, host and start time, for the refusal message; on release it is
+    rewritten to say that no batch holds the folder (a finished folder's ``results.lock``
+    reads ``free: ...``; it is safe to keep or delete).  The file itself is never removed
+    by its owner: unlinking a lock file lets two processes lock two different files.  Use
+    as a context manager; acquiring a folder another process holds raises a SpecError at once.
     """
 
     def __init__(self, folder: str | os.PathLike):
@@ -657,13 +660,19 @@ class FolderLock:
             raise SpecError(f"the folder is in use by another batch ({owner}); wait for it to finish or choose "
                             "another --out", file=str(self.folder)) from None
         os.ftruncate(fd, 0)
-        os.pwrite(fd, f"pid {os.getpid()} on {socket.gethostname()} since "
-                      f"{time.strftime('%Y-%m-%dT%H:%M:%S')}\n".encode(), 0)
+        self._owner = f"pid {os.getpid()} on {socket.gethostname()} since {time.strftime('%Y-%m-%dT%H:%M:%S')}"
+        os.pwrite(fd, f"{self._owner}\n".encode(), 0)
         self._fd = fd
         return self
 
     def __exit__(self, *exc) -> None:
         if self._fd is not None:
+            try:  # still holding the lock: nobody else reads or writes the file now
+                os.ftruncate(self._fd, 0)
+                os.pwrite(self._fd, f"free: no batch holds this folder (the last, {self._owner}, ended "
+                                    f"{time.strftime('%Y-%m-%dT%H:%M:%S')}); safe to keep or delete\n".encode(), 0)
+            except OSError:  # a full disk must not hide the batch's own outcome
+                pass
             os.close(self._fd)  # closing releases the lock
             self._fd = None
 
