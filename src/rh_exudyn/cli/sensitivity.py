@@ -43,7 +43,7 @@ def run(args) -> int:
     sens = analyses.sensitivity(study, surfs, n=args.samples)
     if args.out:
         with atomic_output_dir(args.out) as tmp:
-            plot = None if args.no_plots else text.sobol_plot(tmp, sens)
+            plot = None if args.no_plots else text.sobol_plot(tmp, sens, study)
             (tmp / "sensitivity.json").write_text(dumps({"sensitivity": sens}) + "\n")
             (tmp / "sensitivity.md").write_text("\n".join(text.sensitivity_section(study, sens, plot)))
     print(dumps({"sensitivity": sens}) if args.json else text.sensitivity_console(sens))

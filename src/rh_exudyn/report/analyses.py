@@ -100,8 +100,19 @@ def refinement_section(study, ref: dict) -> list[str]:
 # ------------------------------------------------------------------------------ pareto
 
 
+def over_levels(study) -> str:
+    """The noise levels by name, for "mean over ...": ``kerb_2front and gvm``."""
+    levels = list(getattr(study, "noise_levels", ()) or ())
+    return " and ".join(levels) if levels else "the noise levels"
+
+
+def factor_texts(study) -> dict[str, str]:
+    """Factor name -> its label and unit, for plots (``front spring stiffness [N/mm]``)."""
+    return {f.name: plots.factor_label(f) for f in study.factors} if study is not None else {}
+
+
 def front_plot(out: Path, study, rec: dict, designs=None, baseline=None, optimum=None) -> str:
-    plots.front_plot(Path(out) / FRONT_PLOT, rec["front"], designs, baseline, optimum)
+    plots.front_plot(Path(out) / FRONT_PLOT, rec["front"], designs, baseline, optimum, over=over_levels(study))
     return FRONT_PLOT
 
 
@@ -152,8 +163,15 @@ def pareto_console(rec: dict) -> str:
 # ------------------------------------------------------------------------- sensitivity
 
 
-def sobol_plot(out: Path, sens: dict) -> str:
-    plots.sobol_plot(Path(out) / SOBOL_PLOT, sens)
+#: the responses the Sobol plot shows (the objective and its two halves); the others are in the tables
+SOBOL_PLOT_RESPONSES = ("f_optimisation", "f_ride", "f_handling")
+
+
+def sobol_plot(out: Path, sens: dict, study=None) -> str:
+    """The Sobol plot of the objective and its two halves; factors by label and unit when ``study`` is given."""
+    shown = {r: sens[r] for r in SOBOL_PLOT_RESPONSES if r in sens} or dict(list(sens.items())[:3])
+    plots.sobol_plot(Path(out) / SOBOL_PLOT, shown, factor_texts(study),
+                     over=over_levels(study) if study is not None else "ballast")
     return SOBOL_PLOT
 
 
@@ -204,7 +222,7 @@ def sensitivity_console(sens: dict) -> str:
 def tolerance_plot(out: Path, study, stage) -> str:
     sims = {k: np.nanmean(v, axis=1) for k, v in (stage.simulated or {}).items()}
     plots.tolerance_histogram(Path(out) / TOLERANCE_PLOT, {k: d.samples for k, d in stage.distributions.items()},
-                              stage.record["reference"], study.response, sims)
+                              stage.record["reference"], study.response, sims, over=over_levels(study))
     return TOLERANCE_PLOT
 
 

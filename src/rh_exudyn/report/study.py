@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as sections
 from rh_exudyn.report import plots
 from rh_exudyn.report.plots import markdown_table
@@ -54,21 +55,47 @@ def summary(res, surface_record: dict) -> dict:
     }
 
 
+def _held_at(study) -> tuple[dict[str, float], str]:
+    """Where the main-effects plot holds the other factors: the car's own values (coded, clipped
+    to the box) when its vehicle file reads, else the box centre; and the words for the title."""
+    try:
+        from rh_exudyn.files.vehicle import load_vehicle
+        from rh_exudyn.study.baseline import car_coded
+
+        coded = car_coded(load_vehicle(study.vehicle_path), study.factors)
+    except (SpecError, OSError, KeyError, ValueError, AttributeError):  # no vehicle at hand: the box centre
+        return {}, "the other factors at the box centre"
+    clipped = {k: float(min(1.0, max(-1.0, v))) for k, v in coded.items()}
+    outside = any(abs(v - clipped[k]) > 1e-9 for k, v in coded.items())
+    return clipped, ("the other factors at the car's values" + (" (clipped to the box)" if outside else ""))
+
+
 def write_plots(out: Path, res) -> dict[str, str]:
     """The surface plots of a study into ``out``; returns plot key -> file name."""
-    surface, table = res.surface, res.table
-    plots.pareto_plot(surface, out / PLOT_FILES["pareto"])
-    plots.predicted_vs_simulated_plot(table.y, surface.predict(table.X), out / PLOT_FILES["fit"], surface.response)
-    plots.effects_plots(table.X, table.y, list(table.factors), res.study.noise_name, out / PLOT_FILES["main"],
-                        out / PLOT_FILES["noise"], surface.response)
+    surface, table, study = res.surface, res.table, res.study
+    factors = list(study.factors)
+    noise, levels = study.noise_name, tuple(study.noise_levels)
+    names = list(table.factors)
+    plots.pareto_plot(surface, out / PLOT_FILES["pareto"], factors, noise)
+    noise_col = table.X[:, names.index(noise)] if noise in names else None
+    plots.predicted_vs_simulated_plot(table.y, surface.predict(table.X), out / PLOT_FILES["fit"], surface.response,
+                                      noise_col, levels)
+    at, at_text = _held_at(study)
+    plots.main_effects_plot(surface, factors, noise, levels, out / PLOT_FILES["main"], at=at, at_text=at_text,
+                            X=table.X, y=table.y)
     files = dict(PLOT_FILES)
+    if noise in names:
+        plots.noise_interactions_plot(table.X, table.y, names, factors, noise, levels, surface.response,
+                                      out / PLOT_FILES["noise"])
+    else:
+        files.pop("noise")
     if res.pareto is not None:
-        files["front"] = sections.front_plot(out, res.study, res.pareto.record, res.pareto.designs,
+        files["front"] = sections.front_plot(out, study, res.pareto.record, res.pareto.designs,
                                              res.pareto.anchors.get("baseline"), res.pareto.anchors.get("optimum"))
     if res.sensitivity is not None:
-        files["sobol"] = sections.sobol_plot(out, res.sensitivity)
+        files["sobol"] = sections.sobol_plot(out, res.sensitivity, study)
     if res.robustness is not None:
-        files["tolerance"] = sections.tolerance_plot(out, res.study, res.robustness)
+        files["tolerance"] = sections.tolerance_plot(out, study, res.robustness)
     return files
 
 
