@@ -124,7 +124,7 @@ def _grid(plt, k: int, width: float = 3.3, height: float = 2.9):
 def _ticks(ax) -> None:
     from matplotlib.ticker import MaxNLocator
 
-    ax.xaxis.set_major_locator(MaxNLocator(nbins=4))
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=4, steps=[1, 2, 5, 10]))
     ax.tick_params(labelsize=8)
 
 
@@ -178,9 +178,9 @@ def main_effects_figure(surface, factors, noise: str | None, noise_levels=(), *,
         ax.set_ylabel(response_label(surface.response), fontsize=9)
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
-    fig.suptitle(f"Main effects on {surface.response}: the fitted surface, {at_text}; markers: mean of the "
-                 "simulated runs at low, centre and high", fontsize=10)
-    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
+    fig.suptitle(f"Main effects on {surface.response}: the fitted surface over each factor's range, {at_text}\n"
+                 "markers: mean of the simulated runs at the factor's low, centre and high level", fontsize=10)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.93))
     return fig
 
 
