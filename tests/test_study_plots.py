@@ -108,3 +108,16 @@ def test_sobol_plot_names_factors_and_levels():
     assert ticks == ["front spring rate [N/mm]", "front damping [%]"]  # largest total first, top down
     assert "kerb_2front and gvm" in fig._suptitle.get_text()
     plots._plt().close(fig)
+
+
+def test_the_report_gives_every_stage_its_wall_time():
+    from rh_exudyn.report.study import stage_times
+
+    summ = {"stage_wall_time": {"batch": 43.04, "confirmation": 5.2, "refinement": 98.0, "pareto": 15.0,
+                                "sensitivity": 1.2, "robustness": 20.4, "total": 183.0}}
+    (line, _) = stage_times(summ)
+    for text in ("batch (design runs, with the axial augmentation) 43.0 s", "confirmation runs 5.2 s",
+                 "refinement rounds 98.0 s", "trade-off front 15.0 s", "Sobol indices 1.2 s", "tolerances 20.4 s",
+                 "total 183.0 s"):
+        assert text in line
+    assert stage_times({}) == []

@@ -144,6 +144,23 @@ def console_text(res, summ: dict, out: Path) -> str:
     return "\n".join(lines)
 
 
+#: the stages of ``stage_wall_time`` in the order they run, with what each one is
+STAGE_WORDS = (("batch", "batch (design runs, with the axial augmentation)"),
+               ("confirmation", "confirmation runs"), ("refinement", "refinement rounds"),
+               ("pareto", "trade-off front"), ("sensitivity", "Sobol indices"), ("robustness", "tolerances"))
+
+
+def stage_times(summ: dict) -> list[str]:
+    """The wall time of each stage of this run (``study.json`` ``stage_wall_time``), as a sentence."""
+    times = summ.get("stage_wall_time") or {}
+    parts = [f"{words} {times[key]:.1f} s" for key, words in STAGE_WORDS if times.get(key) is not None]
+    if not parts:
+        return []
+    total = times.get("total")
+    return ["Wall time by stage: " + ", ".join(parts) + (f"; total {total:.1f} s" if total is not None else "")
+            + " (this run's own time: a resumed study counts only what it ran again).", ""]
+
+
 def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     """The text of ``report.md``."""
     study, design, batch, surface, opt, t6 = res.study, res.design, res.batch, res.surface, res.optimum, res.table6
@@ -158,6 +175,7 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
            "the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep) of every evaluated design")
     per_run = summ["batch_wall_time"] / batch["runs"] if batch["runs"] else float("nan")
     lines += [f"Handling: `{handling}`, {how}; the batch took {per_run:.2f} s of wall time per evaluation.", ""]
+    lines += stage_times(summ)
     if res.refinement is not None:
         lines += sections.headline(study, res.refinement.record)
     lines += ["## Factors", ""]
