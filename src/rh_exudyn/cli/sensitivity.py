@@ -40,7 +40,7 @@ def run(args) -> int:
                         f"{args.samples}", key="--samples")
     study, _ = analyses.load_folder(args.results_dir)
     surfs = analyses.surfaces(study, Path(args.results_dir) / "results.csv")
-    sens = analyses.sensitivity(study, surfs, n=args.samples)
+    sens = analyses.sensitivity(study, surfs, n=args.samples, results_csv=Path(args.results_dir) / "results.csv")
     if args.out:
         with atomic_output_dir(args.out) as tmp:
             plot = None if args.no_plots else text.sobol_plot(tmp, sens, study)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rh_exudyn.errors import SpecError
 from rh_exudyn.report import plots
 from rh_exudyn.report.plots import markdown_table
 
@@ -183,7 +184,54 @@ def sobol_checks(ind: dict) -> dict:
     return {"total_ge_first": st_ge, "sum_S1": s, "sum_S1_conf": s_conf, "sum_S1_le_1": s - s_conf <= 1.0}
 
 
+AGGREGATES = ("f_optimisation", "f_ride", "f_handling")
+
+
+def _aggregates(sens: dict) -> dict:
+    return {r: v for r, v in sens.items() if r in AGGREGATES} or dict(sens)
+
+
+def _metric_words(resp: str, events: dict[str, str]) -> tuple[str, str, float]:
+    """(words, unit, SI -> unit scale) of a physical ride metric's column name."""
+    for suffix, words, unit in (("_seat_aw", "seat a_w", "m/s^2"), ("_bumper_force_peak_front",
+                                "peak front bumper force", "N"), ("_bumper_force_peak_rear", "peak rear bumper force",
+                                                                  "N")):
+        if resp.endswith(suffix):
+            metric = resp[: -len(suffix)]
+            event = events.get(metric)
+            return f"{words}, {metric}" + (f" ({event})" if event else ""), unit, 1.0
+    return resp, "", 1.0
+
+
+def _events(study) -> dict[str, str]:
+    """Ride metric -> its event, from the study's grading file (empty if it cannot be read)."""
+    try:
+        from rh_exudyn.metrics.ride import load_grading
+
+        return {name: m.event for name, m in load_grading(study.grading_path).metrics.items()}
+    except (SpecError, OSError, ValueError, KeyError, AttributeError):  # the names alone still read
+        return {}
+
+
+def _st_cell(v, levels) -> str:
+    """ST at each noise level, ``0.12 / 0.30`` (the mean over the levels can hide a factor that
+    works in opposite directions at the two)."""
+    out = []
+    for lv in levels:
+        st = (v.get("per_noise") or {}).get(lv, {}).get("ST")
+        out.append("-" if st is None or not math.isfinite(st) else f"{st:.2f}")
+    return " / ".join(out)
+
+
+def _signed(v: float, unit: str) -> str:
+    if v is None or not math.isfinite(v):
+        return "-"
+    return f"{v:+.0f}" if unit == "N" else f"{v:+.3f}"
+
+
 def sensitivity_section(study, sens: dict, plot_file: str | None = None) -> list[str]:
+    from rh_exudyn.study.sensitivity import cancelled_in_aggregate, is_physical
+
     lines = ["## Which factors matter: Sobol indices on the surfaces", "",
              "Variance-based indices over the whole factor box (each factor uniform on its range), computed with "
              "SALib on the fitted surfaces, 95 % bootstrap intervals. S1: share of the variance a factor explains "
@@ -192,7 +240,7 @@ def sensitivity_section(study, sens: dict, plot_file: str | None = None) -> list
     if plot_file:
         lines += [f"![Sobol indices]({plot_file})", ""]
     labels = {f.name: f.label for f in study.factors}
-    for resp, ind in sens.items():
+    for resp, ind in _aggregates(sens).items():
         chk = sobol_checks(ind)
         order = sorted(ind, key=lambda f: -ind[f]["ST"])
         rows = [[f, labels.get(f, f), f"{ind[f]['S1']:.3f} +- {ind[f]['S1_conf']:.3f}",
@@ -202,17 +250,64 @@ def sensitivity_section(study, sens: dict, plot_file: str | None = None) -> list
                   f"within intervals: {'yes' if chk['total_ge_first'] else 'NO'})", "",
                   markdown_table(["factor", "meaning", "S1", "ST"] + [f"ST at {lv}" for lv in study.noise_levels],
                                  rows), ""]
+    physical = {r: v for r, v in sens.items() if is_physical(r)}
+    effects = {r: {f: {"mean": e.get("effect", float("nan")),
+                       "per_noise": {lv: e["per_noise"].get(lv, {}).get("effect", float("nan"))
+                                     for lv in study.noise_levels}} for f, e in v.items()}
+               for r, v in physical.items()}
+    lines += ["A small index on an aggregate (f_optimisation, f_ride, f_handling) means little net effect on that "
+              "aggregate, not that the factor does nothing: a factor that raises one grade and lowers another, or "
+              "helps at one ballast and hurts at the other, cancels there. What each factor does to each grade, "
+              "score and physical metric is below."]
+    cancelled = cancelled_in_aggregate(sens, effects) if effects else {}
+    for f, metrics in cancelled.items():
+        st = sens["f_optimisation"][f]["ST"]
+        words = [_metric_words(m, {})[0] for m in metrics[:3]]
+        lines += ["", f"- **{f} ({labels.get(f, f)}) has ST {st:.2f} on f_optimisation but is not without effect:** "
+                      f"it moves {', '.join(words)}{' and more' if len(metrics) > 3 else ''} by at least a quarter of "
+                      "the largest factor's change (table below); those effects cancel or are weighted away in the "
+                      "objective."]
+    lines.append("")
+    others = {r: v for r, v in sens.items() if r not in AGGREGATES}
+    if others:
+        names = [f.name for f in study.factors]
+        lv_text = " / ".join(study.noise_levels)
+        lines += [f"### Every grade, score and metric: total Sobol index ST at {lv_text}", "",
+                  "Each on its own response surface, fitted to the same runs as the objective's; the mean over "
+                  "ballast and the intervals are in `study.json` (`sensitivity.<response>`).", ""]
+        head = ["response"] + [f"{n} {labels.get(n, '')}".strip() for n in names]
+        lines.append(markdown_table(head, [[f"`{r}`"] + [_st_cell(v.get(n, {}), study.noise_levels) for n in names]
+                                           for r, v in others.items()]))
+        lines.append("")
+    if physical:
+        events = _events(study)
+        names = [f.name for f in study.factors]
+        lines += ["### What each factor does to the physical ride metrics (simulated runs)", "",
+                  "Change of each metric when the factor goes from its low to its high level: mean of the runs at "
+                  "the high level minus the mean at the low level, the other factors averaged over the design, at "
+                  "each ballast (sign: + raises the metric; lower a_w and bumper forces are better).", ""]
+        rows = []
+        for r, v in physical.items():
+            words, unit, _ = _metric_words(r, events)
+            for lv in study.noise_levels:
+                rows.append([words, unit, lv] + [_signed(v.get(n, {}).get("per_noise", {}).get(lv, {}).get("effect"),
+                                                         unit) for n in names])
+        head = ["metric", "unit", "ballast"] + [f"{n} {labels.get(n, '')}".strip() for n in names]
+        lines += [markdown_table(head, rows), ""]
     return lines
 
 
 def sensitivity_console(sens: dict) -> str:
     lines = []
-    for resp, ind in sens.items():
+    for resp, ind in _aggregates(sens).items():
         chk = sobol_checks(ind)
         lines.append(f"{resp}: sum S1 {chk['sum_S1']:.3f}; factor  S1 (+-)  ST (+-), largest ST first")
         for f in sorted(ind, key=lambda f: -ind[f]["ST"]):
             v = ind[f]
             lines.append(f"  {f:6s} {v['S1']:6.3f} ({v['S1_conf']:.3f})  {v['ST']:6.3f} ({v['ST_conf']:.3f})")
+    more = len(sens) - len(_aggregates(sens))
+    if more > 0:
+        lines.append(f"(and {more} grades, scores and metrics: in the JSON and the report)")
     return "\n".join(lines)
 
 

@@ -305,15 +305,58 @@ def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm
 # ------------------------------------------------------------------------ sensitivity
 
 
-def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | None = None) -> dict:
-    """``sensitivity.<response>.<factor>``: S1, ST and intervals (mean over the noise levels), per noise level."""
-    out = {}
-    for r in RESPONSES:
-        res = sens_mod.surface_sobol(surfs[r], study.noise_name, _levels(study), study.noise_levels, n=n,
-                                     seed=study.seed % (2 ** 31) if seed is None else seed)
-        entry = {}
-        for f, v in res["mean"].items():
-            entry[f] = dict(v, per_noise={lv: res["per_noise"][lv][f] for lv in res["per_noise"]})
+def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | None = None,
+                results_csv=None) -> dict:
+    """``sensitivity.<response>.<factor>``: S1, ST and intervals (mean over the noise levels), per noise level.
+
+    Always f_optimisation, f_ride and f_handling (on ``surfs``).  With ``results_csv`` also
+    every ride grade, handling score and handling metric and the physical ride metrics
+    (seat a_w, peak bumper forces: :func:`~rh_exudyn.study.sensitivity.extra_responses`),
+    each on its own surface fitted here, and each factor's ``effect``: the simulated runs'
+    mean change from its low to its high level (the other factors averaged), in the
+    response's SI unit, in the mean over the noise levels and in ``per_noise.<level>``.
+    A response whose surface cannot be fitted gets NaN indices beside its effects.
+    """
+    seed = study.seed % (2 ** 31) if seed is None else seed
+
+    def indices(surface) -> dict:
+        res = sens_mod.surface_sobol(surface, study.noise_name, _levels(study), study.noise_levels, n=n, seed=seed)
+        return {f: dict(v, per_noise={lv: res["per_noise"][lv][f] for lv in res["per_noise"]})
+                for f, v in res["mean"].items()}
+
+    out = {r: indices(surfs[r]) for r in RESPONSES}
+    if results_csv is None:
+        return out
+    path = Path(results_csv)
+    with path.open(newline="") as fh:
+        header = next(csv.reader(fh), [])
+    handling = [c[len("score_"):] for c in header if c.startswith("score_")]
+    nan = float("nan")
+    blank = {"S1": nan, "S1_conf": nan, "ST": nan, "ST_conf": nan, "S1_interval": [nan, nan],
+             "ST_interval": [nan, nan]}
+    for r in sens_mod.extra_responses(header, handling):
+        try:
+            table = results.read_table(path, r)
+        except SpecError:  # a non-finite value in an ok row, say: nothing here to stand behind
+            out[r] = {f.name: dict(blank, effect=nan, per_noise={lv: dict(blank, effect=nan)
+                                                                 for lv in study.noise_levels})
+                      for f in study.factors}
+            continue
+        eff = sens_mod.low_high_effects(table.X, table.y, table.factors, study.noise_name, _levels(study),
+                                        study.noise_levels)
+        zero = {"S1": 0.0, "S1_conf": 0.0, "ST": 0.0, "ST_conf": 0.0, "S1_interval": [0.0, 0.0],
+                "ST_interval": [0.0, 0.0]}
+        try:
+            if np.ptp(table.y) <= 1e-12 * max(1.0, float(np.max(np.abs(table.y)))):  # no variance to share
+                entry = {f: dict(zero, per_noise={lv: dict(zero) for lv in study.noise_levels}) for f in eff}
+            else:
+                entry = indices(fit(table, study.alpha))
+        except (SpecError, ValueError, np.linalg.LinAlgError):  # a degenerate column: the runs' effects stand alone
+            entry = {f: dict(blank, per_noise={lv: dict(blank) for lv in study.noise_levels}) for f in eff}
+        for f, e in eff.items():
+            entry[f]["effect"] = e["mean"]
+            for lv, d in e["per_noise"].items():
+                entry[f]["per_noise"][lv]["effect"] = d
         out[r] = entry
     return out
 

@@ -355,7 +355,7 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
                                   "optimum": None if best_known is None else (best_known["f_ride"],
                                                                               best_known["f_handling"])})
         t5 = time.perf_counter()
-        sensitivity = an.sensitivity(study, surfaces)
+        sensitivity = an.sensitivity(study, surfaces, results_csv=path)
         t6_ = time.perf_counter()
         robustness = an.robustness(sctx, surface, {"baseline": {}, "optimum": best},
                                    [sim_base[lv] for lv in study.noise_levels], out, opts,

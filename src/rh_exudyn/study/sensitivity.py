@@ -104,3 +104,86 @@ def surface_sobol(surface, noise: str | None = "ballast", levels: Sequence[float
 def ranked(indices: dict[str, dict[str, float]]) -> list[str]:
     """Factors by total index, largest first."""
     return sorted(indices, key=lambda f: (-indices[f]["ST"], f))
+
+
+# ------------------------------------------------------------- responses beyond the objective
+
+#: the physical ride metrics of a results file, by the end of their column name (SI: m/s^2, N)
+PHYSICAL_SUFFIXES = ("_seat_aw", "_bumper_force_peak_front", "_bumper_force_peak_rear")
+
+#: the objective and its two halves: the ``sensitivity`` keys every study has
+AGGREGATES = ("f_optimisation", "f_ride", "f_handling")
+
+
+def extra_responses(columns: Sequence[str], handling_metrics: Sequence[str] = ()) -> list[str]:
+    """The responses of a results file besides the aggregates, in file order: every ride grade
+    (``grade_*``), handling score (``score_*``) and handling metric (``handling_metrics``),
+    and the physical ride metrics (seat a_w and peak bumper forces per ride metric's event)."""
+    handling = set(handling_metrics)
+    return [c for c in columns if c not in AGGREGATES and (
+        c.startswith(("grade_", "score_")) or c in handling or c.endswith(PHYSICAL_SUFFIXES))]
+
+
+def is_physical(response: str) -> bool:
+    return response.endswith(PHYSICAL_SUFFIXES)
+
+
+def low_high_effects(X, y, names: Sequence[str], noise: str | None, levels: Sequence[float] = (-1.0, 1.0),
+                     level_names: Sequence[str] | None = None) -> dict[str, dict]:
+    """What each factor does to a response in the simulated runs: the mean at the factor's high
+    level minus the mean at its low level (coded +-1; the other factors averaged over the
+    runs), per noise level and their mean.
+
+    ``X`` (n, k) coded runs with columns ``names`` (the noise among them), ``y`` (n,) the
+    response (NaN rows are left out).  Returns factor -> ``{"mean": d, "per_noise": {level
+    name: d}, "n_low": {...}, "n_high": {...}}``; a change no run can estimate is NaN.
+    """
+    X = np.asarray(X, float)
+    y = np.asarray(y, float)
+    names = list(names)
+    ok = np.isfinite(y)
+    if noise and noise in names:
+        jn = names.index(noise)
+        level_names = list(level_names or [f"{noise}={v:g}" for v in levels])
+        groups = [(name, ok & np.isclose(X[:, jn], v)) for name, v in zip(level_names, levels)]
+    else:
+        groups = [("all", ok)]
+    out = {}
+    for j, f in enumerate(names):
+        if f == noise:
+            continue
+        per, n_lo, n_hi = {}, {}, {}
+        for name, rows in groups:
+            lo, hi = rows & np.isclose(X[:, j], -1.0), rows & np.isclose(X[:, j], 1.0)
+            n_lo[name], n_hi[name] = int(lo.sum()), int(hi.sum())
+            per[name] = float(np.mean(y[hi]) - np.mean(y[lo])) if lo.any() and hi.any() else float("nan")
+        vals = list(per.values())
+        mean = float(np.mean(vals)) if vals and all(np.isfinite(vals)) else float("nan")
+        out[f] = {"mean": mean, "per_noise": per if noise in names else {}, "n_low": n_lo, "n_high": n_hi}
+    return out
+
+
+def cancelled_in_aggregate(sens: dict, effects: dict[str, dict[str, dict]], *, small_st: float = 0.05,
+                           share: float = 0.25, aggregate: str = "f_optimisation") -> dict[str, list[str]]:
+    """Factors whose total index on ``aggregate`` is small (ST < ``small_st``) although they move a
+    physical metric: |change low -> high| at some noise level at least ``share`` of the largest
+    factor's on that metric.  Factor -> the metrics it moves that much.
+
+    ``effects``: response -> :func:`low_high_effects`.  Such a factor's effects cancel (or are
+    weighted away) in the aggregate: a small index there is no evidence that it does nothing.
+    """
+    agg = sens.get(aggregate) or {}
+    out: dict[str, list[str]] = {}
+    for resp, eff in effects.items():
+        if not is_physical(resp):
+            continue
+        size = {f: max([abs(v) for v in e["per_noise"].values() if np.isfinite(v)] or
+                       ([abs(e["mean"])] if np.isfinite(e["mean"]) else [0.0])) for f, e in eff.items()}
+        top = max(size.values(), default=0.0)
+        if top <= 0.0:
+            continue
+        for f, s in size.items():
+            st = agg.get(f, {}).get("ST")
+            if st is not None and np.isfinite(st) and st < small_st and s >= share * top:
+                out.setdefault(f, []).append(resp)
+    return out
