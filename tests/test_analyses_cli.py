@@ -157,7 +157,8 @@ def test_study_carries_every_analysis(tmp_path, capsys):
     assert ref["best"]["confirmed"] >= ref["start"]["confirmed"]  # refinement never returns a worse point
     assert ref["gain"] == pytest.approx(ref["best"]["confirmed"] - ref["baseline_confirmed_value"])
     assert s["pareto"]["confirmed_points"] == min(5, len(s["pareto"]["front"]))
-    assert set(s["sensitivity"]) == {"f_optimisation", "f_ride", "f_handling"}
+    assert list(s["sensitivity"])[:3] == ["f_optimisation", "f_ride", "f_handling"]
+    assert {"grade_harshness", "harshness_seat_aw", "jounce_bumper_bumper_force_peak_rear"} <= set(s["sensitivity"])
     assert s["robustness"]["simulated_check"]["optimum"]["n"] == 4
     text = (out / "report.md").read_text()
     for title in ("Headline", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
