@@ -69,16 +69,18 @@ def pareto_figure(surface, factors=(), noise: str | None = None):
     plt = _plt()
     terms = [(t, c) for t, c in surface.terms.items() if t != "Intercept"]
     terms.sort(key=lambda tc: -abs(tc[1]))
-    names = [term_label(t, factors, noise) for t, _ in terms][::-1]
+    import textwrap
+
+    names = ["\n".join(textwrap.wrap(term_label(t, factors, noise), 60)) for t, _ in terms][::-1]
     vals = [c for _, c in terms][::-1]
-    fig, ax = plt.subplots(figsize=(9.0, 0.32 * max(4, len(terms)) + 1.4))
+    fig, ax = plt.subplots(figsize=(10.0, 0.34 * max(4, len(terms)) + 1.6))
     ax.barh(range(len(vals)), np.abs(vals), color=["tab:blue" if v > 0 else "tab:red" for v in vals])
     ax.set_yticks(range(len(vals)))
     ax.set_yticklabels(names, fontsize=8)
-    ax.set_xlabel(f"|coefficient| of {response_label(surface.response)}: change from the centre to the high "
-                  "level (per half range)", fontsize=9)
-    ax.set_title("Response-surface terms, largest first (blue: raises, red: lowers the response)", fontsize=10)
+    ax.set_xlabel(f"|coefficient| of {response_label(surface.response)}\n(change from the centre to the high "
+                  "level, per half range of the factor)", fontsize=9)
     ax.grid(axis="x", alpha=0.3)
+    fig.suptitle("Response-surface terms, largest first (blue: raises, red: lowers the response)", fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -95,9 +97,9 @@ def predicted_vs_simulated_plot(y_sim, y_pred, path: Path, response: str, noise_
     fig, ax = plt.subplots(figsize=(5.8, 5.5))
     if noise_coded is not None and noise_levels is not None:
         noise_coded = np.asarray(noise_coded, float)
-        for code, name, m in ((-1.0, noise_levels[0], "o"), (1.0, noise_levels[1], "s")):
+        for code, name, m, col in ((-1.0, noise_levels[0], "o", "tab:blue"), (1.0, noise_levels[1], "s", "tab:red")):
             sel = np.isclose(noise_coded, code)
-            ax.scatter(y_sim[sel], y_pred[sel], s=16, marker=m, label=name, alpha=0.8)
+            ax.scatter(y_sim[sel], y_pred[sel], s=16, marker=m, color=col, label=name, alpha=0.8)
         ax.legend(fontsize=8, title="ballast", title_fontsize=8)
     else:
         ax.scatter(y_sim, y_pred, s=14)
