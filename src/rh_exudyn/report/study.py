@@ -84,11 +84,9 @@ def write_plots(out: Path, res) -> dict[str, str]:
     plots.main_effects_plot(surface, factors, noise, levels, out / PLOT_FILES["main"], at=at, at_text=at_text,
                             X=table.X, y=table.y)
     files = dict(PLOT_FILES)
-    if noise in names:
+    if noise in names:  # (a study always has its noise factor in the table)
         plots.noise_interactions_plot(table.X, table.y, names, factors, noise, levels, surface.response,
                                       out / PLOT_FILES["noise"])
-    else:
-        files.pop("noise")
     if res.pareto is not None:
         files["front"] = sections.front_plot(out, study, res.pareto.record, res.pareto.designs,
                                              res.pareto.anchors.get("baseline"), res.pareto.anchors.get("optimum"))
