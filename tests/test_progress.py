@@ -112,3 +112,13 @@ def test_a_finished_folder_lock_says_it_is_free(tmp_path):
     assert rf.lock_holder(tmp_path) is None
     with rf.FolderLock(tmp_path) as lock:  # and the next batch takes it as usual
         assert lock.path.read_text().startswith(f"pid {os.getpid()} on ")
+
+
+def test_a_terminal_gets_a_labelled_bar():
+    out = io.StringIO()
+    p = batch.Progress(4, "refinement round 2 design", done=1, stream=out, tty=True)
+    p.update(1, failures=1)
+    p.close()
+    text = out.getvalue()
+    assert "refinement round 2 design" in text and "2/4" in text and "failed=1" in text
+    assert "[refinement round 2 design]" not in text  # the bar, not the plain lines
