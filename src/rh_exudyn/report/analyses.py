@@ -203,6 +203,13 @@ def _metric_words(resp: str, events: dict[str, str]) -> tuple[str, str, float]:
     return resp, "", 1.0
 
 
+def _short_words(resp: str) -> str:
+    """``harshness_seat_aw`` -> "harshness seat a_w" (for a list in a sentence)."""
+    words, _, _ = _metric_words(resp, {})
+    what, _, metric = words.partition(", ")
+    return f"{metric} {what}" if metric else words
+
+
 def _events(study) -> dict[str, str]:
     """Ride metric -> its event, from the study's grading file (empty if it cannot be read)."""
     try:
@@ -224,9 +231,12 @@ def _st_cell(v, levels) -> str:
 
 
 def _signed(v: float, unit: str) -> str:
+    """A change with its sign; one that rounds to zero is written without one."""
     if v is None or not math.isfinite(v):
         return "-"
-    return f"{v:+.0f}" if unit == "N" else f"{v:+.3f}"
+    digits = 0 if unit == "N" else 3
+    text = f"{v:+.{digits}f}"
+    return f"{0.0:.{digits}f}" if float(text) == 0.0 else text
 
 
 def sensitivity_section(study, sens: dict, plot_file: str | None = None) -> list[str]:
@@ -262,7 +272,7 @@ def sensitivity_section(study, sens: dict, plot_file: str | None = None) -> list
     cancelled = cancelled_in_aggregate(sens, effects) if effects else {}
     for f, metrics in cancelled.items():
         st = sens["f_optimisation"][f]["ST"]
-        words = [_metric_words(m, {})[0] for m in metrics[:3]]
+        words = [_short_words(m) for m in metrics[:3]]
         lines += ["", f"- **{f} ({labels.get(f, f)}) has ST {st:.2f} on f_optimisation but is not without effect:** "
                       f"it moves {', '.join(words)}{' and more' if len(metrics) > 3 else ''} by at least a quarter of "
                       "the largest factor's change (table below); those effects cancel or are weighted away in the "
