@@ -33,12 +33,19 @@ def test_plain_lines_every_interval_off_a_terminal():
     assert len(lines) == 8
     # the last: 64 done in 41 s -> 68 left at 41/64 s each = 43.6 s
     assert lines[-1] == "[base design] 64/132 runs, 2 failed, 41 s, ETA 44 s"
-    p.close()
-    assert out.getvalue().splitlines()[-1] == "[base design] 64/132 runs, 2 failed, 41 s, ETA 44 s"
+    p.close()  # the last line already gave 64/132: not printed twice
+    assert len(out.getvalue().splitlines()) == 8
     p.update(1)
     clock.t += 100
     p.update(1)
-    assert len(out.getvalue().splitlines()) == 9  # nothing after close
+    assert len(out.getvalue().splitlines()) == 8  # nothing after close
+    # a stage whose last runs came between two lines ends with one line that says so
+    out2 = io.StringIO()
+    q = batch.Progress(3, "baseline", stream=out2, interval=5.0, clock=clock)
+    clock.t += 1
+    q.update(3)
+    q.close()
+    assert out2.getvalue().splitlines() == ["[baseline] 3/3 runs, 0 failed, 1 s"]
 
 
 def test_resumed_runs_count_in_the_total_not_in_the_eta():

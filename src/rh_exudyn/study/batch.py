@@ -233,6 +233,7 @@ class Progress:
         self.quiet, self.interval, self.clock = quiet, float(interval), clock
         self.start = self.last = clock()
         self.first_done = self.done
+        self._last_done: int | None = None
         self.bar = None
         if quiet:
             return
@@ -274,9 +275,13 @@ class Progress:
             text += f", ETA {_clock_text(elapsed / ran * left)}"
         return text
 
-    def _line(self, now: float) -> None:
+    def _line(self, now: float, final: bool = False) -> None:
+        text = self.line(now)
+        if final and self._last_done == self.done:  # the last line already said this
+            return
+        self._last_done = self.done
         try:
-            print(self.line(now), file=self.stream, flush=True)
+            print(text, file=self.stream, flush=True)
         except (OSError, ValueError):  # a closed or broken log must not stop the batch
             pass
 
@@ -287,7 +292,7 @@ class Progress:
             self.bar.close()
             self.bar = None
         else:
-            self._line(self.clock())
+            self._line(self.clock(), final=True)
             self.quiet = True  # closed: no further line
 
 
