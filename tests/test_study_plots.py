@@ -116,7 +116,7 @@ def test_the_report_gives_every_stage_its_wall_time():
     summ = {"stage_wall_time": {"batch": 43.04, "confirmation": 5.2, "refinement": 98.0, "pareto": 15.0,
                                 "sensitivity": 1.2, "robustness": 20.4, "total": 183.0}}
     (line, _) = stage_times(summ)
-    for text in ("batch (design runs, with the axial augmentation) 43.0 s", "confirmation runs 5.2 s",
+    for text in ("batch (the design's runs, axial points included) 43.0 s", "confirmation runs 5.2 s",
                  "refinement rounds 98.0 s", "trade-off front 15.0 s", "Sobol indices 1.2 s", "tolerances 20.4 s",
                  "total 183.0 s"):
         assert text in line

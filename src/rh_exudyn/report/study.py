@@ -143,7 +143,7 @@ def console_text(res, summ: dict, out: Path) -> str:
 
 
 #: the stages of ``stage_wall_time`` in the order they run, with what each one is
-STAGE_WORDS = (("batch", "batch (design runs, with the axial augmentation)"),
+STAGE_WORDS = (("batch", "batch (the design's runs, axial points included)"),
                ("confirmation", "confirmation runs"), ("refinement", "refinement rounds"),
                ("pareto", "trade-off front"), ("sensitivity", "Sobol indices"), ("robustness", "tolerances"))
 
