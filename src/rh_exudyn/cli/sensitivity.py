@@ -41,10 +41,10 @@ def run(args) -> int:
                         f"{args.samples}", key="--samples")
     study, sctx = analyses.load_folder(args.results_dir)
     surfs = analyses.surfaces(study, Path(args.results_dir) / "results.csv")
-    sens = analyses.sensitivity(study, surfs, n=args.samples)
+    sens = analyses.sensitivity(study, surfs, n=args.samples, results_csv=Path(args.results_dir) / "results.csv")
     if args.out:
         with atomic_output_dir(args.out) as tmp:
-            plot = None if args.no_plots else text.sobol_plot(tmp, sens)
+            plot = None if args.no_plots else text.sobol_plot(tmp, sens, study)
             (tmp / "sensitivity.json").write_text(dumps({"sensitivity": sens}) + "\n")
             (tmp / "sensitivity.md").write_text("\n".join(text.sensitivity_section(study, sens, plot)))
             html_report.write_report(tmp, markdown_file="sensitivity.md", results_dir=args.results_dir,

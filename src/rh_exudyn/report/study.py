@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rh_exudyn.errors import SpecError
 from rh_exudyn.report import analyses as sections
 from rh_exudyn.report import beyond_box as beyond_text
 from rh_exudyn.report import plots
@@ -60,21 +61,45 @@ def summary(res, surface_record: dict) -> dict:
     }
 
 
+def _held_at(study) -> tuple[dict[str, float], str]:
+    """Where the main-effects plot holds the other factors: the car's own values (coded, clipped
+    to the box) when its vehicle file reads, else the box centre; and the words for the title."""
+    try:
+        from rh_exudyn.files.vehicle import load_vehicle
+        from rh_exudyn.study.baseline import car_coded
+
+        coded = car_coded(load_vehicle(study.vehicle_path), study.factors)
+    except (SpecError, OSError, KeyError, ValueError, AttributeError):  # no vehicle at hand: the box centre
+        return {}, "the other factors at the box centre"
+    clipped = {k: float(min(1.0, max(-1.0, v))) for k, v in coded.items()}
+    outside = any(abs(v - clipped[k]) > 1e-9 for k, v in coded.items())
+    return clipped, ("the other factors at the car's values" + (" (clipped to the box)" if outside else ""))
+
+
 def write_plots(out: Path, res) -> dict[str, str]:
     """The surface plots of a study into ``out``; returns plot key -> file name."""
-    surface, table = res.surface, res.table
-    plots.pareto_plot(surface, out / PLOT_FILES["pareto"])
-    plots.predicted_vs_simulated_plot(table.y, surface.predict(table.X), out / PLOT_FILES["fit"], surface.response)
-    plots.effects_plots(table.X, table.y, list(table.factors), res.study.noise_name, out / PLOT_FILES["main"],
-                        out / PLOT_FILES["noise"], surface.response)
+    surface, table, study = res.surface, res.table, res.study
+    factors = list(study.factors)
+    noise, levels = study.noise_name, tuple(study.noise_levels)
+    names = list(table.factors)
+    plots.pareto_plot(surface, out / PLOT_FILES["pareto"], factors, noise)
+    noise_col = table.X[:, names.index(noise)] if noise in names else None
+    plots.predicted_vs_simulated_plot(table.y, surface.predict(table.X), out / PLOT_FILES["fit"], surface.response,
+                                      noise_col, levels)
+    at, at_text = _held_at(study)
+    plots.main_effects_plot(surface, factors, noise, levels, out / PLOT_FILES["main"], at=at, at_text=at_text,
+                            X=table.X, y=table.y)
     files = dict(PLOT_FILES)
+    if noise in names:  # (a study always has its noise factor in the table)
+        plots.noise_interactions_plot(table.X, table.y, names, factors, noise, levels, surface.response,
+                                      out / PLOT_FILES["noise"])
     if res.pareto is not None:
-        files["front"] = sections.front_plot(out, res.study, res.pareto.record, res.pareto.designs,
+        files["front"] = sections.front_plot(out, study, res.pareto.record, res.pareto.designs,
                                              res.pareto.anchors.get("baseline"), res.pareto.anchors.get("optimum"))
     if res.sensitivity is not None:
-        files["sobol"] = sections.sobol_plot(out, res.sensitivity)
+        files["sobol"] = sections.sobol_plot(out, res.sensitivity, study)
     if res.robustness is not None:
-        files["tolerance"] = sections.tolerance_plot(out, res.study, res.robustness)
+        files["tolerance"] = sections.tolerance_plot(out, study, res.robustness)
     if res.beyond_box is not None:
         path = beyond_text.path_plot(out, res.study, res.beyond_box.record)
         if path:
@@ -132,6 +157,23 @@ def console_text(res, summ: dict, out: Path) -> str:
     return "\n".join(lines)
 
 
+#: the stages of ``stage_wall_time`` in the order they run, with what each one is
+STAGE_WORDS = (("batch", "batch (the design's runs, axial points included)"),
+               ("confirmation", "confirmation runs"), ("refinement", "refinement rounds"),
+               ("pareto", "trade-off front"), ("sensitivity", "Sobol indices"), ("robustness", "tolerances"))
+
+
+def stage_times(summ: dict) -> list[str]:
+    """The wall time of each stage of this run (``study.json`` ``stage_wall_time``), as a sentence."""
+    times = summ.get("stage_wall_time") or {}
+    parts = [f"{words} {times[key]:.1f} s" for key, words in STAGE_WORDS if times.get(key) is not None]
+    if not parts:
+        return []
+    total = times.get("total")
+    return ["Wall time by stage: " + ", ".join(parts) + (f"; total {total:.1f} s" if total is not None else "")
+            + " (this run's own time: a resumed study counts only what it ran again).", ""]
+
+
 def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     """The text of ``report.md``."""
     study, design, batch, surface, opt, t6 = res.study, res.design, res.batch, res.surface, res.optimum, res.table6
@@ -147,6 +189,7 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
            "the multibody virtual tests (ISO 4138 ramp, ISO 7401 sweep) of every evaluated design")
     per_run = summ["batch_wall_time"] / batch["runs"] if batch["runs"] else float("nan")
     lines += [f"Handling: `{handling}`, {how}; the batch took {per_run:.2f} s of wall time per evaluation.", ""]
+    lines += stage_times(summ)
     lines += ["## Factors", ""]
     lines.append(markdown_table(["factor", "description", "low", "high", "unit", "vehicle parameter"], [
         [f.name, f.label, f"{f.display(f.low):g}", f"{f.display(f.high):g}", f.unit, f"`{f.parameter}`"]

@@ -562,7 +562,7 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
                            known={"baseline": (mean_of["f_ride"], mean_of["f_handling"]), "optimum": known_opt},
                            ledger=ledger)
         t5 = time.perf_counter()
-        sensitivity = an.sensitivity(study, surfaces)
+        sensitivity = an.sensitivity(study, surfaces, results_csv=path)
         t6_ = time.perf_counter()
         robustness = an.robustness(sctx, surface, {"baseline": car, "optimum": best},
                                    [sim_base[lv] for lv in levels], out, opts,
