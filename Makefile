@@ -34,7 +34,7 @@ demo: $(BIN)/.installed
 	$(BIN)/rh-exudyn events compact_hatchback
 
 test: $(BIN)/.installed
-	$(BIN)/python -m pytest -q -rs  # -rs: why a test skipped (e.g. no Chromium for report.html)
+	$(BIN)/python -m pytest -q -rs -n 2  # -rs: why a test skipped (e.g. no Chromium for report.html); -n 2: both cores
 	$(BIN)/lint-imports --no-cache
 
 wheel-check:

@@ -258,7 +258,7 @@ def test_study_carries_every_analysis_on_planted_evaluations(tmp_path, capsys, m
     assert s["sensitivity"]["f_ride"]["x4"]["ST"] == pytest.approx(0.0, abs=0.02)
     assert s["sensitivity"]["f_handling"]["x2"]["ST"] == pytest.approx(0.0, abs=0.02)
     text = (out / "report.md").read_text()
-    for title in ("Headline", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
+    for title in ("Recommendation", "Sequential refinement", "Trade-off front", "Sobol indices", "production tolerances"):
         assert title in text, title
 
 

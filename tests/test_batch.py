@@ -188,6 +188,7 @@ def test_process_pool_equals_serial(tmp_path, serial_rows):
     assert _responses(read_rows(out / "results.csv")) == _responses(serial_rows)
 
 
+@pytest.mark.slow  # a local Dask cluster costs ~18 s of start-up; run with -m slow
 def test_dask_local_cluster_equals_process_pool(tmp_path, serial_rows):
     pytest.importorskip("dask.distributed")
     out = tmp_path / "dask"

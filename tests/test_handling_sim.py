@@ -151,7 +151,7 @@ def test_unstable_ramp_is_detected_by_the_extraction():
     veh = _oversteering(load_vehicle("compact_hatchback"))
     rv = resolve(veh, "kerb_2front")
     # the model's own guard stops the run when the car spins (not any solver failure)
-    with pytest.raises(SimulationError, match=r"the car spins \(sideslip beyond 0\.35 rad at t = 3\.\d s\)"):
+    with pytest.raises(SimulationError, match=r"the car spins \(sideslip 0\.35 rad beyond the path's kinematic sideslip at t = 3\.\d s\)"):
         _ramp(veh, rv, duration=4.0)
     # the extraction, on the history cut before the spin (t < 3.0 s), finds no steady
     # rise of a_y with the steering wheel: it refuses the gradients instead of fitting them
@@ -263,7 +263,8 @@ def _check_simulate_output(d: dict, out, veh, ballast: str):
     # the analytic block is the library's metrics of the same car and ballast
     m = hd.handling_metrics(veh, ballast)
     for k in keys:
-        assert d["analytic"][k] == pytest.approx(getattr(m, k), rel=1e-9), k
+        ref = getattr(m, k) if hasattr(m, k) else m.transient[k]  # the transient figures live in .transient
+        assert d["analytic"][k] == pytest.approx(ref, rel=1e-9, nan_ok=True), k
     # eq. (11): min / max of the two values
     for k in keys:
         a, s_ = abs(d["analytic"][k]), abs(d["simulated"][k])

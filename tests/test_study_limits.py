@@ -17,6 +17,7 @@ def _study(tmp_path: Path, edit) -> Path:
     data["events"] = [Path(e).stem for e in data["events"]]
     for f in data["factors"]:
         f.pop("limits", None)
+    data["optimisation"].pop("excursion_budget", None)  # the default, unless a test sets it
     edit(data)
     path = tmp_path / "study.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")

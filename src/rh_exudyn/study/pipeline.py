@@ -55,8 +55,9 @@ def load_study(path: str | os.PathLike) -> Study:
     study = files_study.load_study(path)
     responses = response_names(load_targets(study.targets_path))
     if study.response not in responses:
-        raise SpecError(f"expected a response among the results columns ({', '.join(responses)}), got "
-                        f"{study.response!r}", study.path, "response")
+        shown = ", ".join(responses[:12])
+        raise SpecError(f"expected a response among the results columns ({shown}, ... {len(responses)} in all: "
+                        f"the header of results.csv), got {study.response!r}", study.path, "response")
     factor_names = [f.name for f in study.factors]
     header = results.header(study.factors, study.noise_name, responses)
     for i, name in enumerate(factor_names):
