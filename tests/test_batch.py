@@ -196,6 +196,7 @@ def test_dask_local_cluster_equals_process_pool(tmp_path, serial_rows):
     assert _responses(read_rows(out / "results.csv")) == _responses(serial_rows)
 
 
+@pytest.mark.slow  # ~30 s; the study command end to end is also run planted (test_analyses_cli) and on a small car (test_recommend_study)
 def test_small_study_end_to_end(tmp_path, capsys):
     out = tmp_path / "study"
     assert main(["study", str(STUDY), "--out", str(out), "--executor", "serial", "--quiet"]) == 0
@@ -703,6 +704,7 @@ def _run_until(cmd, results, n_lines):
     return results.read_text().count("\n")
 
 
+@pytest.mark.slow  # ~50 s; the kill after the batch resumes to the same report in the default suite
 def test_study_killed_in_base_runs_and_in_augmentation_resumes_to_the_same_report(tmp_path, centre_study):
     # 2^3 x 2 ballasts + 2 centres x 2 = 20 base runs, then 6 axial x 2 = 12 augmented runs
     study = DATA / "study_centre.yaml"
