@@ -299,6 +299,10 @@ STUDY_ERRORS = [
     ("noise-named-factor", lambda d: d["noise"].update(name="x1"), "noise.name", r"not a factor's, got 'x1'"),
     ("unknown-response", lambda d: d.update(response="f_comfort"), "response",
      r"expected a response among the results columns \(f_optimisation, f_ride, .*got 'f_comfort'"),
+    # a physical metric is a results column but has no better direction the study knows: the study
+    # would maximise a roll gradient (a wrong answer with exit 0)
+    ("lower-is-better-response", lambda d: d.update(response="roll_gradient_deg_per_g"), "response",
+     r"expected a response the study can maximise .*got 'roll_gradient_deg_per_g'"),
     ("pressure-outside-tyre-table", lambda d: d["factors"][4].update(low="24 psi"), "factors[4].low",
      r"inflation pressure 24 psi lies outside the radial_stiffness table \(26 \.\. 34 psi\)"),
     ("too-few-events", lambda d: d["events"].remove("cats_eyes"), "events",

@@ -58,6 +58,11 @@ def load_study(path: str | os.PathLike) -> Study:
         shown = ", ".join(responses[:12])
         raise SpecError(f"expected a response among the results columns ({shown}, ... {len(responses)} in all: "
                         f"the header of results.csv), got {study.response!r}", study.path, "response")
+    if not maximisable(study.response):
+        raise SpecError(f"expected a response the study can maximise (f_optimisation, f_ride, f_handling, a "
+                        f"grade_* or a score_*: higher is better), got {study.response!r}, a physical metric "
+                        "whose better direction the study cannot know (to optimise it, score it in a targets "
+                        "file and use its score_* column)", study.path, "response")
     factor_names = [f.name for f in study.factors]
     header = results.header(study.factors, study.noise_name, responses)
     for i, name in enumerate(factor_names):
@@ -78,6 +83,11 @@ def load_study(path: str | os.PathLike) -> Study:
     for event in study.event_paths:  # every road builds (the generators' relational checks), before any run
         simulation.build_profile(load_scenario(event))
     return study
+
+
+def maximisable(response: str) -> bool:
+    """A response the study maximises: the objectives, the 0-10 grades and scores (higher is better)."""
+    return response in ("f_optimisation", "f_ride", "f_handling") or response.startswith(("grade_", "score_"))
 
 
 #: library argument of rh_exudyn.study.doe -> the study-file key it comes from
