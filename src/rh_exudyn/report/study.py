@@ -140,7 +140,7 @@ def console_text(res, summ: dict, out: Path) -> str:
         ref = res.refinement.record
         lines.append(f"refinement: {len(ref['rounds'])} rounds, {ref['runs']} runs, stop: {ref['stop']}; refined "
                      f"optimum simulated {ref['best']['confirmed']:.3f} (predicted {ref['best']['predicted']:.3f}); "
-                     f"confirmed gain {ref['gain']:+.3f} in the mean, "
+                     f"confirmed gain {ref['gain']:+.3f} in the {_criterion(study)}, "
                      + ", ".join(f"{lv} {g:+.3f}" for lv, g in ref["gain_per_noise"].items()))
         if ref["worse_than_baseline"]:
             lines.append("WARNING: the optimum is worse than the baseline at " + ", ".join(ref["worse_than_baseline"]))
@@ -283,6 +283,12 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     lines += ["Files: `results.csv` (one row per run), `manifest.json` (versions, input hashes, design), "
               "`study.json` (these numbers)."]
     return "\n".join(lines) + "\n"
+
+
+def _criterion(study) -> str:
+    """The study's robust criterion over the noise levels, in words (the refinement's gain is in it)."""
+    return {"mean": "mean", "worst": "worst level",
+            "mean-kstd": f"mean - {study.k:g} std"}.get(study.robust, study.robust) + " over the noise levels"
 
 
 def _runs_words(res, summ: dict) -> str:

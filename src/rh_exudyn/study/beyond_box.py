@@ -105,10 +105,14 @@ def flag(record: dict, recommendation: dict, factors) -> dict:
         sentence += ("; the recommendation lies outside the DOE box (within the engineering limits): its "
                      "prediction and interval come from the box's surface extrapolated, the simulated figures "
                      "stand")
-    if record["at_limit"]:
-        sentence += "; at their limit: " + ", ".join(record["at_limit"])
-    return {"kind": "beyond_box", "factors": sorted(set(outside) | set(record["at_limit"])), "metrics": [],
+    at_limit = [n for n in record["at_limit"] if by[n].has_limits]  # a declared limit
+    at_box = [n for n in record["at_limit"] if not by[n].has_limits]  # a bound of the box the study may not leave
+    if at_limit:
+        sentence += "; at their engineering limit: " + ", ".join(at_limit)
+    if at_box:
+        sentence += "; on a bound of the box without limits (hard): " + ", ".join(at_box)
+    return {"kind": "beyond_box", "factors": sorted(set(outside) | set(at_limit)), "metrics": [],
             "sentence": sentence,
             "figures": {"gain": record["gain"], "runs": record["runs"], "budget": record["budget"],
-                        "stop": record["stop"], "best_coded": best, "at_limit": record["at_limit"],
+                        "stop": record["stop"], "best_coded": best, "at_limit": at_limit, "at_hard_bound": at_box,
                         "recommendation_outside_box": rec_outside}}
