@@ -124,3 +124,14 @@ def test_a_constant_radius_whose_run_does_not_fit_is_refused_with_the_limit(cli,
     code, _, err = cli("handling", "compact_hatchback", "--simulate", "--ballast", "gvm", "--constant-radius", radius)
     assert code == 2
     assert_one_line_error(err, "--constant-radius: expected a path radius <= 2000 m", radius)
+
+
+def test_a_missing_yaml_file_is_said_to_be_missing_not_invalid(tmp_path):
+    # a SpecError is a ValueError: the YAML reader's ValueError branch must not re-label the
+    # input-file check's "not found" as invalid YAML
+    from rh_exudyn.errors import SpecError
+    from rh_exudyn.files.yamlfile import load_yaml
+
+    with pytest.raises(SpecError) as exc:
+        load_yaml(tmp_path / "gone.yaml")
+    assert "not found" in str(exc.value) and "not valid YAML" not in str(exc.value)

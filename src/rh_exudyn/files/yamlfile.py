@@ -119,6 +119,8 @@ def load_yaml(path: str | os.PathLike) -> dict:
         raise SpecError("not valid YAML: nested too deeply for a data file", str(path)) from None
     except UnicodeDecodeError:
         raise SpecError("not a UTF-8 text file", str(path)) from None
+    except SpecError:  # the input-file check's own message (a SpecError is a ValueError)
+        raise
     except ValueError as exc:  # a scalar Python cannot convert: an integer of more than 4300 digits...
         text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         if "digits" in text:
