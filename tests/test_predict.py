@@ -121,6 +121,7 @@ def test_predict_text_lists_every_response_at_every_level(folder, cli):
     (["--set", "x2"], ["--set", "FACTOR=VALUE", "'x2'"]),
     (["--set", "x2=soft"], ["--set", "a number", "'soft'"]),
     (["--set", "x2=nan"], ["--set", "finite"]),
+    (["--set", "x2=2_2"], ["--set", "a number", "'2_2'"]),  # Python digit grouping is not a value
     (["--set", "x2=22", "--set", "x2=23"], ["--set", "twice"]),
     (["--set", "x2=26"], ["--set", "x2", "21 .. 25 N/mm", "26"]),
     (["--noise", "heavy"], ["--noise", "kerb_2front", "gvm", "'heavy'"]),
@@ -158,3 +159,14 @@ def test_export_round_trips_through_json(ex):
     terms = data["surfaces"]["f_ride"]["terms"]
     assert {"factors": [], "powers": [], "coef": pytest.approx(5.0, abs=1e-2)} in terms
     assert any(t["powers"] == [2] for t in terms) and any(len(t["factors"]) == 2 for t in terms)
+
+
+def test_a_damaged_study_json_is_said_on_stderr(folder, cli, tmp_path):
+    # the car's values then come from the vehicle file; the user is told, not left guessing
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(folder, copy)
+    (copy / "study.json").write_text("{ not json")
+    code, out, err = cli("predict", str(copy), "--json")
+    assert code == 0 and "study.json" in err and "not valid JSON" in err

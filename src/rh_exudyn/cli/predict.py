@@ -41,6 +41,8 @@ def parse_settings(items) -> dict[str, float]:
         if not sep or not name:
             raise SpecError(f"expected FACTOR=VALUE, found {quote(item)}", key="--set")
         try:
+            if "_" in value:  # Python's digit grouping (2_1 = 21) is no engineering notation
+                raise ValueError(value)
             number = float(value)
         except ValueError:
             raise SpecError(f"expected a number after {name}=, found {quote(value)}", key="--set") from None

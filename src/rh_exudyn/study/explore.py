@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import csv
 import json
+import sys
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -251,9 +252,15 @@ def study_json(results_dir) -> dict | None:
         return None
     try:
         data = json.loads(path.read_text())
-    except (OSError, ValueError):
+    except (OSError, ValueError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) else "not valid JSON"
+        print(f"warning: {path}: {reason}; the car's values come from its vehicle file and the page shows no "
+              "recommendation", file=sys.stderr)
         return None
-    return data if isinstance(data, dict) else None
+    if not isinstance(data, dict):
+        print(f"warning: {path}: expected a JSON object; ignored", file=sys.stderr)
+        return None
+    return data
 
 
 def _coded_of(record, names) -> dict[str, float] | None:
