@@ -82,3 +82,14 @@ def test_same_seed_same_intervals_bit_for_bit(seed):
     assert a == b
     c = sobol_indices(f, ["a", "b", "c"], n=256, seed=seed + 1)
     assert any(a[k]["ST_conf"] != c[k]["ST_conf"] for k in a)  # the seed does drive the bootstrap
+
+
+def test_a_response_constant_at_one_noise_level_is_named_for_zero_indices_there():
+    # a rear bumper that never touches at kerb (0 N in every kerb run) and varies at gvm: the
+    # surface's indices at kerb would be its fit residuals' shares, so that level is named
+    from rh_exudyn.study.sensitivity import constant_levels
+
+    noise = np.array([-1.0] * 4 + [1.0] * 4)
+    y = np.array([0.0] * 4 + [310.0, 295.0, 402.0, 388.0])
+    assert constant_levels(y, noise, (-1.0, 1.0), ("kerb", "gvm")) == ["kerb"]
+    assert constant_levels(y + np.r_[[1e-3] + [0.0] * 7], noise, (-1.0, 1.0), ("kerb", "gvm")) == []

@@ -392,6 +392,10 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
                 entry = {f: dict(zero, per_noise={lv: dict(zero) for lv in study.noise_levels}) for f in eff}
             else:
                 entry = indices(fit(table, study.alpha))
+                noise_col = table.X[:, list(table.factors).index(study.noise_name)]
+                for lv in sens_mod.constant_levels(table.y, noise_col, _levels(study), study.noise_levels):
+                    for f in entry:  # e.g. a bumper that never touches at kerb: no shares to give
+                        entry[f]["per_noise"][lv] = dict(zero)
         except (SpecError, ValueError, np.linalg.LinAlgError):  # a degenerate column: the runs' effects stand alone
             entry = {f: dict(blank, per_noise={lv: dict(blank) for lv in study.noise_levels}) for f in eff}
         for f, e in eff.items():

@@ -187,3 +187,21 @@ def cancelled_in_aggregate(sens: dict, effects: dict[str, dict[str, dict]], *, s
             if st is not None and np.isfinite(st) and st < small_st and s >= share * top:
                 out.setdefault(f, []).append(resp)
     return out
+
+
+def constant_levels(y, noise_values, levels: Sequence[float], level_names: Sequence[str]) -> list[str]:
+    """The noise levels at which every simulated run gave one value (no variance to share there).
+
+    A surface fitted over both levels is not exactly constant at such a level (its terms
+    cancel there only up to the fit's residuals), so its Sobol indices at that level would
+    be the fit's noise, not the factors' shares: the caller reports zeros instead.
+    """
+    y = np.asarray(y, dtype=float)
+    noise_values = np.asarray(noise_values, dtype=float)
+    scale = max(1.0, float(np.max(np.abs(y)))) if y.size else 1.0
+    out = []
+    for lv, name in zip(levels, level_names):
+        at = y[np.abs(noise_values - lv) < 1e-9]
+        if at.size and np.ptp(at) <= 1e-12 * scale:
+            out.append(name)
+    return out
