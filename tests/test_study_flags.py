@@ -26,3 +26,18 @@ def test_a_near_neutral_recommendation_is_flagged_where_it_holds():
     # the sound car alone raises nothing of that kind
     assert not [f for f in _plausibility_flags(sctx, {"car": {"kerb_2front": sound, "gvm": sound}})
                 if f["figures"]["check"] == "near_neutral_steer"]
+
+
+def test_every_seat_vibration_row_has_a_direction_even_where_the_grading_does_not_weigh_it():
+    # the default grading grades harshness on seat_av, not seat_aw: the seat_aw row is still
+    # lower-is-better (ISO 2631-1), never a row with no direction ("None" in the report)
+    from rh_exudyn.metrics import ride
+    from rh_exudyn.study.evaluate import COMFORT_RESPONSES, FEATURE_RESPONSES
+    from rh_exudyn.study.recommend import metric_specs
+
+    specs = metric_specs(load_targets("targets"), ride.load_grading("ride_grading"), ride.RIDE_METRICS,
+                         FEATURE_RESPONSES + COMFORT_RESPONSES)
+    by = {s.name: s for s in specs}
+    for metric in ride.RIDE_METRICS:
+        for feat in ("seat_aw", "seat_av", "seat_ay_aw", "roll_acc_we_rms"):
+            assert by[f"{metric}_{feat}"].better == "lower", (metric, feat)

@@ -31,7 +31,7 @@ from rh_exudyn.study.batch import Context, Task, capped_workers, check_executor,
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files import study as files_study
 from rh_exudyn.files.spec import Study
-from rh_exudyn.study.evaluate import FEATURE_RESPONSES, evaluate_ballast, response_names
+from rh_exudyn.study.evaluate import COMFORT_RESPONSES, FEATURE_RESPONSES, evaluate_ballast, response_names
 from rh_exudyn.study.factors import Factor, apply, check_parameter  # noqa: F401 - Factor re-exported
 from rh_exudyn.files.io import load_scenario, load_vehicle
 from rh_exudyn.study.optimize import predict as surface_at
@@ -359,7 +359,8 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
     if beyond is not None and beyond.best_responses is not None:
         cands.append(cand("beyond the box", beyond.record["best"]["coded"], beyond.best_responses))
     columns = response_names(sctx.targets)
-    specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS, FEATURE_RESPONSES, columns)
+    specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS,
+                                 FEATURE_RESPONSES + COMFORT_RESPONSES, columns)
     rec = rec_mod.build(factors=study.factors, levels=levels, response=resp, robust=study.robust, k=study.k,
                         baseline=baseline, candidates=cands, specs=specs, surface=surface, X=table.X, noise=noise)
     flags = []

@@ -179,11 +179,19 @@ FEATURE_LABELS = {
     "liftoff_time_front": ("lift-off time front", "s"), "liftoff_time_rear": ("lift-off time rear", "s"),
     "pitch_rate_peak_after": ("pitch rate peak after the obstacle", "rad/s"),
     "pitch_settling_time": ("pitch settling time", "s"),
+    "seat_av": ("seat total value a_v (ISO 2631-1)", "m/s^2"), "seat_ax_aw": ("seat fore-aft a_w", "m/s^2"),
+    "seat_ay_aw": ("seat lateral a_w", "m/s^2"), "roll_acc_we_rms": ("weighted roll acceleration", "rad/s^2"),
+    "pitch_acc_we_rms": ("weighted pitch acceleration", "rad/s^2"),
 }
 #: features shown only for the ride metrics whose grading weighs them
 EVENT_FEATURES = ("pitch_rate_peak_after", "pitch_settling_time")
 #: a feature the grading file weighs nowhere: the direction a ride engineer reads it in
-UNGRADED_DIRECTION = {"liftoff_time_front": "lower", "liftoff_time_rear": "lower"}
+UNGRADED_DIRECTION = {"liftoff_time_front": "lower", "liftoff_time_rear": "lower",
+                      # weighted seat vibration (ISO 2631-1): less is more comfortable
+                      "seat_aw": "lower", "seat_av": "lower", "seat_ax_aw": "lower", "seat_ay_aw": "lower",
+                      "roll_acc_we_rms": "lower", "pitch_acc_we_rms": "lower"}
+UNGRADED_REASON = {"liftoff_time_front": "a wheel off the ground is worse",
+                   "liftoff_time_rear": "a wheel off the ground is worse"}
 
 
 def _unit_of(name: str) -> str:
@@ -222,7 +230,9 @@ def metric_specs(targets, grading, ride_metrics: Sequence[str], features: Sequen
                     better = "lower" if s < 0 else "higher"
                     basis = f"not in the {metric} grade; {'negative' if s < 0 else 'positive'} weight in another"
                 elif feat in UNGRADED_DIRECTION:
-                    better, basis = UNGRADED_DIRECTION[feat], "not graded; a wheel off the ground is worse"
+                    better = UNGRADED_DIRECTION[feat]
+                    basis = "not graded; " + UNGRADED_REASON.get(feat, "less weighted vibration is more comfortable "
+                                                                       "(ISO 2631-1)")
                 else:
                     better, basis = None, "not graded"
             out.append(MetricSpec(f"{metric}_{feat}", f"{metric.replace('_', ' ')} {label}", unit, better, basis,
