@@ -30,6 +30,7 @@ from importlib import resources
 from pathlib import Path
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.report.recommendation import headline_line
 from rh_exudyn.study import explore
 
 PAGE = "report.html"
@@ -153,8 +154,12 @@ def _optimum_html(summary: dict) -> str:
 def _recommendation_html(rec: dict) -> str:
     out = ['<div data-decision="recommendation">']
     obj = rec.get("objective") if isinstance(rec.get("objective"), dict) else {}
+    try:  # the one setup to release, as report.md's headline says it
+        out.append(f'<p class="headline"><strong>{_e(headline_line(rec))}</strong></p>')
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError):  # a partial study.json: no headline
+        pass
     if obj.get("sentence"):
-        out.append(f"<p><strong>{_e(obj['sentence'])}</strong></p>")
+        out.append(f"<p>{_e(obj['sentence'])}</p>")
     stage = rec.get("stage")
     out.append(f"<p>Recommended design{f' (from the {_e(stage)} stage)' if stage else ''}"
                + (f": {_e(rec['why'])}" if rec.get("why") else "") + "</p>")
