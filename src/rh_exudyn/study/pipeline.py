@@ -299,7 +299,7 @@ def _design_columns(results_csv, names) -> tuple[dict[str, list[float]], int]:
     return {n: [an._number(r.get(n)) for r in ok] for n in names}, len(rows)
 
 
-def rec_mod_responses(rec: dict, cands, base_responses) -> dict:
+def _recommended_responses(rec: dict, cands, base_responses) -> dict:
     """The recommended candidate's simulated responses per level (the car's when it is kept)."""
     if rec["stage"] == "baseline":
         return base_responses
@@ -404,7 +404,7 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
         flags.append(f)
     if beyond is not None:
         flags.append(bb.flag(beyond.record, rec, study.factors))
-    flags += _plausibility_flags(sctx, {"car": base_responses, "recommendation": rec_mod_responses(rec, cands,
+    flags += _plausibility_flags(sctx, {"car": base_responses, "recommendation": _recommended_responses(rec, cands,
                                                                                                     base_responses)})
     sim_base = {lv: base_responses[lv][resp] for lv in levels}
     base_pred = surface_at(surface, car, noise, robust=study.robust, k=study.k)
