@@ -223,7 +223,9 @@ class _PlantedEvaluation:
         b = 1.0 if ballast == "gvm" else -1.0
         r = 6 - (x7 - 0.5) ** 2 - 0.2 * x2 - 0.3 * b
         h = 7 - (x7 + 0.5) ** 2 + 0.4 * x4 - 0.1 * b
-        self.values = {name: 5.0 for name in response_names(targets)}
+        from rh_exudyn.metrics.ride import load_grading
+
+        self.values = {name: 5.0 for name in response_names(targets, load_grading())}
         self.values.update(f_ride=r, f_handling=h, f_optimisation=(r + h) / 2)
 
     def responses(self):

@@ -61,11 +61,12 @@ def test_unknown_name_lists_the_bundled_ones():
 def test_a_users_study_names_bundled_files(tmp_path):
     study = tmp_path / "my study.yaml"
     text = (REPO / "tests" / "data" / "mini" / "study.yaml").read_text()
-    text = text.replace("events: [belgian_blocks.yaml, cats_eyes.yaml, potholes.yaml, cross_ditch.yaml]",
-                        "events: [belgian_blocks, cats_eyes, potholes, cross_ditch]")
+    text = text.replace("events: [belgian_blocks.yaml, cats_eyes.yaml, single_sided_waves.yaml, potholes.yaml, "
+                        "cross_ditch.yaml]", "events: [belgian_blocks, cats_eyes, single_sided_waves, potholes, "
+                        "cross_ditch]")
     study.write_text(text)
     s = load_study(study)
-    names = ["belgian_blocks", "cats_eyes", "potholes", "cross_ditch"]
+    names = ["belgian_blocks", "cats_eyes", "single_sided_waves", "potholes", "cross_ditch"]
     assert [Path(e) for e in s.event_paths] == [bundled.find(n) for n in names]
     assert Path(s.vehicle_path) == bundled.find("compact_hatchback")
 

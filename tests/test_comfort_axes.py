@@ -162,26 +162,41 @@ def test_ride_features_on_planted_sines():
     # VDV of a weighted sine of amplitude B over T: B (3 T / 8)^(1/4) (closed form)
     assert f["seat_ay_vdv"] == pytest.approx(1.011 * 0.4 * (3 * 60.0 / 8) ** 0.25, rel=0.01)
     assert f["roll_acc_vdv"] == pytest.approx(0.880 * 0.5 * (3 * 60.0 / 8) ** 0.25, rel=0.01)
+    # head toss: the head 0.65 m above the seat on the body reads seat_ay - 0.65 roll_acc
+    # (a_y = -h phi'' of a point h higher, the tilt's gravity share the same): in phase at
+    # 1 Hz, 0.4 - 0.65 x 0.5 = 0.075 m/s^2 of amplitude, Wd(1 Hz) = 1.011 (Table 3)
+    assert ride.HEAD_ABOVE_SEAT == 0.65
+    assert f["head_ay_aw"] == pytest.approx(1.011 * 0.075 / s2, rel=0.01)
     assert set(ride.FEATURES) == set(f)
 
 
+def test_head_toss_of_a_pure_roll_is_its_height_times_the_roll():
+    """Roll alone (seat_ay 0), 2 Hz: head a_y amplitude 0.65 x 0.3 = 0.195 m/s^2; Wd(2 Hz) =
+    0.890 (ISO 2631-1 Table 3), within 1 %."""
+    f = ride.features(_planted_history(60.0, body_roll_acc=(0.3, 2.0)), np.zeros(4))
+    assert f["head_ay_aw"] == pytest.approx(0.890 * 0.65 * 0.3 / math.sqrt(2.0), rel=0.01)
+
+
 # ------------------------------------------------------------------ the bar costs ride
-def _cats_eyes(diameter: float):
-    """The bundled car with a front bar of ``diameter`` (m) over the cats' eyes."""
+def _bar_features(diameter: float, event: str, ballast: str = "kerb_2front") -> dict:
+    """Features of the bundled car with a front bar of ``diameter`` (m) over ``event``."""
     vehicle = _set_path(load_vehicle(VEHICLE), ["front", "anti_roll", "diameter"], diameter)
-    return simulation.run(vehicle, load_scenario(SCENARIOS / "cats_eyes.yaml"), "kerb_2front")
+    return ride.event_features(simulation.run(vehicle, load_scenario(SCENARIOS / f"{event}.yaml"), ballast))
 
 
-def test_stiffer_front_bar_costs_absorption_more_than_vertical_only():
-    """18 -> 22 mm front bar on the cats' eyes (measured: default grading 5.950 -> 5.876,
-    vertical-only 6.360 -> 6.293).  The default must fall, and by more than the vertical-
-    only grading: the roll (head toss) and lateral terms add ~0.008 points."""
+def test_stiffer_front_bar_costs_absorption_through_head_toss():
+    """18 -> 22 mm front bar (the paper study's x4 range), kerb_2front.  On the cats' eyes the
+    roll is above 8 Hz and the bar moves a_v by ~1 % (measured 1.144 -> 1.155 m/s^2); on the
+    single-sided waves it rolls the body at 1.74 Hz and the head toss rises by ~23 %
+    (measured 0.618 -> 0.758 m/s^2).  The default absorption grade (both events) must fall
+    by more than 0.2 points (measured 0.27), the vertical-only grading's (cats' eyes alone,
+    no head toss) by less than 0.1 (measured 0.07): the bar is no longer free in ride."""
     default, vertical = ride.load_grading(), ride.load_grading("ride_grading_vertical")
-    soft, stiff = _cats_eyes(0.018), _cats_eyes(0.022)
-    d = [ride.event_grade(r, default)[1] for r in (soft, stiff)]
-    v = [ride.event_grade(r, vertical)[1] for r in (soft, stiff)]
-    assert d[1] < d[0] - 0.05
-    assert (d[0] - d[1]) > (v[0] - v[1]) + 0.004
-    f_soft, f_stiff = ride.event_features(soft), ride.event_features(stiff)
-    assert f_stiff["roll_acc_we_rms"] > f_soft["roll_acc_we_rms"] * 1.01
-    assert f_stiff["seat_ay_aw"] > f_soft["seat_ay_aw"]
+    feats = {d: {e: _bar_features(d, e) for e in ("cats_eyes", "single_sided_waves")} for d in (0.018, 0.022)}
+    soft, stiff = feats[0.018], feats[0.022]
+    assert stiff["single_sided_waves"]["head_ay_aw"] > 1.15 * soft["single_sided_waves"]["head_ay_aw"]
+    assert stiff["cats_eyes"]["seat_av"] == pytest.approx(soft["cats_eyes"]["seat_av"], rel=0.03)
+    d = [default.metrics["absorption"].grade(f["cats_eyes"], f) for f in (soft, stiff)]
+    v = [vertical.metrics["absorption"].grade(f["cats_eyes"]) for f in (soft, stiff)]
+    assert d[0] - d[1] > 0.2
+    assert 0.0 < v[0] - v[1] < 0.1

@@ -180,7 +180,8 @@ def _study(tmp_path, k, design):
                for i, p in enumerate(params[:k])]
     data = {"schema": "rh-exudyn/study", "version": 1, "name": "s", "vehicle": "compact_hatchback",
             "targets": "targets", "grading": "ride_grading",
-            "events": ["belgian_blocks", "cats_eyes", "potholes", "cross_ditch"], "factors": factors,
+            "events": ["belgian_blocks", "cats_eyes", "single_sided_waves", "potholes", "cross_ditch"],
+            "factors": factors,
             "noise": {"name": "ballast", "levels": ["kerb_2front", "gvm"]}, "design": design}
     path = tmp_path / f"s{k}.yaml"
     path.write_text(yaml.safe_dump(data))

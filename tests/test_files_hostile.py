@@ -192,7 +192,7 @@ def test_a_study_refuses_an_event_whose_road_is_bad_before_simulating(tmp_path, 
 def test_a_study_refuses_a_road_the_generator_refuses(tmp_path):
     # a relation between road keys (chamfer < block_length) is the generator's check
     bad = _copy(tmp_path, "belgian_blocks", "road.chamfer", "0.2 m")
-    path = _study(tmp_path, events=[str(bad), "cats_eyes", "potholes", "cross_ditch"])
+    path = _study(tmp_path, events=[str(bad), "cats_eyes", "single_sided_waves", "potholes", "cross_ditch"])
     with pytest.raises(SpecError, match=r"road\.chamfer") as info:
         load_study(path)
     assert info.value.file == str(bad)

@@ -269,7 +269,7 @@ def test_evaluate_prints_the_warnings_text_and_json(variants, capsys, monkeypatc
         return {"by_ballast": {"gvm": ev}, "f_optimisation_mean": 5.0}
 
     monkeypatch.setattr(cli_evaluate, "evaluate", fake)
-    monkeypatch.setattr(cli_evaluate, "load_events", lambda folder: [])
+    monkeypatch.setattr(cli_evaluate, "load_events", lambda folder, grading=None: [])
     assert main(["evaluate", str(path), "--ballast", "gvm", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert "near_neutral_steer" in _kinds(d["by_ballast"]["gvm"]["warnings"])

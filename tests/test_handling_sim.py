@@ -521,7 +521,7 @@ name: one_factor
 vehicle: compact_hatchback
 targets: targets
 grading: ride_grading
-events: [belgian_blocks, cats_eyes, potholes, cross_ditch]
+events: [belgian_blocks, cats_eyes, single_sided_waves, potholes, cross_ditch]
 factors:
   - {name: x2, parameter: front.spring.rate, low: 18 N/mm, high: 22 N/mm}
 noise: {name: ballast, levels: [kerb_2front, gvm]}

@@ -26,16 +26,20 @@ EVENTS = {"harshness": "belgian_blocks", "absorption": "cats_eyes", "jounce_bump
 
 @pytest.fixture(scope="module")
 def bundled_grades():
-    """Grades of the bundled vehicle on the four bundled events at both ballasts."""
+    """Grades of the bundled vehicle on the bundled events at both ballasts (absorption over
+    the cats' eyes and the head-toss waves, its ``also`` event)."""
     vehicle = load_vehicle(VEHICLE)
     grading = ride.load_grading(GRADING)
+    assert grading.events == ("belgian_blocks", "cats_eyes", "potholes", "cross_ditch", "single_sided_waves")
     out = {}
     for ballast in ("kerb_2front", "gvm"):
-        for metric, event in EVENTS.items():
+        feats = {}
+        for event in grading.events:
             run = simulation.run(vehicle, load_scenario(ROOT / "scenarios" / f"{event}.yaml"), ballast)
-            name, grade, feats = ride.event_grade(run, grading)
-            assert name == metric
-            out[(ballast, metric)] = (grade, feats)
+            feats[event] = ride.event_features(run)
+        grades = ride.grade_events(grading, feats)
+        for metric, event in EVENTS.items():
+            out[(ballast, metric)] = (grades[metric], feats[event])
     return out
 
 
@@ -54,12 +58,18 @@ def test_every_default_grade_falls_as_its_features_rise():
     grading = ride.load_grading(GRADING)
     for metric in grading.metrics.values():
         base = {k: 1.0 for k in ride.FEATURES}
-        g0 = metric.raw(base)
+        others = {e: dict(base) for e in metric.also}
+        g0 = metric.raw(base, others)
         for feat, w in metric.weights.items():
             assert w < 0, (metric.name, feat)
             bumped = dict(base)
             bumped[feat] = 1.0 + 1.0 / abs(w)  # raises the raw grade deficit by exactly 1 point
-            assert metric.raw(bumped) == pytest.approx(g0 - 1.0, abs=1e-12)
+            assert metric.raw(bumped, others) == pytest.approx(g0 - 1.0, abs=1e-12)
+        for event, weights in metric.also.items():
+            for feat, w in weights.items():
+                assert w < 0, (metric.name, event, feat)
+                bumped = {**others, event: {**base, feat: 1.0 + 1.0 / abs(w)}}
+                assert metric.raw(base, bumped) == pytest.approx(g0 - 1.0, abs=1e-12)
 
 
 def test_grade_is_clipped_to_0_10():
@@ -81,12 +91,14 @@ def test_harshness_anchor_on_iso_comfort_scale():
 
 def test_default_grading_sees_roll_and_the_vertical_one_stays_bundled(cli):
     default, vertical = ride.load_grading(GRADING), ride.load_grading("ride_grading_vertical")
-    # the default grades the ISO 2631-1 total value and head toss (roll) ...
+    # the default grades the ISO 2631-1 total value and head toss (on the single-sided waves) ...
     assert "seat_av" in default.metrics["harshness"].weights
-    assert {"seat_av", "roll_acc_we_rms"} <= set(default.metrics["absorption"].weights)
+    assert "seat_av" in default.metrics["absorption"].weights
+    assert default.metrics["absorption"].also == {"single_sided_waves": {"head_ay_aw": -1.5}}
     # ... the vertical-only one is the paper's: seat_aw, no rotation or horizontal axis
     for m in vertical.metrics.values():
-        assert not set(m.weights) & {"seat_av", "seat_ax_aw", "seat_ay_aw", "roll_acc_we_rms"}
+        assert not set(m.weights) & {"seat_av", "seat_ax_aw", "seat_ay_aw", "roll_acc_we_rms", "head_ay_aw"}
+        assert not m.also
     assert vertical.metrics["harshness"].weights == {"seat_aw": -3.5, "damper_force_rms_front": -0.0015}
     code, out, _ = cli("list")
     assert code == 0 and "ride_grading_vertical" in out
@@ -277,6 +289,55 @@ def test_bad_ratings_files(tmp_path, rows, columns, match):
 
 
 # ------------------------------------------------------------------------------ grading file
+def test_also_event_terms_add_to_the_grade_and_write_back(tmp_path):
+    """A metric's ``also`` events add their weighted features (planted numbers, by hand) and
+    survive a write/read round trip."""
+    m = ride.MetricGrading("absorption", "cats_eyes", 10.0, {"seat_av": -1.5},
+                           also={"single_sided_waves": {"head_ay_aw": -1.5}})
+    assert m.events == ("cats_eyes", "single_sided_waves")
+    assert m.raw({"seat_av": 1.0}, {"single_sided_waves": {"head_ay_aw": 0.6}}) == pytest.approx(10 - 1.5 - 0.9)
+    with pytest.raises(SpecError, match=r"also grades the event 'single_sided_waves', which was not run"):
+        m.raw({"seat_av": 1.0})
+    with pytest.raises(SpecError, match=r"needs feature\(s\) \['head_ay_aw'\] that the event 'single_sided_waves'"):
+        m.raw({"seat_av": 1.0}, {"single_sided_waves": {"seat_aw": 1.0}})
+    grading = ride.load_grading(GRADING)
+    ride.write_grading(grading, tmp_path / "g.yaml")
+    back = ride.load_grading(tmp_path / "g.yaml")
+    assert back.metrics["absorption"].also == grading.metrics["absorption"].also
+    assert back.events == grading.events
+
+
+@pytest.mark.parametrize("edit,match", [
+    (lambda d: d["metrics"]["absorption"]["also"].update(potholes={"seat_aw": -1.0}),
+     r"metrics\.absorption\.also\.potholes: the event 'potholes' is the own event of the ride metric "
+     r"'jounce_bumper'"),
+    (lambda d: d["metrics"]["absorption"]["also"]["single_sided_waves"].update(head_toss=-1.0),
+     r"metrics\.absorption\.also\.single_sided_waves\.head_toss: unknown feature"),
+    (lambda d: d["metrics"]["absorption"]["also"].update(single_sided_waves={}),
+     r"metrics\.absorption\.also\.single_sided_waves: expected at least 1 entry, got 0"),
+])
+def test_bad_also_entries_name_the_key(tmp_path, edit, match):
+    with pytest.raises(SpecError, match=match):
+        ride.load_grading(_grading_variant(tmp_path, edit))
+
+
+def test_ride_of_one_event_says_what_its_grade_leaves_out(tmp_path):
+    """``ride`` on the cats' eyes grades its own terms and names the waves it leaves out;
+    on the waves it gives the points they cost inside absorption (-1.5 x head_ay_aw)."""
+    from rh_exudyn.files.io import load_scenario as ls
+
+    vehicle = load_vehicle(VEHICLE)
+    grading = ride.load_grading(GRADING)
+    waves = simulation.run(vehicle, ls("single_sided_waves"), "kerb_2front", duration=1.5)
+    rep = ride.event_report(waves, grading)
+    assert "ride_metric" not in rep and rep["grade"] is None
+    assert rep["graded_in"]["absorption"] == pytest.approx(-1.5 * rep["features"]["head_ay_aw"], rel=1e-12)
+    cats = simulation.run(vehicle, ls("cats_eyes"), "kerb_2front", duration=1.5)
+    rep = ride.event_report(cats, grading)
+    assert rep["ride_metric"] == "absorption" and rep["grade_excludes"] == ["single_sided_waves"]
+    assert rep["grade"] == pytest.approx(grading.metrics["absorption"].own_raw(rep["features"]), abs=1e-12)
+
+
 def _grading_variant(tmp_path, edit):
     data = yaml.safe_load(GRADING.read_text())
     edit(data)

@@ -197,6 +197,28 @@ def test_cats_eyes_left_only_exact_height():
     assert np.array_equal(right.z_right, p.z_left) and np.all(right.z_left == 0.0)
 
 
+def test_single_sided_waves_closed_form():
+    """z = h/2 (1 - cos(2 pi u / L)) on the left track from lead_in for `waves` wavelengths:
+    crests of exactly h at lead_in + (k + 1/2) L, zero at each wave's start, flat right track."""
+    p = road.single_sided_waves(wavelength=8.0, height=0.04, waves=4, lead_in=3.0, run_out=5.0)
+    assert np.all(p.z_right == 0.0)
+    crests = 3.0 + 8.0 * (np.arange(4) + 0.5)
+    zl, _ = p.heights(crests)
+    assert_allclose(zl, 0.04, rtol=0, atol=1e-15)
+    zl, _ = p.heights(3.0 + 8.0 * np.arange(5))
+    assert_allclose(zl, 0.0, rtol=0, atol=1e-15)
+    x = np.linspace(3.0, 35.0, 1001)
+    zl, _ = p.heights(x)
+    assert_allclose(zl, 0.02 * (1 - np.cos(2 * np.pi * (x - 3.0) / 8.0)), rtol=0, atol=2e-6)  # linear between samples
+    assert p.x[-1] == pytest.approx(3.0 + 32.0 + 5.0, abs=1e-12) and p.meta["waves"] == 4
+    right = road.single_sided_waves(side="right")
+    assert np.all(right.z_left == 0.0) and right.z_right.max() == pytest.approx(0.04, abs=1e-15)
+    for bad, match in (({"waves": 0}, "waves must be an integer >= 1"), ({"wavelength": 0.0}, "wavelength"),
+                       ({"height": -0.01}, "height"), ({"side": "both"}, "side")):
+        with pytest.raises(SpecError, match=match):
+            road.single_sided_waves(**bad)
+
+
 def test_cross_ditch_depth_and_length_exact():
     p = road.cross_ditch()
     assert np.array_equal(p.z_left, p.z_right)
@@ -432,7 +454,7 @@ def test_csv_missing_file(tmp_path):
 # --------------------------------------------------------------------------------------
 
 def test_registry_matches_signatures():
-    assert set(road.GENERATORS) == {"belgian_blocks", "cats_eyes", "potholes", "cross_ditch",
+    assert set(road.GENERATORS) == {"belgian_blocks", "cats_eyes", "single_sided_waves", "potholes", "cross_ditch",
                                     "iso8608", "csv", "opencrg"}
     for kind, gen in road.GENERATORS.items():
         sig = inspect.signature(gen.func).parameters

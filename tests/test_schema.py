@@ -307,10 +307,16 @@ STUDY_ERRORS = [
      r"inflation pressure 24 psi lies outside the radial_stiffness table \(26 \.\. 34 psi\)"),
     ("too-few-events", lambda d: d["events"].remove("cats_eyes"), "events",
      r"the events give no grade for \['absorption'\]; the grading needs the events \{'absorption': 'cats_eyes'\}"),
-    ("event-twice", lambda d: d["events"].append("potholes"), "events[4]",
+    ("event-twice", lambda d: d["events"].append("potholes"), "events[5]",
      r"a second event for the ride metric 'jounce_bumper'"),
-    ("event-not-graded", lambda d: d["events"].append("iso8608_class_c"), "events[4]",
+    ("event-not-graded", lambda d: d["events"].append("iso8608_class_c"), "events[5]",
      r"no ride metric of the grading .* is graded on the event 'iso8608_class_c'"),
+    # the grading's absorption also grades the head-toss waves: a study without them cannot grade it
+    ("also-event-missing", lambda d: d["events"].remove("single_sided_waves"), "events",
+     r"the grading .* also grades the events \['single_sided_waves'\] \(inside \{'single_sided_waves': "
+     r"'absorption'\}\); expected them among the study's events"),
+    ("also-event-twice", lambda d: d["events"].append("single_sided_waves"), "events[5]",
+     r"the event 'single_sided_waves' is named twice \(events\[2\] too\)"),
     ("center-points", lambda d: d["design"].update(center_points=100000000), "design.center_points",
      r"expected an integer >= 0 and <= 100, got 100000000"),
     ("design-too-large", _twelve_factor_full_factorial, "design",
@@ -333,7 +339,7 @@ STUDY_ERRORS = [
                                                                    "distribution": "uniform"}]),
      "tolerances[0].value", r"expected a tolerance within the factor's range .*got '3 N/mm'"),
     ("targets-unknown-grade", None, "ride_weights.comfort", r"unknown ride grade"),
-    ("unknown-bundled-event", lambda d: d["events"].append("cobbles"), "events[4]",
+    ("unknown-bundled-event", lambda d: d["events"].append("cobbles"), "events[5]",
      r"expected the name of a bundled scenario file \(.*\), got 'cobbles'"),
 ]
 

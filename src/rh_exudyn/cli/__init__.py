@@ -43,7 +43,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "design": ("design", "print (and write) the study's coded design with its properties"),
     "doe": ("doe", "run the study's design in batch, writing results.csv as runs finish"),
     "evaluate": ("evaluate", "ride grades + handling scores -> f(optimisation) per ballast"),
-    "events": ("events", "run the four proving-ground events at every ballast and tabulate"),
+    "events": ("events", "run the bundled ride events at every ballast and tabulate"),
     "handling": ("handling", "handling metrics (roll and understeer gradients, steering sensitivity, "
                              "frequency responses) per ballast, analytic or simulated"),
     "list": ("list", "list the bundled data files with their descriptions"),

@@ -11,12 +11,13 @@ from rh_exudyn.cli._common import dumps
 
 def register(sub) -> None:
     p = sub.add_parser("evaluate", help="ride grades + handling scores -> f(optimisation) per ballast",
-                       description="Run the four ride events and the handling metrics of VEHICLE at each "
+                       description="Run the ride events of the grading (the bundled: four of the paper plus the head-toss "
+                                   "waves) and the handling metrics of VEHICLE at each "
                                    "ballast and combine them into f(ride), f(handling), f(optimisation).")
     p.add_argument("vehicle", metavar="VEHICLE")
     p.add_argument("--targets", metavar="FILE", help="targets file (default: vehicles/targets.yaml)")
     p.add_argument("--grading", metavar="FILE", help="ride grading file (default: scenarios/ride_grading.yaml)")
-    p.add_argument("--scenarios", metavar="DIR", help="folder with the four event files (default: scenarios/)")
+    p.add_argument("--scenarios", metavar="DIR", help="folder with the grading's event files, <event>.yaml (default: the bundled scenarios/)")
     p.add_argument("--ballast", action="append", help="ballast (repeatable; default: all)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
@@ -28,7 +29,7 @@ def run(args) -> int:
         vehicle.ballast(b)
     targets = load_targets(args.targets)
     grading = ride.load_grading(args.grading)
-    events = load_events(args.scenarios)
+    events = load_events(args.scenarios, grading)
     result = evaluate(vehicle, events, grading, targets, args.ballast)
     by = result["by_ballast"]
     warnings = {b: plausibility.check(e.handling, targets=targets, total_mass=e.handling.get("total_mass"),

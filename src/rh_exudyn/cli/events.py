@@ -9,12 +9,12 @@ from rh_exudyn.cli._common import dumps
 
 
 def register(sub) -> None:
-    p = sub.add_parser("events", help="run the four proving-ground events at every ballast and tabulate",
-                       description="Run VEHICLE over belgian_blocks, cats_eyes, potholes and cross_ditch "
+    p = sub.add_parser("events", help="run the bundled ride events at every ballast and tabulate",
+                       description="Run VEHICLE over belgian_blocks, cats_eyes, single_sided_waves, potholes and cross_ditch "
                                    "at each ballast and print one summary table.")
     p.add_argument("vehicle", metavar="VEHICLE", help="vehicle YAML file")
     p.add_argument("--scenarios", metavar="DIR", default=None,
-                   help="folder holding the four event files (default: the bundled scenarios/)")
+                   help="folder holding the five event files (default: the bundled scenarios/)")
     p.add_argument("--ballast", action="append", help="ballast (repeatable; default: every ballast of the vehicle)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
@@ -33,7 +33,7 @@ def run(args) -> int:
     if args.json:
         print(dumps({"runs": rows}))
         return 0
-    print(f"{vehicle.name}: four proving-ground events at {len(ballasts)} ballast(s)")
+    print(f"{vehicle.name}: {len(scenarios)} proving-ground events at {len(ballasts)} ballast(s)")
     head = (f"{'event':16s} {'ballast':12s} {'seat pk':>8s} {'seat RMS':>9s} {'pitch acc':>9s} "
             f"{'bumper F/R':>13s} {'damper F/R':>13s} {'spring dyn F/R':>15s} {'lift-off':>8s}")
     print(head)

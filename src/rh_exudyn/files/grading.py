@@ -26,6 +26,7 @@ class MetricValues:
     offset: float
     weights: dict
     note: str = ""
+    also: dict = None  # event name -> {feature: weight}: features of further events in this grade
 
 
 @dataclass(frozen=True)
@@ -47,16 +48,30 @@ def _metrics(values: dict, at: At) -> dict:
     for name in RIDE_METRICS:
         if name not in values:
             raise at.child(name).error("missing ride metric (a grading file grades all four)")
+    own = {v["event"]: name for name, v in values.items()}
+    for name, v in values.items():
+        for event in v["also"]:
+            if event in own:
+                raise at.child(name).child("also").child(event).error(
+                    f"the event {event!r} is the own event of the ride metric {own[event]!r}; expected an event "
+                    f"no metric is graded on")
     return {name: MetricValues(name=name, **v) for name, v in values.items()}
+
+
+_WEIGHTS = MapOf(Quantity("dimensionless", "weight of the feature, grade points per SI unit of the feature"),
+                 "feature weights W (grade = clip(w0 + sum W f, 0, 10))", keys=tuple(RIDE_FEATURES),
+                 unknown=f"unknown feature; expected one of {sorted(RIDE_FEATURES)}", build=_weights,
+                 min_items=1)
 
 
 _METRIC = Obj({
     "event": Text("name of the scenario (event) this metric is graded on"),
     "offset": Quantity("dimensionless", "offset w0 of the grade"),
-    "weights": MapOf(Quantity("dimensionless", "weight of the feature, grade points per SI unit of the feature"),
-                     "feature weights W (grade = clip(w0 + sum W f, 0, 10))", keys=tuple(RIDE_FEATURES),
-                     unknown=f"unknown feature; expected one of {sorted(RIDE_FEATURES)}", build=_weights,
-                     min_items=1),
+    "weights": _WEIGHTS,
+    "also": MapOf(_WEIGHTS, "features of further events graded into this metric (event name -> feature "
+                  "weights), e.g. a head-toss road in absorption; a study then needs those events too",
+                  key_what="an event name", key_pattern=r"[A-Za-z0-9_][A-Za-z0-9_.-]*",
+                  key_expected="an event (scenario) name", default={}),
     "note": Text("where the weights come from", default=""),
 }, "one ride metric")
 

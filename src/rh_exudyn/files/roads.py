@@ -204,6 +204,13 @@ ROAD_TYPES: dict[str, RoadType] = {
         "side": ParamSpec(None, "left", "str", ("left", "right"), "track carrying the studs"),
         "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
     }, "half-cosine road studs on one track (absorption)"),
+    "single_sided_waves": RoadType({
+        "wavelength": _L(8.0, "length of one wave, m", lo_open=True, hi=100.0),
+        "height": _L(0.04, "crest height of each wave above the flat track, m", hi=0.3),
+        "waves": ParamSpec(None, 4, "int", None, "number of consecutive waves (1 .. 100)", lo=1, hi=100),
+        "side": ParamSpec(None, "left", "str", ("left", "right"), "track carrying the waves"),
+        "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
+    }, "1-cos waves on one track, the other flat: the body rolls at its own frequency (head toss)"),
     "potholes": RoadType({
         "length": _LENGTH("length of the section holding potholes, m (>= pothole_length)"),
         "seed": _SEED,

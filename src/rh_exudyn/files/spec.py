@@ -54,6 +54,8 @@ RIDE_FEATURES: dict[str, tuple[str, str]] = {
     "seat_ay_vdv": ("m/s^1.75", "vibration dose value of the Wd-weighted lateral seat acceleration"),
     "pitch_acc_vdv": ("rad/s^1.75", "vibration dose value of the We-weighted body pitch acceleration"),
     "roll_acc_vdv": ("rad/s^1.75", "vibration dose value of the We-weighted body roll acceleration"),
+    "head_ay_aw": ("m/s^2", "ISO 2631-1 Wd-weighted RMS lateral acceleration at the occupant's head, 0.65 m "
+                            "above the seat surface on the body (tilt's gravity share included): head toss"),
     "seat_av": ("m/s^2", "ISO 2631-1 point vibration total value at the seat surface, comfort factors: "
                          "sqrt(ax^2 + ay^2 + az^2 + (0.63 roll)^2 + (0.4 pitch)^2) of the weighted RMS"),
 }

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +32,12 @@ from rh_exudyn.files.yamlfile import dump_yaml
 FEATURES: dict[str, tuple[str, str]] = RIDE_FEATURES
 
 JERK_CUTOFF_HZ = 30.0
+#: height of the occupant's head above the seat surface, m: the head centre of a seated
+#: 50th-percentile adult (sitting height about 0.91 m, ISO 7250-1; the head's centre of
+#: mass about 0.25 m below its top).  The head is taken as a point fixed to the body (the
+#: torso's own lateral compliance is not modelled), so ``head_ay`` is the lateral specific
+#: force of the body at that point: the seat's minus the roll acceleration times this height.
+HEAD_ABOVE_SEAT = 0.65
 SETTLING_FRACTION = 0.10
 
 
@@ -68,6 +74,8 @@ def features(history, static_spring_force) -> dict:
         out[f"{name}_acc_peak"] = float(np.max(np.abs(acc)))
         out[f"{name}_acc_vdv"] = comfort.vdv(weighted, fs)
     out.update(seat_axes(history, fs))
+    head = np.asarray(history["seat_ay"]) - HEAD_ABOVE_SEAT * np.asarray(history["body_roll_acc"])
+    out["head_ay_aw"] = comfort.weighted_rms(comfort.apply_weighting(head, fs, comfort.SEAT_AXIS_WEIGHTINGS["y"]))
     out["seat_av"] = comfort.vibration_total_value(
         {"x": out["seat_ax_aw"], "y": out["seat_ay_aw"], "z": out["seat_aw"],
          "rx": out["roll_acc_we_rms"], "ry": out["pitch_acc_we_rms"]})
@@ -182,25 +190,57 @@ def _phase_deg(front: np.ndarray, back: np.ndarray, dt: float) -> float:
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class MetricGrading:
-    """One ride metric: its event, offset ``w0`` and feature weights (per SI unit)."""
+    """One ride metric: its event, offset ``w0`` and feature weights (per SI unit), and
+    ``also``: weights of the features of further events graded into the same metric
+    (event name -> {feature: weight}), e.g. the head-toss road in absorption::
+
+        grade = clip(w0 + sum_j W_j f_j + sum_e sum_j W_ej f_ej, 0, 10)
+    """
 
     name: str
     event: str
     offset: float
     weights: dict[str, float]
     note: str = ""
+    also: dict[str, dict[str, float]] = field(default_factory=dict)
 
-    def raw(self, feats: dict) -> float:
-        """``w0 + sum_j W_j f_j`` before clipping."""
+    @property
+    def events(self) -> tuple[str, ...]:
+        """Every event this metric needs: its own first, then those of ``also``."""
+        return (self.event, *self.also)
+
+    def own_raw(self, feats: dict) -> float:
+        """``w0 + sum_j W_j f_j`` of the own event's terms only, before clipping."""
         missing = [k for k in self.weights if k not in feats]
         if missing:
             raise SpecError(f"ride metric {self.name!r} needs feature(s) {missing} that the event "
                             f"{self.event!r} did not produce", key=f"metrics.{self.name}.weights")
         return float(self.offset + sum(w * feats[k] for k, w in self.weights.items()))
 
-    def grade(self, feats: dict) -> float:
+    def also_terms(self, others: dict | None) -> dict[str, float]:
+        """Grade points of each ``also`` event, ``sum_j W_ej f_ej`` (event -> points)."""
+        others = others or {}
+        out = {}
+        for event, weights in self.also.items():
+            if event not in others:
+                raise SpecError(f"ride metric {self.name!r} also grades the event {event!r}, which was not run",
+                                key=f"metrics.{self.name}.also.{event}")
+            feats = others[event]
+            missing = [k for k in weights if k not in feats]
+            if missing:
+                raise SpecError(f"ride metric {self.name!r} needs feature(s) {missing} that the event "
+                                f"{event!r} did not produce", key=f"metrics.{self.name}.also.{event}")
+            out[event] = float(sum(w * feats[k] for k, w in weights.items()))
+        return out
+
+    def raw(self, feats: dict, others: dict | None = None) -> float:
+        """``w0 + sum W f`` over the own event and every ``also`` event (``others``:
+        event name -> features), before clipping."""
+        return self.own_raw(feats) + sum(self.also_terms(others).values())
+
+    def grade(self, feats: dict, others: dict | None = None) -> float:
         """The 0-10 grade (clipped)."""
-        return float(np.clip(self.raw(feats), 0.0, 10.0))
+        return float(np.clip(self.raw(feats, others), 0.0, 10.0))
 
 
 @dataclass(frozen=True)
@@ -211,10 +251,21 @@ class Grading:
     source: str = ""
 
     def metric_for_event(self, event: str) -> MetricGrading | None:
+        """The metric graded on ``event`` as its own event (None if there is none)."""
         for m in self.metrics.values():
             if m.event == event:
                 return m
         return None
+
+    def metrics_also_grading(self, event: str) -> list[str]:
+        """The metrics that grade ``event`` among their ``also`` events."""
+        return [m.name for m in self.metrics.values() if event in m.also]
+
+    @property
+    def events(self) -> tuple[str, ...]:
+        """Every event the grading needs, own events first."""
+        own = [m.event for m in self.metrics.values()]
+        return tuple(dict.fromkeys(own + [e for m in self.metrics.values() for e in m.also]))
 
 
 
@@ -222,7 +273,8 @@ def load_grading(path: str | os.PathLike | None = None) -> Grading:
     """Read a grading file (``schema: rh-exudyn/ride-grading``), strictly (keys declared in
     :mod:`rh_exudyn.files.grading`); a bare name is a bundled file (default: the bundled one)."""
     v = read_grading(path)
-    metrics = {name: MetricGrading(name=m.name, event=m.event, offset=m.offset, weights=dict(m.weights), note=m.note)
+    metrics = {name: MetricGrading(name=m.name, event=m.event, offset=m.offset, weights=dict(m.weights), note=m.note,
+                                   also={e: dict(w) for e, w in (m.also or {}).items()})
                for name, m in v.metrics.items()}
     return Grading(metrics=metrics, source=v.source)
 
@@ -233,6 +285,8 @@ def write_grading(grading: Grading, path: str | os.PathLike, header: str = "") -
     for name, m in grading.metrics.items():
         data["metrics"][name] = {"event": m.event, "offset": float(m.offset),
                                  "weights": {k: float(v) for k, v in m.weights.items()}}
+        if m.also:
+            data["metrics"][name]["also"] = {e: {k: float(x) for k, x in w.items()} for e, w in m.also.items()}
         if m.note:
             data["metrics"][name]["note"] = m.note
     dump_yaml(data, path, header=header)
@@ -247,13 +301,26 @@ def event_features(ride) -> dict:
 
 
 def event_grade(ride, grading: Grading | None = None) -> tuple[str | None, float | None, dict]:
-    """``(metric, grade, features)`` of a run; metric/grade None if no metric uses its event."""
+    """``(metric, grade, features)`` of a run; metric/grade None if no metric uses its event
+    as its own.  For a metric that also grades further events (``also``) the grade is
+    that of this event's terms only (:func:`event_report` says so); a study grades all."""
     grading = grading or load_grading()
     feats = event_features(ride)
     metric = grading.metrics.get(ride.scenario.ride_metric) or grading.metric_for_event(ride.scenario.name)
     if metric is None:
         return None, None, feats
-    return metric.name, metric.grade(feats), feats
+    return metric.name, float(np.clip(metric.own_raw(feats), 0.0, 10.0)), feats
+
+
+def grade_events(grading: Grading, features_by_event: dict[str, dict]) -> dict[str, float]:
+    """Every ride grade from the features of all the grading's events (event -> features)."""
+    out = {}
+    for name, m in grading.metrics.items():
+        if m.event not in features_by_event:
+            raise SpecError(f"ride metric {name!r} is graded on the event {m.event!r}, which was not run",
+                            key=f"metrics.{name}.event")
+        out[name] = m.grade(features_by_event[m.event], features_by_event)
+    return out
 
 
 def nan_reasons(feats: dict, history) -> dict[str, str]:
@@ -276,11 +343,21 @@ def nan_reasons(feats: dict, history) -> dict[str, str]:
 def event_report(ride, grading: Grading | None = None) -> dict:
     """``{"features": ..., "grade": ..., "ride_metric": ...}`` for the ``ride`` command;
     ``"nan_features"`` names each NaN feature with its reason (the grade is NaN, shown
-    as null, when its metric weighs one of them)."""
+    as null, when its metric weighs one of them).  A metric that also grades further
+    events gets ``"grade_excludes"`` (those events: the grade is this event's terms
+    only); an event graded only inside another metric gets ``"graded_in"`` (metric ->
+    grade points of this event's terms)."""
+    grading = grading or load_grading()
     metric, grade, feats = event_grade(ride, grading)
     out = {"features": feats, "grade": grade}
     if metric is not None:
         out["ride_metric"] = metric
+        if grading.metrics[metric].also:
+            out["grade_excludes"] = list(grading.metrics[metric].also)
+    inside = grading.metrics_also_grading(ride.scenario.name)
+    if inside:
+        out["graded_in"] = {m: grading.metrics[m].also_terms({ride.scenario.name: feats})[ride.scenario.name]
+                            for m in inside}
     reasons = nan_reasons(feats, ride.history)
     if reasons:
         out["nan_features"] = reasons

@@ -148,7 +148,7 @@ def sobol_checks(ind: dict) -> dict:
     return {"total_ge_first": st_ge, "sum_S1": s, "sum_S1_conf": s_conf, "sum_S1_le_1": s - s_conf <= 1.0}
 
 
-AGGREGATES = ("f_optimisation", "f_ride", "f_handling")
+AGGREGATES = ("f_optimisation", "f_ride", "f_ride_from_grades", "f_handling")
 
 
 def _aggregates(sens: dict) -> dict:
@@ -157,9 +157,10 @@ def _aggregates(sens: dict) -> dict:
 
 def _metric_words(resp: str, events: dict[str, str]) -> tuple[str, str, float]:
     """(words, unit, SI -> unit scale) of a physical ride metric's column name."""
-    for suffix, words, unit in (("_seat_aw", "seat a_w", "m/s^2"), ("_bumper_force_peak_front",
-                                "peak front bumper force", "N"), ("_bumper_force_peak_rear", "peak rear bumper force",
-                                                                  "N")):
+    for suffix, words, unit in (("_seat_aw", "seat a_w", "m/s^2"), ("_seat_av", "seat total value a_v", "m/s^2"),
+                                ("_head_ay_aw", "head toss (lateral head a_w)", "m/s^2"),
+                                ("_bumper_force_peak_front", "peak front bumper force", "N"),
+                                ("_bumper_force_peak_rear", "peak rear bumper force", "N")):
         if resp.endswith(suffix):
             metric = resp[: -len(suffix)]
             event = events.get(metric)
@@ -220,6 +221,11 @@ def sensitivity_section(study, sens: dict, plot_file: str | None = None) -> list
         rows = [[f, labels.get(f, f), f"{ind[f]['S1']:.3f} +- {ind[f]['S1_conf']:.3f}",
                  f"{ind[f]['ST']:.3f} +- {ind[f]['ST_conf']:.3f}"]
                 + [f"{ind[f]['per_noise'][lv]['ST']:.3f}" for lv in study.noise_levels] for f in order]
+        if resp == "f_ride_from_grades":
+            lines += ["**f_ride from the grade surfaces**: f_ride as the targets file computes it (weights, balance "
+                      "factor) from the four grades' own surfaces. Backward elimination keeps in each grade what "
+                      "moves it; a factor whose effect on f_ride is small beside the direct fit's lack of fit (the "
+                      "bumper contacts') is dropped from `f_ride`'s own surface but keeps its share here.", ""]
         lines += [f"**{resp}** (sum of S1 {chk['sum_S1']:.3f} +- {chk['sum_S1_conf']:.3f}; totals >= first order "
                   f"within intervals: {'yes' if chk['total_ge_first'] else 'NO'})", "",
                   markdown_table(["factor", "meaning", "S1", "ST"] + [f"ST at {lv}" for lv in study.noise_levels],

@@ -44,7 +44,7 @@ from rh_exudyn.files.roads import DEFAULT_DX, REQUIRED, ROAD_TYPES, ParamSpec
 from rh_exudyn.files.spec import segment_index
 
 __all__ = [
-    "RoadProfile", "belgian_blocks", "cats_eyes", "potholes", "cross_ditch", "iso8608",
+    "RoadProfile", "belgian_blocks", "cats_eyes", "single_sided_waves", "potholes", "cross_ditch", "iso8608",
     "from_csv", "opencrg", "envelop", "envelop_profile", "corner_inputs", "corner_input_function",
     "CornerInputs", "generate", "GENERATORS",
     "RoadGenerator", "ParamSpec", "REQUIRED", "ISO8608_GD_N0", "ISO8608_N0",
@@ -439,6 +439,55 @@ def cats_eyes(*, length: float, height: float = 0.05, stud_length: float = 0.15,
     meta = dict(kind="cats_eyes", n_studs=n, stud_starts=starts, height=height,
                 stud_length=stud_length, spacing=spacing, side=side)
     return _profile(x, zl, zr, "cats_eyes", meta)
+
+
+def single_sided_waves(*, wavelength: float = 8.0, height: float = 0.04, waves: int = 4, side: str = "left",
+                       lead_in: float = 2.0, run_out: float = 2.0, dx: float = DEFAULT_DX) -> RoadProfile:
+    """Consecutive 1-cos waves on one track, the other track flat (head-toss event).
+
+    ``z = height / 2 * (1 - cos(2 pi u / wavelength))`` for ``u = x - lead_in`` in
+    ``[0, waves * wavelength]`` on ``side``; zero elsewhere and on the other track.  Driven
+    at ``V``, the waves twist the body at ``V / wavelength`` (1.74 Hz for 8 m at 50 km/h,
+    near a car's roll frequency): the low-frequency single-sided input of a proving
+    ground's head-toss road, where an anti-roll bar's stiffness reaches the occupant.
+
+    Parameters
+    ----------
+    wavelength : float, default 8.0
+        Length of one wave, m (> 0).
+    height : float, default 0.04
+        Crest height, m (>= 0).
+    waves : int, default 4
+        Number of waves (>= 1).
+    side : {"left", "right"}, default "left"
+        Track carrying the waves.
+    lead_in, run_out : float, default 2.0
+        Flat road before the first wave and after the last, m (>= 0).
+    dx : float, default 0.005
+        Largest sample spacing, m (1e-4 .. 0.05).  Wave starts and crests are exact samples.
+
+    Returns
+    -------
+    RoadProfile
+    """
+    wavelength = _positive("wavelength", wavelength)
+    height = _nonneg("height", height)
+    if isinstance(waves, bool) or not isinstance(waves, (int, np.integer)) or waves < 1:
+        raise SpecError(f"waves must be an integer >= 1, got {waves!r}", key="waves")
+    side = _choice("side", side, ("left", "right"))
+    lead_in = _nonneg("lead_in", lead_in)
+    run_out = _nonneg("run_out", run_out)
+    dx = _dx(dx)
+    starts = lead_in + wavelength * np.arange(int(waves))
+    end = lead_in + wavelength * int(waves) + run_out
+    x = _sample(np.concatenate([[0.0, end], starts, starts + 0.5 * wavelength, [starts[-1] + wavelength]]), dx)
+    wave = _features(x, starts, wavelength,
+                     lambda u, v: 0.5 * height * (1.0 - np.cos(2.0 * np.pi * np.minimum(u, v) / wavelength)))
+    flat = np.zeros_like(x)
+    zl, zr = (wave, flat) if side == "left" else (flat, wave)
+    meta = dict(kind="single_sided_waves", wavelength=wavelength, height=height, waves=int(waves), side=side,
+                start=lead_in)
+    return _profile(x, zl, zr, "single_sided_waves", meta)
 
 
 def potholes(*, length: float, seed: int, depth: float = 0.06, pothole_length: float = 0.5,
@@ -1267,7 +1316,8 @@ class RoadGenerator:
 
 #: generator function of each road type declared in :data:`rh_exudyn.files.roads.ROAD_TYPES`
 FUNCTIONS: dict[str, Callable[..., RoadProfile]] = {
-    "belgian_blocks": belgian_blocks, "cats_eyes": cats_eyes, "potholes": potholes,
+    "belgian_blocks": belgian_blocks, "cats_eyes": cats_eyes, "single_sided_waves": single_sided_waves,
+    "potholes": potholes,
     "cross_ditch": cross_ditch, "iso8608": iso8608, "csv": from_csv, "opencrg": opencrg,
 }
 

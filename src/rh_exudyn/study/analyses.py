@@ -83,7 +83,7 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
             tasks.append(Task(run_id=rid, std_order=rid, coded=tuple(float(v) for v in row), noise_level=level,
                               coded_noise=-1.0 if j == 0 else 1.0))
     layout = results.Layout(factors=factors, noise_name=study.noise_name,
-                            response_names=tuple(response_names(sctx.targets)))
+                            response_names=tuple(response_names(sctx.targets, sctx.grading)))
     executor = "serial" if len(tasks) <= 2 and opts.executor == "process" else opts.executor
     # a stage folder is resumed only when it holds runs (a resumed study reaches new stages too)
     resume = opts.resume and (Path(folder) / results.RESULTS_FILE).is_file()
@@ -375,7 +375,9 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
     nan = float("nan")
     blank = {"S1": nan, "S1_conf": nan, "ST": nan, "ST_conf": nan, "S1_interval": [nan, nan],
              "ST_interval": [nan, nan]}
+    grade_surfaces: dict = {}
     for r in sens_mod.extra_responses(header, handling):
+        entry = None
         try:
             table = results.read_table(path, r)
         except SpecError:  # a non-finite value in an ok row, say: nothing here to stand behind
@@ -403,7 +405,72 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
             for lv, d in e["per_noise"].items():
                 entry[f]["per_noise"][lv]["effect"] = d
         out[r] = entry
+        if r.startswith("grade_") and entry and math.isfinite(next(iter(entry.values()))["ST"]):
+            grade_surfaces[r[len("grade_"):]] = _grade_surface(table, study)
+    composed = _f_ride_from_grades(study, grade_surfaces)
+    if composed is not None:
+        out[F_RIDE_FROM_GRADES] = indices(composed)
     return out
+
+
+#: ``sensitivity`` key of f_ride composed from the grade surfaces (:func:`_f_ride_from_grades`)
+F_RIDE_FROM_GRADES = "f_ride_from_grades"
+
+
+def _grade_surface(table, study):
+    """A grade's surface, or None when a degenerate column leaves nothing to fit."""
+    try:
+        if np.ptp(table.y) <= 1e-12 * max(1.0, float(np.max(np.abs(table.y)))):
+            return _Constant(table.factors, float(np.mean(table.y)))
+        return fit(table, study.alpha)
+    except (SpecError, ValueError, np.linalg.LinAlgError):
+        return None
+
+
+@dataclass(frozen=True)
+class _Constant:
+    """A response that does not vary over the runs (a grade clipped at 10 everywhere, say)."""
+
+    factors: tuple
+    value: float
+
+    def predict(self, X):
+        return np.full(np.atleast_2d(X).shape[0], self.value)
+
+
+@dataclass(frozen=True)
+class _ComposedFRide:
+    """f_ride as the targets file computes it (weights, balance factor, aggregation) from the
+    grade surfaces, each clipped to 0..10 as a grade is: a factor that moves one grade keeps
+    its share of f_ride although backward elimination drops it from the direct fit of f_ride,
+    whose lack of fit (the bumper contacts' nonlinearity) can be larger than its effect."""
+
+    factors: tuple
+    grades: dict
+    targets: object
+
+    def predict(self, X):
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        pred = {m: np.clip(np.asarray(s.predict(X), dtype=float), 0.0, 10.0) for m, s in self.grades.items()}
+        return np.array([self.targets.f_ride({m: float(v[i]) for m, v in pred.items()}) for i in range(X.shape[0])])
+
+
+def _f_ride_from_grades(study, grade_surfaces: dict):
+    """The composed f_ride surface, or None unless every ride grade of the targets has a surface
+    over the same factors."""
+    from rh_exudyn.metrics.scoring import load_targets
+
+    try:
+        targets = load_targets(study.targets_path)
+    except (SpecError, OSError, AttributeError):  # no targets file to compose with
+        return None
+    names = list(targets.ride_weights)
+    if not names or any(grade_surfaces.get(m) is None for m in names):
+        return None
+    factors = {tuple(grade_surfaces[m].factors) for m in names}
+    if len(factors) != 1:
+        return None
+    return _ComposedFRide(factors=factors.pop(), grades={m: grade_surfaces[m] for m in names}, targets=targets)
 
 
 # ------------------------------------------------------------------------- robustness

@@ -22,14 +22,16 @@ from rh_exudyn.files.resolve import resolve
 from rh_exudyn.metrics.scoring import Targets, handling_scores
 from rh_exudyn.files.spec import Scenario, Vehicle
 
-RIDE_EVENTS = ("belgian_blocks", "cats_eyes", "potholes", "cross_ditch")
+RIDE_EVENTS = ("belgian_blocks", "cats_eyes", "single_sided_waves", "potholes", "cross_ditch")
 
 
-def load_events(folder: str | Path | None = None) -> list[Scenario]:
-    """The four ride events (``belgian_blocks`` ... ``cross_ditch``) from ``folder`` (default: the bundled ones)."""
+def load_events(folder: str | Path | None = None, grading: ride.Grading | None = None) -> list[Scenario]:
+    """The ride events a grading needs (default: the bundled grading's :data:`RIDE_EVENTS`)
+    from ``folder`` (``<event>.yaml`` each; default: the bundled ones)."""
+    names = grading.events if grading is not None else RIDE_EVENTS
     if folder is None:
-        return [load_scenario(name) for name in RIDE_EVENTS]
-    return [load_scenario(Path(folder) / f"{name}.yaml") for name in RIDE_EVENTS]
+        return [load_scenario(name) for name in names]
+    return [load_scenario(Path(folder) / f"{name}.yaml") for name in names]
 
 
 @dataclass
@@ -74,13 +76,22 @@ FEATURE_RESPONSES = ("seat_aw", "seat_peak", "bumper_force_peak_front", "bumper_
 #: ISO 2631-1 seat comfort on every axis of the 7-DOF body, per ride metric's event: the
 #: point vibration total value and the weighted r.m.s. of the axes beyond the vertical
 #: (fore-aft, lateral: Wd; roll, pitch: We)
-COMFORT_RESPONSES = ("seat_av", "seat_ax_aw", "seat_ay_aw", "roll_acc_we_rms", "pitch_acc_we_rms")
+COMFORT_RESPONSES = ("seat_av", "seat_ax_aw", "seat_ay_aw", "roll_acc_we_rms", "pitch_acc_we_rms", "head_ay_aw")
 EXTRA_HANDLING = ("roll_gradient_gravity_deg_per_g", "steering_sensitivity_g_per_100deg",
                   "steering_sensitivity_constant_speed_g_per_100deg", "null_gain_frequency_hz")
 
 
-def response_names(targets: Targets) -> list[str]:
-    """Every response a batch row carries, in column order (see BallastEvaluation.responses)."""
+def also_events(grading: ride.Grading | None) -> list[str]:
+    """The events graded only inside other metrics (``also``), in the grading's order."""
+    if grading is None:
+        return []
+    own = {m.event for m in grading.metrics.values()}
+    return [e for e in grading.events if e not in own]
+
+
+def response_names(targets: Targets, grading: ride.Grading | None = None) -> list[str]:
+    """Every response a batch row carries, in column order (see BallastEvaluation.responses);
+    with ``grading``, the feature columns of its ``also`` events (``<event>_<feature>``) last."""
     out = ["f_optimisation", "f_ride", "f_handling"]
     out += [f"grade_{m}" for m in ride.RIDE_METRICS]
     out += [f"score_{k}" for k in targets.handling]
@@ -88,6 +99,7 @@ def response_names(targets: Targets) -> list[str]:
     out += [k for k in EXTRA_HANDLING if k not in targets.handling]
     out += [f"{m}_{k}" for m in ride.RIDE_METRICS for k in FEATURE_RESPONSES]
     out += [f"{m}_{k}" for m in ride.RIDE_METRICS for k in COMFORT_RESPONSES]
+    out += [f"{e}_{k}" for e in also_events(grading) for k in FEATURE_RESPONSES + COMFORT_RESPONSES]
     return out
 
 
@@ -101,18 +113,24 @@ def evaluate_ballast(vehicle: Vehicle, ballast: str, events: list[Scenario], gra
     time is recorded as ``handling["simulation_wall_time"]`` (s)."""
     start = time.perf_counter()
     rv = resolve(vehicle, ballast)
-    grades, features = {}, {}
+    features, by_event = {}, {}
     for scenario in events:
         run = simulation.run(rv, scenario)
-        metric, grade, feats = ride.event_grade(run, grading)
-        if metric is None:
+        metric, _, feats = ride.event_grade(run, grading)
+        if metric is None and not grading.metrics_also_grading(scenario.name):
             raise SpecError(f"no ride metric of the grading file uses the event {scenario.name!r}",
                             grading.source or None, "metrics")
-        grades[metric] = grade
-        features[metric] = feats
-    missing = [m for m in ride.RIDE_METRICS if m not in grades]
+        if metric is not None:
+            features[metric] = feats
+        else:
+            features[scenario.name] = feats
+        by_event[scenario.name] = feats
+        if metric is not None and grading.metrics[metric].event != scenario.name:
+            by_event[grading.metrics[metric].event] = feats  # graded by the scenario's ride_metric
+    missing = [m for m in ride.RIDE_METRICS if m not in features]
     if missing:
         raise SpecError(f"the events give no grade for {missing}", key="events")
+    grades = ride.grade_events(grading, by_event)
     hm = handling.handling_metrics(vehicle, ballast, rv=rv, roll_gradient_model=targets.roll_gradient_model,
                                    frequency_response_model=targets.frequency_response_model)
     metrics = {k: v for k, v in hm.metrics().items() if k in targets.handling}  # the scored ones

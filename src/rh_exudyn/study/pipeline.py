@@ -239,7 +239,7 @@ def execute(study: Study, out, *, workers=None, executor="process", scheduler=No
         tasks += tasks_for(study, extra_rows, range(first, first + len(extra_rows)))
         record["augmented_runs"] = np.asarray(extra_rows).tolist()
     layout = results.Layout(factors=study.factors, noise_name=study.noise_name,
-                            response_names=tuple(response_names(sctx.targets)))
+                            response_names=tuple(response_names(sctx.targets, sctx.grading)))
     summary = run_batch(_batch_context(sctx), tasks, out, layout=layout, executor=executor, workers=workers,
                         scheduler=scheduler, resume=resume, quiet=quiet, inputs=study.inputs(),
                         design_record=record, seeds={"design": study.seed})
@@ -358,7 +358,7 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
         cands.append(cand("direct", dict(zip(names, direct.x.tolist())), direct_responses))
     if beyond is not None and beyond.best_responses is not None:
         cands.append(cand("beyond the box", beyond.record["best"]["coded"], beyond.best_responses))
-    columns = response_names(sctx.targets)
+    columns = response_names(sctx.targets, sctx.grading)
     specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS,
                                  FEATURE_RESPONSES + COMFORT_RESPONSES, columns)
     rec = rec_mod.build(factors=study.factors, levels=levels, response=resp, robust=study.robust, k=study.k,

@@ -109,7 +109,7 @@ def ranked(indices: dict[str, dict[str, float]]) -> list[str]:
 # ------------------------------------------------------------- responses beyond the objective
 
 #: the physical ride metrics of a results file, by the end of their column name (SI: m/s^2, N)
-PHYSICAL_SUFFIXES = ("_seat_aw", "_bumper_force_peak_front", "_bumper_force_peak_rear")
+PHYSICAL_SUFFIXES = ("_seat_aw", "_seat_av", "_head_ay_aw", "_bumper_force_peak_front", "_bumper_force_peak_rear")
 
 #: the objective and its two halves: the ``sensitivity`` keys every study has
 AGGREGATES = ("f_optimisation", "f_ride", "f_handling")

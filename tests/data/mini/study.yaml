@@ -5,7 +5,7 @@ name: mini_study
 vehicle: compact_hatchback          # bundled files by name
 targets: targets
 grading: ride_grading
-events: [belgian_blocks.yaml, cats_eyes.yaml, potholes.yaml, cross_ditch.yaml]
+events: [belgian_blocks.yaml, cats_eyes.yaml, single_sided_waves.yaml, potholes.yaml, cross_ditch.yaml]
 factors:
   - {name: x2, parameter: front.spring.rate, low: 18 N/mm, high: 22 N/mm, label: front spring}
   - {name: x4, parameter: front.anti_roll.diameter, low: 18 mm, high: 22 mm, label: front bar}

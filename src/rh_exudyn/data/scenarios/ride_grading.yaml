@@ -16,12 +16,15 @@
 #   1.6 m/s^2 ("not" / "a little" / "fairly" / "uncomfortable") reads about 8.9 / 7.8 /
 #   6.5 / 4.4 on the pave before the damper term.  On the bundled car seat_av is 0.5 %
 #   above the vertical seat_aw (the other axes are small beside it and add in quadrature);
-# - head toss (absorption): the single-sided studs roll the body and the occupant's head,
-#   about 0.6 m above the body's roll reference, swings with it: its Wd-weighted lateral
-#   acceleration is about 1.2 m/s^2 per rad/s^2 of We-weighted roll on the cats' eyes
-#   (bundled car, a rigid point 0.6 m up: docs/ride.md), so it is graded like the seat's
-#   a_w, 2 points per m/s^2 of it: 2.5 points per rad/s^2 of roll_acc_we_rms, added
-#   linearly (in the total value the roll adds in quadrature and costs almost nothing);
+# - head toss (absorption, on its own event): the single-sided 8 m waves of
+#   single_sided_waves.yaml roll the body at 1.74 Hz and the occupant's head, 0.65 m above
+#   the seat, swings with it.  Its Wd-weighted lateral acceleration `head_ay_aw` (tilt's
+#   gravity share included, as the vestibular system senses it) is graded on the same
+#   comfort scale as the studs' a_v: absorption holds both single-sided inputs, each
+#   m/s^2 of either costing 1.5 points (the two events share what one event's a_v cost
+#   alone, 2 points).  On the cats' eyes the roll is above 8 Hz, carried by the dampers,
+#   and its share stays inside seat_av; the waves are where an anti-roll bar reaches the
+#   occupant (18 -> 22 mm front bar: head_ay_aw 0.618 -> 0.758 m/s^2 at kerb_2front);
 # - the other terms are sized so that each contributes 0.5-2 points on the bundled
 #   hatchback, as proving-ground experience weighs them against the a_w term: peak
 #   seat acceleration and jerk for single impacts (absorption), peak jounce-bumper force
@@ -31,7 +34,7 @@
 #   and lower at GVM on jounce bumper (tests/test_ride.py checks it).
 schema: rh-exudyn/ride-grading
 version: 1
-description: default ISO 2631-anchored weight matrix on every seat axis (total value, head toss)
+description: default ISO 2631-anchored weight matrix on every seat axis (total value), head toss on single-sided waves
 metrics:
   harshness:
     event: belgian_blocks
@@ -44,11 +47,13 @@ metrics:
     event: cats_eyes
     offset: 10.0
     weights:
-      seat_av: -2.0                  # per m/s^2 of seat total value
-      roll_acc_we_rms: -2.5          # per rad/s^2 of We-weighted roll: head toss
+      seat_av: -1.5                  # per m/s^2 of seat total value
       seat_peak: -0.2                # per m/s^2 of peak seat acceleration (the stud's hit)
       seat_jerk_peak: -0.003         # per m/s^3: the sharpness of the hit
-    note: single-wheel impact with medium obstacles, head toss included
+    also:                            # the second single-sided input, graded into the same metric
+      single_sided_waves:
+        head_ay_aw: -1.5             # per m/s^2 of the head's Wd-weighted lateral acceleration
+    note: single-wheel inputs, impacts (cats' eyes) and head toss (single-sided waves)
   jounce_bumper:
     event: potholes
     offset: 9.5

@@ -12,7 +12,7 @@ description: Table 2 factors, ballast as noise, RSM and optimisation of f(optimi
 vehicle: compact_hatchback
 targets: targets
 grading: ride_grading
-events: [belgian_blocks, cats_eyes, potholes, cross_ditch]
+events: [belgian_blocks, cats_eyes, single_sided_waves, potholes, cross_ditch]  # the waves: head toss, in absorption
 
 factors:                       # Table 2; natural values with units; `parameter` is the vehicle path
   - name: x1

@@ -13,6 +13,7 @@ grading: ../scenarios/ride_grading.yaml
 events:
   - ../scenarios/belgian_blocks.yaml
   - ../scenarios/cats_eyes.yaml
+  - ../scenarios/single_sided_waves.yaml   # head toss, graded in absorption
   - ../scenarios/potholes.yaml
   - ../scenarios/cross_ditch.yaml
 
