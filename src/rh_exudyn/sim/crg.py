@@ -1,7 +1,7 @@
 """OpenCRG road surfaces: the lines a vehicle's wheels run on, read from a ``.crg`` file.
 
 This module owns everything between an ASAM OpenCRG file and the two-track
-:class:`~rh_exudyn.sim.road.RoadProfile` of each axle:
+:class:`~rh_exudyn.sim.profile.RoadProfile` of each axle:
 
 * :class:`CrgRoad` - which file, which part of it (``u_start`` .. ``u_end``), where the
   vehicle runs across it (``v_offset``) and how often the section is driven end to end
@@ -38,7 +38,7 @@ import numpy as np
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.inputfile import check_input_file
-from rh_exudyn.sim.road import RoadProfile
+from rh_exudyn.sim.profile import RoadProfile
 
 __all__ = ["CrgRoad", "SurfaceInfo", "surface_info", "MAX_REPEAT", "LAP_BLEND_LENGTH", "MAX_LAP_STEP"]
 

@@ -19,7 +19,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rh_exudyn.sim import crg
 from rh_exudyn.sim import linear
 from rh_exudyn.sim import model
 from rh_exudyn.sim import road
@@ -262,7 +261,7 @@ def crg_scenario(path: str, speed: float, *, duration: float | None = None, time
                     source=path)
 
 
-def build_profile(scenario: Scenario) -> road.RoadProfile | crg.CrgRoad:
+def build_profile(scenario: Scenario) -> road.RoadSource:
     """The scenario's road profile (for an OpenCRG road: the surface, read per axle by
     :func:`axle_profiles` once the vehicle is known)."""
     params = scenario.road_params
@@ -280,12 +279,9 @@ def axle_profiles(vehicle: ResolvedVehicle, scenario: Scenario) -> tuple[road.Ro
     """The road under the front wheels and, for an OpenCRG surface, under the rear ones
     (each wheel on its own line: +- track/2 of ``v_offset``); ``None`` for the rear
     means the same road as the front."""
-    surface = build_profile(scenario)
-    if not isinstance(surface, crg.CrgRoad):
-        return surface, None
     pos = vehicle.positions
     front_track, rear_track = float(pos[0, 1] - pos[1, 1]), float(pos[2, 1] - pos[3, 1])
-    return surface.wheel_profiles(front_track, rear_track)
+    return build_profile(scenario).wheel_profiles(front_track, rear_track)
 
 
 def corner_inputs(vehicle: ResolvedVehicle, scenario: Scenario, profile: road.RoadProfile,

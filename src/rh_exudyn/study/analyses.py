@@ -34,6 +34,10 @@ from rh_exudyn.study import results
 from rh_exudyn.study import robustness as robust_mod
 from rh_exudyn.study import sensitivity as sens_mod
 from rh_exudyn.study.batch import Task, input_hashes, run_batch
+from rh_exudyn.study.context import batch_context as _batch_context
+from rh_exudyn.study.context import load_context, load_study
+from rh_exudyn.study.results import number as _number
+from rh_exudyn.study.results import rows_by_id as _rows
 from rh_exudyn.study.evaluate import response_names
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.rsm import fit
@@ -70,8 +74,6 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
     (one point; no factor is applied, so the runs are the car exactly as ``rh-exudyn
     evaluate`` sees it, and the stage's results.csv has no factor columns).
     """
-    from rh_exudyn.study.pipeline import _batch_context
-
     study = sctx.study
     pts = np.zeros((1, 0)) if as_given else np.atleast_2d(np.asarray(points, dtype=float))
     factors = () if as_given else study.factors
@@ -113,13 +115,6 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
     return out
 
 
-def _number(cell) -> float:
-    try:
-        return float(cell)
-    except (TypeError, ValueError):
-        return math.nan
-
-
 def per_level(res: dict[str, np.ndarray], i: int, levels) -> dict[str, dict[str, float]]:
     """Noise level -> response column -> value of point ``i`` of a :func:`simulate` result."""
     return {lv: {r: float(v[i, j]) for r, v in res.items()} for j, lv in enumerate(levels)}
@@ -133,20 +128,11 @@ def stage_counts(results_csv, run_ids=None) -> dict[str, int]:
     return {"runs": len(sel), "failed": sum(1 for r in sel if r.get(results.STATUS) != results.STATUS_OK)}
 
 
-def _rows(path: Path) -> dict[int, dict[str, str]]:
-    """run id -> the row's cells (strings) of a results file."""
-    with path.open(newline="") as fh:
-        return {int(r[results.RUN_ID]): r for r in csv.DictReader(fh)
-                if r.get(results.RUN_ID, "").strip().isdigit()}
-
-
 # ---------------------------------------------------------------------- results folder
 
 
 def load_folder(results_dir):
     """(study, context) of a study's results folder, through the study file its manifest names."""
-    from rh_exudyn.study.pipeline import load_context, load_study
-
     folder = Path(results_dir)
     man = folder / "manifest.json"
     if not (folder / "results.csv").is_file():

@@ -726,3 +726,17 @@ def missing_runs_warning(results_csv: str | os.PathLike, n_present: int) -> str 
         return None
     return (f"warning: {results_csv}: {n_present} of {n_design} runs of the design recorded in {man} are "
             "present (an incomplete batch: resume it to finish); the fit below uses a partial design")
+
+
+def number(cell) -> float:
+    """A results cell as a float; NaN for an empty or non-numeric cell."""
+    try:
+        return float(cell)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def rows_by_id(path) -> dict[int, dict[str, str]]:
+    """run id -> the row's cells (strings) of a results file."""
+    with Path(path).open(newline="") as fh:
+        return {int(r[RUN_ID]): r for r in csv.DictReader(fh) if r.get(RUN_ID, "").strip().isdigit()}
