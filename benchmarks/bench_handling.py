@@ -19,7 +19,7 @@ import statistics
 import time
 
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import handling
 from rh_exudyn.study import correlate as corr
 from rh_exudyn.study.pipeline import load_study

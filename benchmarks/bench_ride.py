@@ -38,7 +38,7 @@ import hand_models as hm  # noqa: E402
 from rh_exudyn.files import io
 from rh_exudyn.sim import model
 from rh_exudyn.sim import simulation  # noqa: E402
-from rh_exudyn.files.resolve import resolve  # noqa: E402
+from rh_exudyn.mechanics.resolve import resolve  # noqa: E402
 
 EVENTS = ("belgian_blocks", "cats_eyes", "potholes", "cross_ditch", "iso8608_class_c")
 

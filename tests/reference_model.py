@@ -1,7 +1,7 @@
 """An independent nonlinear implementation of the 7-DOF ride model, for tests.
 
-Written from the parameters of a :class:`~rh_exudyn.files.resolve.ResolvedVehicle` only: it
-uses neither Exudyn nor :func:`rh_exudyn.files.resolve.corner_forces` /
+Written from the parameters of a :class:`~rh_exudyn.mechanics.resolve.ResolvedVehicle` only: it
+uses neither Exudyn nor :func:`rh_exudyn.mechanics.resolve.corner_forces` /
 ``generalized_forces`` nor :mod:`rh_exudyn.sim.linear`, so it checks all of them.
 
 Equations

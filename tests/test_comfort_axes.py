@@ -12,7 +12,7 @@ import pytest
 from conftest import SCENARIOS, VEHICLE
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.io import load_scenario, load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import comfort as cf
 from rh_exudyn.metrics import ride
 from rh_exudyn.sim import simulation

@@ -22,7 +22,7 @@ from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
 from rh_exudyn.sim import crg, road, simulation
 from rh_exudyn.files.io import load_scenario, load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 
 Q = 1.0 / 128.0  # height quantum, m (exact in every representation used)
 

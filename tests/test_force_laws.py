@@ -1,4 +1,4 @@
-"""The numpy force laws (``rh_exudyn.files.resolve.corner_forces``) are the symbolic laws
+"""The numpy force laws (``rh_exudyn.mechanics.resolve.corner_forces``) are the symbolic laws
 that both Exudyn models compile, on random states.
 
 Each model is built, its coordinates and velocities are set to a random state
@@ -18,7 +18,7 @@ import pytest
 import exudyn as exu
 
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import corner_forces, resolve
+from rh_exudyn.mechanics.resolve import corner_forces, resolve
 from rh_exudyn.sim import handling_model as hm
 from rh_exudyn.sim import model as rm
 

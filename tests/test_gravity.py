@@ -12,7 +12,7 @@ import pytest
 import rh_exudyn
 from rh_exudyn import units
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.files.spec import TestConditions
 
 SRC = Path(rh_exudyn.__file__).resolve().parent

@@ -20,7 +20,7 @@ import yaml
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import load_scenario, load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.sim import linear, model, simulation
 
 REPO = Path(__file__).resolve().parents[1]

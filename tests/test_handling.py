@@ -21,7 +21,7 @@ from rh_exudyn.metrics import handling as hd
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.files.spec import (
     Axle,
     AxleCompliance,

@@ -18,7 +18,7 @@ from functools import lru_cache
 
 import pytest
 
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.files.spec import Table2D
 from rh_exudyn.metrics import handling as hd
 from rh_exudyn.metrics import virtual_tests as vt

@@ -22,7 +22,7 @@ import pytest
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import virtual_tests as vt
 from rh_exudyn.sim import handling_model as hm
 from rh_exudyn.study import correlate as corr

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import handling as hd
 from rh_exudyn.sim import handling_model as hm
 

@@ -214,7 +214,7 @@ def test_a_roll_camber_near_1_builds_a_bounded_swing_arm():
     # roll camber 1 (the wheel parallel to the body) puts the instant centre at infinity;
     # the earlier 1e-3 clamp built a 690 m arm (the solver stopped; 0.99 gave a roll
     # gradient of 3.2 deg/g against 5.7 analytic).  Now the arm is at most t / (2 * 0.05).
-    from rh_exudyn.files.resolve import resolve
+    from rh_exudyn.mechanics.resolve import resolve
     from rh_exudyn.sim import handling_model as hm
 
     veh = load_vehicle("compact_hatchback")

@@ -22,7 +22,7 @@ from rh_exudyn.cli import main
 from rh_exudyn.cli import handling as cli_handling
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import virtual_tests as vt
 from rh_exudyn.report import handling as report
 from rh_exudyn.sim import handling_model as hm

@@ -20,7 +20,7 @@ from scipy import signal
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.files.spec import AxleCompliance, Table1D, Table2D
 from rh_exudyn.metrics import handling as hd
 from rh_exudyn.metrics import virtual_tests as vt

@@ -14,7 +14,7 @@ from rh_exudyn.sim import road
 from rh_exudyn.sim import simulation
 from rh_exudyn import units
 from rh_exudyn.errors import SpecError
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 
 PSI = 6894.757293168361  # Pa per psi (NIST: 1 lbf/in^2 = 6894.757 Pa)
 

@@ -24,7 +24,7 @@ from numpy.testing import assert_allclose
 from rh_exudyn.sim import linear
 from rh_exudyn.sim import model
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.files.spec import Ballast, Curve, PointMass
 
 import reference_model as ref

@@ -40,7 +40,7 @@ from numpy.testing import assert_allclose
 from rh_exudyn.sim import model
 from rh_exudyn.sim import road
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 
 import reference_model as ref
 

@@ -258,3 +258,20 @@ def test_keep_the_car_is_the_headline_in_words():
     # worst: the refined point's 5.5 is below the car's 6.0, though its mean is higher
     assert out["stage"] == "baseline"
     assert headline_line(out).startswith("Recommendation: keep the car as given. Keep the car: no candidate beats it")
+
+
+def test_an_also_event_gets_its_rows_weighed_in_its_metric():
+    """The head-toss waves are graded inside absorption: the physical table has their head
+    toss, lower is better by its weight there (-1.5), and no grade row of their own."""
+    from rh_exudyn.metrics import ride
+    from rh_exudyn.metrics.scoring import load_targets
+    from rh_exudyn.study.evaluate import COMFORT_RESPONSES, FEATURE_RESPONSES, also_events, response_names
+
+    grading, targets = ride.load_grading(), load_targets()
+    assert also_events(grading) == ["single_sided_waves"]
+    specs = {s.name: s for s in rec.metric_specs(targets, grading, ride.RIDE_METRICS + ("single_sided_waves",),
+                                                 FEATURE_RESPONSES + COMFORT_RESPONSES,
+                                                 response_names(targets, grading))}
+    head = specs["single_sided_waves_head_ay_aw"]
+    assert head.better == "lower" and "weight -1.5 in the absorption grade (single_sided_waves)" in head.basis
+    assert "grade_single_sided_waves" not in specs and "absorption_head_ay_aw" in specs

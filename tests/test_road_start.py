@@ -12,7 +12,7 @@ from numpy.testing import assert_allclose
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import corner_forces, generalized_forces, resolve, static_equilibrium
+from rh_exudyn.mechanics.resolve import corner_forces, generalized_forces, resolve, static_equilibrium
 
 VEHICLE_FILE = Path(__file__).resolve().parents[1] / "vehicles" / "compact_hatchback.yaml"
 
@@ -62,7 +62,7 @@ def test_cli_ride_on_a_lowered_csv_road(cli, write_csv):
 def test_road_start_failure_names_the_road_file(write_csv, monkeypatch, rv):
     """A static-equilibrium failure caused by the road reaches the user with the road's
     file (the model does not know it): simulation.run re-raises it naming the CSV."""
-    from rh_exudyn.files.resolve import ROAD_START_KEY
+    from rh_exudyn.mechanics.resolve import ROAD_START_KEY
     from rh_exudyn.sim import model, simulation
 
     def fail(*args, **kwargs):

@@ -14,7 +14,7 @@ from rh_exudyn.files import io
 from rh_exudyn.sim import model
 from rh_exudyn.sim import simulation
 from rh_exudyn.sim.model import column_names
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 
 CORNERS = ("FL", "FR", "RL", "RR")
 

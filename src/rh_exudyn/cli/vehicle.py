@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rh_exudyn.files.io import load_vehicle
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.files.spec import CORNERS
 from rh_exudyn.cli._common import dumps
 

@@ -24,7 +24,6 @@ from rh_exudyn.files import scenario as scenario_file
 from rh_exudyn.files import targets as targets_file
 from rh_exudyn.files import vehicle as vehicle_file
 from rh_exudyn.files.bundled import is_bare_name, locate
-from rh_exudyn.files.resolve import resolve
 from rh_exudyn.files.schema import (
     Any_,
     At,
@@ -324,9 +323,7 @@ def check_inputs(study: Study) -> None:
         if level not in vehicle.ballasts:
             raise SpecError(f"unknown ballast {level!r}; the vehicle has {sorted(vehicle.ballasts)}", study.path,
                             "noise.levels")
-    check_factor_levels(study, vehicle)
-    for level in study.noise_levels:  # the relational checks: static equilibrium at every noise level
-        resolve(vehicle, level)
+    check_factor_levels(study, vehicle)  # static equilibrium at every noise level: rh_exudyn.study.context
     covered: dict[str, int] = {}
     also = {e: name for name, m in grading.metrics.items() for e in (m.also or {})}
     seen_also: dict[str, int] = {}

@@ -2,7 +2,7 @@
 
 This module owns the handling side of the study: from a :class:`~rh_exudyn.files.spec.Vehicle`
 (tyre tables, compliances, steering, test conditions) and the
-:class:`~rh_exudyn.files.resolve.ResolvedVehicle` of one ballast (masses, CG, inertia, wheel
+:class:`~rh_exudyn.mechanics.resolve.ResolvedVehicle` of one ballast (masses, CG, inertia, wheel
 rates, wheel-referred damper curves, static tyre loads) it computes
 
 * the roll gradient, eq. (4), and its variant with gravity's overturning moment;
@@ -44,7 +44,7 @@ import numpy as np
 from scipy import optimize
 
 from rh_exudyn.errors import SpecError, quote
-from rh_exudyn.files.resolve import ResolvedVehicle, resolve
+from rh_exudyn.mechanics.resolve import ResolvedVehicle, resolve
 from rh_exudyn.files.spec import Axle, Curve, Vehicle
 from rh_exudyn.files.targets import SCORABLE_METRICS
 from rh_exudyn.metrics import virtual_tests as vt

@@ -34,7 +34,7 @@ function cannot be symbolic: symbolic vectors of 8 or more entries crash exudyn 
 
 * suspension: a ``CoordinateSpringDamper`` on each arm angle carrying the ride model's
   law at the wheel (spring with its kerb preload, bilinear damper curve, jounce bumper,
-  rebound stop; ``rh_exudyn.files.resolve``), referred to the arm through its lever;
+  rebound stop; ``rh_exudyn.mechanics.resolve``), referred to the arm through its lever;
 * anti-roll: a plain ``CoordinateSpringDamper`` between the left and right arm angles;
 * steer joints: a ``CoordinateSpringDamper`` per carrier (spring to the commanded
   angle, small damper);
@@ -68,7 +68,7 @@ import exudyn.itemInterface as eii
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from rh_exudyn.errors import SimulationError, SpecError
-from rh_exudyn.files.resolve import ResolvedVehicle
+from rh_exudyn.mechanics.resolve import ResolvedVehicle
 from rh_exudyn.files.spec import CORNERS, Vehicle
 from rh_exudyn.sim.model import _console_reason, _points_expr as _curve_expr, _r, _solve_dynamic
 

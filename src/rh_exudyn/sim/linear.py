@@ -1,8 +1,8 @@
 """The analytic linear 7-DOF ride model: the test oracle of the Exudyn model.
 
 Everything here is built by hand from the parameters of a
-:class:`~rh_exudyn.files.resolve.ResolvedVehicle` (no Exudyn, and none of
-:mod:`rh_exudyn.files.resolve`'s force functions), so it can check the Exudyn model
+:class:`~rh_exudyn.mechanics.resolve.ResolvedVehicle` (no Exudyn, and none of
+:mod:`rh_exudyn.mechanics.resolve`'s force functions), so it can check the Exudyn model
 independently.  All functions are pure; all quantities are SI.
 
 Coordinates
@@ -32,7 +32,7 @@ Two descriptions of ``h_i`` are offered (keyword ``kinematics``):
     car); they are what makes this oracle agree with Exudyn's eigenvalues to ~1e-9.
 
 ``"small_angle"``
-    The small-angle kinematics of :mod:`rh_exudyn.files.resolve`:
+    The small-angle kinematics of :mod:`rh_exudyn.mechanics.resolve`:
     ``h_i = z + y_i roll - x_i pitch``; mass matrix ``diag(m, [[J_xx, J_xy],
     [J_xy, J_yy]], m_w)`` (the roll-pitch block of the tensor about the CG); no
     geometric stiffness.

@@ -21,7 +21,7 @@ rotation matrix gives the fore-aft and lateral readings of a seat-mounted accele
 
 Every run builds a fresh ``SystemContainer`` (safe in a process pool), writes no
 solution files and stores sensors in memory at every time step.  Link forces in the
-outputs are the same laws (``rh_exudyn.files.resolve.corner_forces``) evaluated on the
+outputs are the same laws (``rh_exudyn.mechanics.resolve.corner_forces``) evaluated on the
 sensed states.
 """
 
@@ -40,7 +40,7 @@ import exudyn.itemInterface as eii
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from rh_exudyn.errors import SimulationError
-from rh_exudyn.files.resolve import ResolvedVehicle, corner_forces, static_equilibrium
+from rh_exudyn.mechanics.resolve import ResolvedVehicle, corner_forces, static_equilibrium
 from rh_exudyn.files.spec import CORNERS, Curve
 
 _esym = exu.symbolic

@@ -25,7 +25,7 @@ from rh_exudyn.sim import road
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files import scenario as scenario_file
 from rh_exudyn.files.io import MIN_STEPS
-from rh_exudyn.files.resolve import ROAD_START_KEY, ResolvedVehicle, resolve
+from rh_exudyn.mechanics.resolve import ROAD_START_KEY, ResolvedVehicle, resolve
 from rh_exudyn.files.spec import CORNERS, Scenario, Vehicle
 
 #: settling time simulated after the rear axle leaves a measured (CSV) profile, s

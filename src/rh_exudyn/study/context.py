@@ -17,6 +17,7 @@ from rh_exudyn.errors import SpecError
 from rh_exudyn.files import study as files_study
 from rh_exudyn.files.io import load_scenario, load_vehicle
 from rh_exudyn.files.spec import Study
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import ride
 from rh_exudyn.metrics.scoring import load_targets
 from rh_exudyn.sim import simulation
@@ -39,6 +40,9 @@ def load_study(path: str | os.PathLike) -> Study:
     and the design must stay within :data:`MAX_RUNS` simulations.
     """
     study = files_study.load_study(path)
+    vehicle = load_vehicle(study.vehicle_path)
+    for level in study.noise_levels:  # the relational checks: static equilibrium at every noise level
+        resolve(vehicle, level)
     responses = response_names(load_targets(study.targets_path))
     if study.response not in responses:
         shown = ", ".join(responses[:12])

@@ -22,7 +22,7 @@ from scipy import stats
 from scipy.stats import qmc
 
 from rh_exudyn.errors import SimulationError, SpecError
-from rh_exudyn.files.resolve import ResolvedVehicle, resolve
+from rh_exudyn.mechanics.resolve import ResolvedVehicle, resolve
 from rh_exudyn.files.spec import Vehicle
 from rh_exudyn.metrics import handling, plausibility, virtual_tests as vt
 from rh_exudyn.metrics.scoring import correlation_level

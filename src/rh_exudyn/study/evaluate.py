@@ -18,7 +18,7 @@ from rh_exudyn.metrics import ride
 from rh_exudyn.sim import simulation
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.io import load_scenario
-from rh_exudyn.files.resolve import resolve
+from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics.scoring import Targets, handling_scores
 from rh_exudyn.files.spec import Scenario, Vehicle
 

@@ -27,7 +27,8 @@ from rh_exudyn.study import results
 from rh_exudyn.study.batch import capped_workers, check_executor, run_batch
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.spec import Study
-from rh_exudyn.study.evaluate import COMFORT_RESPONSES, FEATURE_RESPONSES, evaluate_ballast, response_names
+from rh_exudyn.study.evaluate import (COMFORT_RESPONSES, FEATURE_RESPONSES, also_events, evaluate_ballast,
+                                      response_names)
 from rh_exudyn.study.factors import Factor, apply  # noqa: F401 - Factor re-exported
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.optimize import direct_search, maximise, noise_table
@@ -159,7 +160,7 @@ def _plausibility_flags(sctx, designs: dict) -> list[dict]:
     """``plausibility`` flags: the handling checks of :mod:`rh_exudyn.metrics.plausibility` on the
     simulated metrics of the car and of the recommendation, at every noise level (one flag per
     warning kind and metric, naming where it holds)."""
-    from rh_exudyn.files.resolve import resolve
+    from rh_exudyn.mechanics.resolve import resolve
     from rh_exudyn.metrics import plausibility
 
     study, seen = sctx.study, {}
@@ -208,7 +209,7 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
     if beyond is not None and beyond.best_responses is not None:
         cands.append(cand("beyond the box", beyond.record["best"]["coded"], beyond.best_responses))
     columns = response_names(sctx.targets, sctx.grading)
-    specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS,
+    specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS + tuple(also_events(sctx.grading)),
                                  FEATURE_RESPONSES + COMFORT_RESPONSES, columns)
     rec = rec_mod.build(factors=study.factors, levels=levels, response=resp, robust=study.robust, k=study.k,
                         baseline=baseline, candidates=cands, specs=specs, surface=surface, X=table.X, noise=noise)

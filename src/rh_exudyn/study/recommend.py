@@ -182,6 +182,7 @@ FEATURE_LABELS = {
     "seat_av": ("seat total value a_v (ISO 2631-1)", "m/s^2"), "seat_ax_aw": ("seat fore-aft a_w", "m/s^2"),
     "seat_ay_aw": ("seat lateral a_w", "m/s^2"), "roll_acc_we_rms": ("weighted roll acceleration", "rad/s^2"),
     "pitch_acc_we_rms": ("weighted pitch acceleration", "rad/s^2"),
+    "head_ay_aw": ("head toss (lateral head a_w)", "m/s^2"),
 }
 #: features shown only for the ride metrics whose grading weighs them
 EVENT_FEATURES = ("pitch_rate_peak_after", "pitch_settling_time")
@@ -189,7 +190,7 @@ EVENT_FEATURES = ("pitch_rate_peak_after", "pitch_settling_time")
 UNGRADED_DIRECTION = {"liftoff_time_front": "lower", "liftoff_time_rear": "lower",
                       # weighted seat vibration (ISO 2631-1): less is more comfortable
                       "seat_aw": "lower", "seat_av": "lower", "seat_ax_aw": "lower", "seat_ay_aw": "lower",
-                      "roll_acc_we_rms": "lower", "pitch_acc_we_rms": "lower"}
+                      "roll_acc_we_rms": "lower", "pitch_acc_we_rms": "lower", "head_ay_aw": "lower"}
 UNGRADED_REASON = {"liftoff_time_front": "a wheel off the ground is worse",
                    "liftoff_time_rear": "a wheel off the ground is worse"}
 
@@ -215,6 +216,10 @@ def metric_specs(targets, grading, ride_metrics: Sequence[str], features: Sequen
             better, basis = None, f"its score peaks at the target {tgt.target:g} {unit}"
         out.append(MetricSpec(name, label, unit, better, basis, "handling", scorer=tgt))
     weights = {m: dict(g.weights) for m, g in grading.metrics.items()}
+    owner = {}
+    for m, g in grading.metrics.items():  # an `also` event: its features are rows too, weighed in its metric
+        for event, ws in (getattr(g, "also", None) or {}).items():
+            weights[event], owner[event] = dict(ws), m
     for metric in ride_metrics:
         for feat in features:
             if feat in EVENT_FEATURES and not weights.get(metric, {}).get(feat):
@@ -222,7 +227,8 @@ def metric_specs(targets, grading, ride_metrics: Sequence[str], features: Sequen
             label, unit = FEATURE_LABELS.get(feat, (feat.replace("_", " "), "-"))
             w = weights.get(metric, {}).get(feat)
             if w is not None and w != 0:
-                better, basis = ("lower" if w < 0 else "higher"), f"weight {w:g} in the {metric} grade"
+                where = f"the {owner[metric]} grade ({metric})" if metric in owner else f"the {metric} grade"
+                better, basis = ("lower" if w < 0 else "higher"), f"weight {w:g} in {where}"
             else:
                 signs = {np.sign(ws[feat]) for ws in weights.values() if ws.get(feat)}
                 if len(signs) == 1:

@@ -1,0 +1,29 @@
+"""The vehicle's mechanics live in their own layer, rh_exudyn.mechanics; the old path keeps
+working for one release, with a DeprecationWarning."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import pytest
+
+
+def test_old_resolve_path_warns_and_gives_the_same_objects():
+    from rh_exudyn.mechanics import resolve as new
+
+    sys.modules.pop("rh_exudyn.files.resolve", None)
+    with pytest.warns(DeprecationWarning, match=r"rh_exudyn\.files\.resolve moved to rh_exudyn\.mechanics\.resolve"):
+        old = importlib.import_module("rh_exudyn.files.resolve")
+    assert old.resolve is new.resolve and old.ResolvedVehicle is new.ResolvedVehicle
+    assert old.static_equilibrium is new.static_equilibrium
+
+
+def test_the_file_layer_imports_no_mechanics():
+    """files is below mechanics: no module of it imports rh_exudyn.mechanics (the shim uses
+    importlib, outside the import graph)."""
+    from test_import_cycles import import_graph
+
+    graph = import_graph()
+    assert not [m for m, deps in graph.items() if m.startswith("rh_exudyn.files")
+                and any(d.startswith("rh_exudyn.mechanics") for d in deps)]
