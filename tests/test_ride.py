@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import os
 from pathlib import Path
 
 import numpy as np
@@ -368,3 +369,18 @@ def test_ride_json_carries_features_and_grade(capsys):
     assert data["ride_metric"] == "ride_balance"
     assert 0.0 <= data["grade"] <= 10.0
     assert set(ride.FEATURES) <= set(data["features"])
+
+
+@pytest.mark.parametrize("make,match", [
+    (lambda p: os.mkfifo(p), r"a FIFO \(named pipe\)"),
+    (lambda p: p.mkdir(), r"a folder"),
+    (lambda p: p.write_bytes(b"\xff\xfe\x00bad"), r"not a UTF-8 text file"),
+])
+def test_ratings_file_that_is_not_a_regular_text_file_is_refused_at_once(tmp_path, make, match):
+    """A FIFO used to block the reader for ever, a folder gave a traceback: both are refused
+    by the input-file check before anything is opened (the file named)."""
+    path = tmp_path / "r.csv"
+    make(path)
+    with pytest.raises(SpecError, match=match) as info:
+        calibrate(str(path), ride.load_grading(GRADING))
+    assert info.value.file == str(path)

@@ -96,6 +96,25 @@ class StepTest:
     hold: float = 4.0
 
 
+#: most samples one virtual test's input may hold (2000 s at 1 ms): a typo such as a
+#: sweep of 1e300 s is an input error, not an overflow or gigabytes of steering input
+MAX_TEST_SAMPLES = 2_000_000
+
+
+def _samples(key: str, dt: float, **times: float) -> int:
+    """The number of steps of a test made of the phases ``times`` (s), checked: each finite
+    and >= 0, their sum at most :data:`MAX_TEST_SAMPLES` steps of ``dt``."""
+    for name, value in times.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+            raise SpecError(f"expected a {name} >= 0 s, found {value!r}", key=f"{key}.{name}")
+    total = float(sum(times.values()))
+    n = total / dt
+    if not n <= MAX_TEST_SAMPLES:
+        raise SpecError(f"expected a test of at most {MAX_TEST_SAMPLES} steps, found {total:g} s at a {dt:g} s step "
+                        f"({n:.3g} steps)", key=key)
+    return int(round(n))
+
+
 def _check_step(time_step: float) -> float:
     if not (isinstance(time_step, (int, float)) and math.isfinite(time_step) and time_step > 0):
         raise SpecError(f"expected a time step > 0 s, found {time_step!r}", key="time_step")
@@ -108,7 +127,7 @@ def ramp_input(test: RampTest, time_step: float) -> np.ndarray:
     if not test.rate > 0 or not test.duration > 0:
         raise SpecError(f"expected a ramp rate and duration > 0, found {test.rate!r}, {test.duration!r}",
                         key="ramp")
-    n = int(round((test.settle + test.duration) / dt))
+    n = _samples("ramp", dt, settle=test.settle, duration=test.duration)
     t = np.arange(n + 1) * dt
     return test.rate * np.maximum(0.0, t - test.settle)
 
@@ -164,7 +183,7 @@ def sweep_input(test: SweepTest, time_step: float) -> np.ndarray:
     if test.f_end > 0.25 / dt:
         raise SpecError(f"the sweep's end frequency {test.f_end:g} Hz needs a time step <= {0.25 / test.f_end:g} s",
                         key="sweep.f_end")
-    n = int(round((test.settle + test.duration + test.tail) / dt))
+    n = _samples("sweep", dt, settle=test.settle, duration=test.duration, tail=test.tail)
     t = np.arange(n + 1) * dt
     tau = np.clip(t - test.settle, 0.0, test.duration)
     k = math.log(test.f_end / test.f_start) / test.duration
@@ -176,7 +195,9 @@ def sweep_input(test: SweepTest, time_step: float) -> np.ndarray:
 def step_input(test: StepTest, time_step: float) -> np.ndarray:
     """Steering-wheel angle (rad): zero, a linear rise to ``amplitude`` in ``rise`` s, held."""
     dt = _check_step(time_step)
-    n = int(round((test.settle + test.rise + test.hold) / dt))
+    if not (isinstance(test.rise, (int, float)) and math.isfinite(test.rise) and test.rise > 0):
+        raise SpecError(f"expected a rise time > 0 s, found {test.rise!r}", key="step.rise")
+    n = _samples("step", dt, settle=test.settle, rise=test.rise, hold=test.hold)
     t = np.arange(n + 1) * dt
     return test.amplitude * np.clip((t - test.settle) / test.rise, 0.0, 1.0)
 

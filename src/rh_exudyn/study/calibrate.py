@@ -13,12 +13,14 @@ refuses under-determined fits (fewer rows than coefficients + 1).
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.inputfile import read_text
 from rh_exudyn.metrics.ride import FEATURES, RIDE_METRICS, Grading, MetricGrading
 from rh_exudyn.study.rsm import linear_fit
 
@@ -44,14 +46,15 @@ class MetricFit:
 def read_ratings(path: str) -> tuple[list[str], list[dict[str, str]]]:
     """Read RATINGS.csv: a header row with ``metric``, ``subjective_grade`` and feature columns."""
     try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            reader = csv.DictReader(fh, skipinitialspace=True)
-            rows = [(reader.line_num, row) for row in reader]  # line_num: the file's line of the row
-            header = [h.strip() for h in (reader.fieldnames or [])]
-    except FileNotFoundError:
-        raise SpecError("file not found", path) from None
+        text = read_text(path, "csv", what="ratings file")  # a regular file within the size limit: no FIFO, no device
     except UnicodeDecodeError:
         raise SpecError("not a UTF-8 text file", path) from None
+    reader = csv.DictReader(io.StringIO(text, newline=""), skipinitialspace=True)
+    try:
+        rows = [(reader.line_num, row) for row in reader]  # line_num: the file's line of the row
+    except csv.Error as exc:
+        raise SpecError(f"not a readable CSV file: {exc}", path) from None
+    header = [h.strip() for h in (reader.fieldnames or [])]
     for col in (METRIC_COLUMN, GRADE_COLUMN):
         if col not in header:
             raise SpecError(f"missing column; expected a header with {METRIC_COLUMN!r}, {GRADE_COLUMN!r} and "
