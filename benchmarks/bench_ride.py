@@ -140,6 +140,53 @@ def tree_suspension_law(corner):
     return law
 
 
+def _held_tree(t, dt, vals, lo, hi):
+    """The value a per-step pre-step function would hold, ``vals[j]`` for
+    ``(j - 1/2) dt <= t < (j + 1/2) dt`` (the pre-step's ``j = int(t / dt + 1/2)``), as a
+    balanced IfThenElse tree over the time: the road inside Exudyn's C++ loop."""
+    sym = model._esym
+    if hi - lo == 1:
+        return sym.Real(float(vals[lo]))
+    mid = (lo + hi) // 2
+    return sym.IfThenElse(t < sym.Real((mid - 0.5) * dt), _held_tree(t, dt, vals, lo, mid),
+                          _held_tree(t, dt, vals, mid, hi))
+
+
+def tree_tyre_law_factory(road_z, road_v, dt):
+    """A replacement of ``model._tyre_law`` whose road height and rate are trees of the
+    solver's time (one per corner, in the order the model builds its corners)."""
+    corners = iter(range(4))
+    sym = model._esym
+    n = road_z.shape[0]
+
+    def factory(corner, zr_unused, vr_unused):
+        i = next(corners)
+        kt, ct = sym.Real(float(corner.tyre_rate)), sym.Real(float(corner.tyre_damping))
+        d0, zero = sym.Real(float(corner.tyre_deflection_design)), sym.Real(0.0)
+        zcol, vcol = road_z[:, i].tolist(), road_v[:, i].tolist()
+
+        def law(mbs, t, itemNumber, deltaL, deltaL_t, stiffness, damping, offset):
+            zr, vr = _held_tree(t, dt, zcol, 0, n), _held_tree(t, dt, vcol, 0, n)
+            comp = d0 + zr - deltaL
+            force = kt * comp + ct * (vr - deltaL_t)
+            return -sym.IfThenElse(comp > zero, sym.max(zero, force), zero)
+
+        return law
+
+    return factory
+
+
+@contextlib.contextmanager
+def _tyre_law(factory):
+    orig = model._tyre_law
+    if factory is not None:
+        model._tyre_law = factory
+    try:
+        yield
+    finally:
+        model._tyre_law = orig
+
+
 @contextlib.contextmanager
 def _suspension_law(law):
     orig = model._suspension_law
@@ -158,14 +205,19 @@ VARIANTS = {
     "B: A + IfThenElse laws": ("list", tree_suspension_law, 1e-4),
     "C: B + newton relTol 1e-3": ("list", tree_suspension_law, 1e-3),
     "D: B + newton relTol 1e-2": ("list", tree_suspension_law, 1e-2),
+    # the road inside the C++ loop: no Python call per step at all
+    "E: road as time trees": ("tree", None, 1e-4),
+    "F: E + IfThenElse laws": ("tree", tree_suspension_law, 1e-4),
 }
 
 
 def simulate_variant(rv, road_z, road_v, dt, prestep="orig", law=None, rel_tol=1e-4):
     """``model.simulate`` rebuilt from its pieces, with optional changes."""
     steps = road_z.shape[0] - 1
-    with _suspension_law(law):
+    build_start = time.perf_counter()
+    with _suspension_law(law), _tyre_law(tree_tyre_law_factory(road_z, road_v, dt) if prestep == "tree" else None):
         m = model._Model(rv, q0=rv.q_static)
+    simulate_variant.build_time = time.perf_counter() - build_start
     zr, vr = m.road_z, m.road_v
     inv_dt = 1.0 / dt
     last = steps
@@ -179,6 +231,8 @@ def simulate_variant(rv, road_z, road_v, dt, prestep="orig", law=None, rel_tol=1
             zr[0].SetValue(rz[0]); zr[1].SetValue(rz[1]); zr[2].SetValue(rz[2]); zr[3].SetValue(rz[3])  # noqa: E702
             vr[0].SetValue(rvv[0]); vr[1].SetValue(rvv[1]); vr[2].SetValue(rvv[2]); vr[3].SetValue(rvv[3])  # noqa: E702
             return True
+    elif prestep == "tree":
+        pre_step = None
     else:  # rows as Python float lists and pre-bound SetValue methods
         rows = np.hstack([road_z, road_v]).tolist()
         s0, s1, s2, s3 = (p.SetValue for p in zr)
@@ -189,8 +243,9 @@ def simulate_variant(rv, road_z, road_v, dt, prestep="orig", law=None, rel_tol=1
             r = rows[j if j < last else last]
             s0(r[0]); s1(r[1]); s2(r[2]); s3(r[3]); s4(r[4]); s5(r[5]); s6(r[6]); s7(r[7])  # noqa: E702
             return True
-    pre_step(m.mbs, 0.0)
-    m.mbs.SetPreStepUserFunction(pre_step)
+    if prestep != "tree":
+        pre_step(m.mbs, 0.0)
+        m.mbs.SetPreStepUserFunction(pre_step)
     settings = model._settings(dt, steps, model.SolverSettings(newton_relative_tolerance=rel_tol))
     m.mbs.SolveDynamic(settings)
     return model._collect(m, road_z, road_v, dt, "")
