@@ -242,3 +242,18 @@ def test_direct_search_respects_budget_and_improves():
     np.testing.assert_allclose(res.x, [0.3, -0.5], atol=2e-2)  # Powell tolerance 1e-3 on x, loose
     capped = direct_search(f, [0.9, 0.9], max_evaluations=5)
     assert capped.evaluations == 5 and capped.value >= capped.start_value
+
+
+def test_one_robust_combination_everywhere():
+    """The optimiser, the refinement, the move past the box, the recommendation and the
+    page's explorer share one combination (planted levels 4, 6: mean 5, worst 4,
+    mean - 1 std = 4; ddof 0)."""
+    from rh_exudyn.study import excursion, explore, optimize, recommend, refine
+
+    assert refine.combine is optimize.combine and excursion.combine is optimize.combine
+    assert recommend.combine is optimize.combine
+    v = [4.0, 6.0]
+    assert [float(optimize.combine(v, r, 1.0)) for r in ("mean", "worst", "mean-kstd")] == [5.0, 4.0, 4.0]
+    assert explore.combine(v, "mean-kstd", 2.0) == 3.0
+    with pytest.raises(SpecError, match=r"expected robust in"):
+        optimize.combine(v, "median")

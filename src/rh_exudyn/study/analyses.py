@@ -39,6 +39,7 @@ from rh_exudyn.study.context import load_context, load_study
 from rh_exudyn.study.results import number as _number
 from rh_exudyn.study.results import rows_by_id as _rows
 from rh_exudyn.study.evaluate import response_names
+from rh_exudyn.study.optimize import combine as optimize_combine
 from rh_exudyn.study.optimize import predict as surface_at
 from rh_exudyn.study.rsm import fit
 
@@ -226,7 +227,7 @@ def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_con
     rec = ref.to_dict(study.noise_levels)
     base = np.array([baseline_confirmed[lv] for lv in study.noise_levels])
     best = np.array(ref.best_confirmed_per_noise)
-    base_val = float(refine_mod.combine(base, study.robust, study.k))
+    base_val = float(optimize_combine(base, study.robust, study.k))
     rec["baseline_confirmed"] = _per_noise(study, base)
     rec["baseline_confirmed_value"] = base_val
     rec["gain"] = ref.best_confirmed - base_val

@@ -36,6 +36,21 @@ from rh_exudyn.errors import SpecError
 from rh_exudyn.study.rsm import Surface, parse_term
 
 ROBUST_MODES = ("mean", "worst", "mean-kstd")
+
+
+def combine(values, robust: str = "mean", k: float = 1.0) -> np.ndarray:
+    """The study's robust combination over the last axis (the noise levels): ``mean``,
+    ``worst`` (the minimum) or ``mean-kstd`` (mean - k x the population standard
+    deviation, ddof 0).  The one implementation: the optimiser, the refinement, the move
+    past the box, the recommendation and the page's explorer all use it."""
+    v = np.asarray(values, dtype=float)
+    if robust == "mean":
+        return v.mean(axis=-1)
+    if robust == "worst":
+        return v.min(axis=-1)
+    if robust == "mean-kstd":
+        return v.mean(axis=-1) - k * v.std(axis=-1)
+    raise SpecError(f"expected robust in {list(ROBUST_MODES)}, got {robust!r}", key="robust")
 #: Up to this many controlled factors every vertex of the box is evaluated.
 MAX_VERTEX_FACTORS = 12
 
@@ -166,11 +181,7 @@ class _Problem:
         return np.asarray(self.surface.predict(pts.reshape(m * L, k))).reshape(m, L)
 
     def combine(self, P: np.ndarray) -> np.ndarray:
-        if self.robust == "mean":
-            return P.mean(axis=1)
-        if self.robust == "worst":
-            return P.min(axis=1)
-        return P.mean(axis=1) - self.k * P.std(axis=1)
+        return combine(P, self.robust, self.k)
 
     def value(self, X: np.ndarray) -> np.ndarray:
         return self.combine(self.per_level(X))

@@ -44,23 +44,11 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study import doe
-from rh_exudyn.study.optimize import ROBUST_MODES, maximise
+from rh_exudyn.study.optimize import ROBUST_MODES, combine, maximise  # noqa: F401 - combine re-exported
 from rh_exudyn.study.rsm import Surface, fit_surface
 
 #: simulate(points (m, k) coded, round index, purpose "design" | "confirm") -> (m, L) response per noise level
 Simulator = Callable[[np.ndarray, int, str], np.ndarray]
-
-
-def combine(values, robust: str = "mean", k: float = 1.0) -> np.ndarray:
-    """Robust combination over the last axis (noise levels): mean, worst, or mean - k std (ddof 0)."""
-    v = np.asarray(values, dtype=float)
-    if robust == "mean":
-        return v.mean(axis=-1)
-    if robust == "worst":
-        return v.min(axis=-1)
-    if robust == "mean-kstd":
-        return v.mean(axis=-1) - k * v.std(axis=-1)
-    raise SpecError(f"expected robust in {list(ROBUST_MODES)}, got {robust!r}", key="robust")
 
 
 def local_design(names: Sequence[str]) -> np.ndarray:
