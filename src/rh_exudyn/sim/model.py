@@ -185,21 +185,21 @@ class _Model:
         g = rv.gravity
         q0 = rv.q_static if q0 is None else q0
 
-        ground_node = mbs.AddNode(eii.NodePointGround())
-        m_ground = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
+        ground_node = mbs.AddNode(eii.NodePointGround(name="ground"))
+        m_ground = mbs.AddMarker(eii.MarkerNodeCoordinate(name="ground z", nodeNumber=ground_node, coordinate=0))
 
         J = rv.inertia_tensor
         body_node = mbs.AddNode(eii.NodeRigidBodyRxyz(
-            referenceCoordinates=[rv.cg[0], rv.cg[1], rv.cg[2], 0.0, 0.0, 0.0],
+            name="body node", referenceCoordinates=[rv.cg[0], rv.cg[1], rv.cg[2], 0.0, 0.0, 0.0],
             initialCoordinates=[0.0, 0.0, q0[0], q0[1], q0[2], 0.0]))
         body = mbs.AddObject(eii.ObjectRigidBody(
-            nodeNumber=body_node, mass=rv.sprung_mass,
+            name="body", nodeNumber=body_node, mass=rv.sprung_mass,
             inertia=[J[0, 0], J[1, 1], J[2, 2], J[1, 2], J[0, 2], J[0, 1]]))
-        for coord in (0, 1, 5):  # lock x, y and yaw
-            m = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=body_node, coordinate=coord))
-            mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[m_ground, m]))
-        m_body_mass = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=body))
-        mbs.AddLoad(eii.LoadMassProportional(markerNumber=m_body_mass, loadVector=[0.0, 0.0, -g]))
+        for coord, what in ((0, "x"), (1, "y"), (5, "yaw")):  # lock x, y and yaw
+            m = mbs.AddMarker(eii.MarkerNodeCoordinate(name=f"body {what}", nodeNumber=body_node, coordinate=coord))
+            mbs.AddObject(eii.CoordinateConstraint(name=f"body {what} lock", markerNumbers=[m_ground, m]))
+        m_body_mass = mbs.AddMarker(eii.MarkerBodyMass(name="body mass", bodyNumber=body))
+        mbs.AddLoad(eii.LoadMassProportional(name="body gravity", markerNumber=m_body_mass, loadVector=[0.0, 0.0, -g]))
 
         self.road_z = []
         self.road_v = []
@@ -207,33 +207,36 @@ class _Model:
         self.ext_markers = []
         for i, corner in enumerate(rv.corners):
             x, y = corner.position
-            wheel_node = mbs.AddNode(eii.Node1D(referenceCoordinates=[0.0], initialCoordinates=[q0[3 + i]]))
+            c = CORNERS[i]
+            wheel_node = mbs.AddNode(eii.Node1D(name=f"wheel {c} node", referenceCoordinates=[0.0],
+                                                initialCoordinates=[q0[3 + i]]))
             wheel = mbs.AddObject(eii.ObjectMass1D(
-                nodeNumber=wheel_node, mass=corner.unsprung_mass,
+                name=f"wheel {c}", nodeNumber=wheel_node, mass=corner.unsprung_mass,
                 referencePosition=[rv.cg[0] + x, rv.cg[1] + y, rv.cg[2]],
                 referenceRotation=[[0, 0, -1], [0, 1, 0], [1, 0, 0]]))  # local x = global z
-            m_wheel = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=wheel_node, coordinate=0))
-            mbs.AddLoad(eii.LoadCoordinate(markerNumber=m_wheel, load=-corner.unsprung_mass * g))
+            m_wheel = mbs.AddMarker(eii.MarkerNodeCoordinate(name=f"wheel {c} z", nodeNumber=wheel_node, coordinate=0))
+            mbs.AddLoad(eii.LoadCoordinate(name=f"wheel {c} gravity", markerNumber=m_wheel,
+                                           load=-corner.unsprung_mass * g))
             m_ext = mbs.AddMarker(eii.MarkerBodiesRelativeTranslationCoordinate(
-                bodyNumbers=[wheel, body], localPosition0=[0.0, 0.0, 0.0], localPosition1=[x, y, 0.0],
+                name=f"suspension {c} travel", bodyNumbers=[wheel, body], localPosition0=[0.0, 0.0, 0.0], localPosition1=[x, y, 0.0],
                 axis0=[1.0, 0.0, 0.0]))
-            o_susp = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[m_ground, m_ext]))
+            o_susp = mbs.AddObject(eii.CoordinateSpringDamper(name=f"suspension {c}", markerNumbers=[m_ground, m_ext]))
             self._symbolic(o_susp, _suspension_law(corner))
 
             zr = _esym.Real(f"road_z_{CORNERS[i]}_{uid}", 0.0)
             vr = _esym.Real(f"road_v_{CORNERS[i]}_{uid}", 0.0)
             self.road_z.append(zr)
             self.road_v.append(vr)
-            o_tyre = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[m_ground, m_wheel]))
+            o_tyre = mbs.AddObject(eii.CoordinateSpringDamper(name=f"tyre {c}", markerNumbers=[m_ground, m_wheel]))
             self._symbolic(o_tyre, _tyre_law(corner, zr, vr))
             self.wheel_nodes.append(wheel_node)
             self.ext_markers.append(m_ext)
 
-        for left, right in ((0, 1), (2, 3)):
+        for left, right, axle in ((0, 1, "front"), (2, 3, "rear")):
             k = rv.corners[left].anti_roll_rate / 2.0
             if k > 0.0:
                 mbs.AddObject(eii.CoordinateSpringDamper(
-                    markerNumbers=[self.ext_markers[right], self.ext_markers[left]], stiffness=k))
+                    name=f"anti-roll {axle}", markerNumbers=[self.ext_markers[right], self.ext_markers[left]], stiffness=k))
 
         self.body_node, self.body = body_node, body
         self.sensors = {}
