@@ -206,7 +206,7 @@ def test_the_exudyn_importers_are_the_ones_the_docs_name():
 def test_the_scipy_optimize_importers_are_the_ones_the_docs_name():
     # docs/doe_rsm.md: the optimiser, the static solver, the bandwidths, the robust optimum
     assert _importers("scipy.optimize") == {
-        "rh_exudyn.study.optimize", "rh_exudyn.mechanics.resolve", "rh_exudyn.metrics.handling",
+        "rh_exudyn.study.optimise", "rh_exudyn.mechanics.resolve", "rh_exudyn.metrics.handling",
         "rh_exudyn.study.robustness"}
 
 

@@ -12,7 +12,7 @@ import pytest
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.excursion import excursion, region
-from rh_exudyn.study.optimize import maximise
+from rh_exudyn.study.optimise import maximise
 from rh_exudyn.study.rsm import fit_surface
 
 OPT = np.array([1.8, 0.3])  # the planted maximum (coded units of the box): x1 beyond the +1 bound

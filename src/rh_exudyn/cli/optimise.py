@@ -94,7 +94,7 @@ def confirmation(results_path: Path, coded: dict, response: str) -> dict:
 
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
-    from rh_exudyn.study.optimize import format_table6, predict, maximise, noise_table
+    from rh_exudyn.study.optimise import format_table6, predict, maximise, noise_table
 
     if args.seed < 0:
         raise SpecError(f"expected an integer >= 0, found {args.seed}", key="--seed")

@@ -41,7 +41,7 @@ def run(args) -> int:
     surfs = analyses.surfaces(study, results)
     best = refined_optimum(args.results_dir)
     if best is None:
-        from rh_exudyn.study.optimize import maximise
+        from rh_exudyn.study.optimise import maximise
 
         best = maximise(surfs[study.response], study.noise_name, robust=study.robust, k=study.k,
                         seed=study.seed).coded

@@ -14,7 +14,7 @@ from rh_exudyn.report import html as html_report
 from rh_exudyn.study import analyses
 from rh_exudyn.study.baseline import car_coded
 from rh_exudyn.study.threads import single_threaded_blas
-from rh_exudyn.study.optimize import maximise
+from rh_exudyn.study.optimise import maximise
 
 
 def register(sub) -> None:

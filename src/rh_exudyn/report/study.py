@@ -16,7 +16,7 @@ from rh_exudyn.report import beyond_box as beyond_text
 from rh_exudyn.report import plots
 from rh_exudyn.report import recommendation as rec_text
 from rh_exudyn.report.plots import markdown_table
-from rh_exudyn.study.optimize import format_table6
+from rh_exudyn.study.optimise import format_table6
 from rh_exudyn.study.pipeline import inner_design
 from rh_exudyn.study.rsm import format_table4, format_table5, table4
 

@@ -39,8 +39,8 @@ from rh_exudyn.study.context import load_context, load_study
 from rh_exudyn.study.results import number as _number
 from rh_exudyn.study.results import rows_by_id as _rows
 from rh_exudyn.study.evaluate import response_names
-from rh_exudyn.study.optimize import combine as optimize_combine
-from rh_exudyn.study.optimize import predict as surface_at
+from rh_exudyn.study.optimise import combine as optimize_combine
+from rh_exudyn.study.optimise import predict as surface_at
 from rh_exudyn.study.rsm import fit
 
 #: the three responses of the trade-off and the sensitivity analyses

@@ -42,8 +42,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rh_exudyn.errors import SpecError
-from rh_exudyn.study.optimize import combine, maximise
-from rh_exudyn.study.optimize import predict as surface_at
+from rh_exudyn.study.optimise import combine, maximise
+from rh_exudyn.study.optimise import predict as surface_at
 from rh_exudyn.study.refine import local_design
 from rh_exudyn.study.rsm import Surface, fit_surface
 from rh_exudyn.study.threads import single_threaded_blas

@@ -35,7 +35,7 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study import analyses, results
 from rh_exudyn.study.baseline import car_coded
-from rh_exudyn.study.optimize import combine as optimize_combine
+from rh_exudyn.study.optimise import combine as optimize_combine
 from rh_exudyn.study.rsm import fit, parse_term
 
 #: the response columns besides RESPONSES that get a surface: the ride grades and handling scores
@@ -108,7 +108,7 @@ def export_surface(surface) -> ExportedSurface:
 
 def combine(values, robust: str, k: float) -> float:
     """The study's robust combination of the per-level predictions
-    (:func:`rh_exudyn.study.optimize.combine`), as a float."""
+    (:func:`rh_exudyn.study.optimise.combine`), as a float."""
     return float(optimize_combine(values, robust, k))
 
 

@@ -33,8 +33,8 @@ import numpy as np
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.threads import single_threaded_blas
-from rh_exudyn.study.optimize import maximise
-from rh_exudyn.study.optimize import predict as surface_at
+from rh_exudyn.study.optimise import maximise
+from rh_exudyn.study.optimise import predict as surface_at
 from rh_exudyn.study.rsm import Surface
 
 

@@ -30,8 +30,8 @@ from rh_exudyn.files.spec import Study
 from rh_exudyn.study.evaluate import (COMFORT_RESPONSES, FEATURE_RESPONSES, also_events, evaluate_ballast,
                                       response_names)
 from rh_exudyn.study.factors import Factor, apply  # noqa: F401 - Factor re-exported
-from rh_exudyn.study.optimize import predict as surface_at
-from rh_exudyn.study.optimize import direct_search, maximise, noise_table
+from rh_exudyn.study.optimise import predict as surface_at
+from rh_exudyn.study.optimise import direct_search, maximise, noise_table
 from rh_exudyn.study.rsm import fit
 
 from rh_exudyn.study.context import (  # noqa: F401 - the study's shared pieces, re-exported
@@ -283,7 +283,7 @@ class StudyResult:
     augmented: bool
     first_curvature: object
     times: dict
-    direct: object = None  # optimize.DirectResult of the search on the simulation, if run
+    direct: object = None  # optimise.DirectResult of the search on the simulation, if run
     refinement: object = None  # analyses.RefinementStage
     surfaces: dict | None = None  # response -> Surface (f_optimisation, f_ride, f_handling)
     pareto: object = None  # analyses.ParetoStage

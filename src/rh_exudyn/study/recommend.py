@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rh_exudyn.study.optimize import combine
+from rh_exudyn.study.optimise import combine
 
 #: |coded| at least 1 - this is on the bound of the factor box
 BOUND_TOL = 1e-6

@@ -18,7 +18,7 @@ One round:
 3. The local surface (:func:`rh_exudyn.study.rsm.fit_surface`, main effects, the
    estimable two-factor interactions, noise interactions and pure quadratics, with
    backward elimination) is maximised inside the region with the study's robust
-   criterion (:func:`rh_exudyn.study.optimize.maximise`).
+   criterion (:func:`rh_exudyn.study.optimise.maximise`).
 4. Its optimum is simulated at every noise level (the round's confirmation).  If it
    beats the best point so far it becomes the new centre; the radius is kept when the
    round delivered at least a quarter of the improvement it predicted and shrunk by
@@ -44,7 +44,7 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study import doe
-from rh_exudyn.study.optimize import ROBUST_MODES, combine, maximise  # noqa: F401 - combine re-exported
+from rh_exudyn.study.optimise import ROBUST_MODES, combine, maximise  # noqa: F401 - combine re-exported
 from rh_exudyn.study.rsm import Surface, fit_surface
 
 #: simulate(points (m, k) coded, round index, purpose "design" | "confirm") -> (m, L) response per noise level
@@ -162,7 +162,7 @@ def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], 
     levels : sequence of float
         Coded noise levels, the columns of ``simulate``'s result.
     robust, k
-        Robust criterion over the noise levels (as :func:`rh_exudyn.study.optimize.maximise`).
+        Robust criterion over the noise levels (as :func:`rh_exudyn.study.optimise.maximise`).
     alpha : float
         Significance level of the local fits' elimination.
     radius, shrink : float

@@ -1,4 +1,4 @@
-"""Tests of rh_exudyn.study.optimize and of the ``rh-exudyn rsm`` / ``optimise`` commands."""
+"""Tests of rh_exudyn.study.optimise and of the ``rh-exudyn rsm`` / ``optimise`` commands."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from rh_exudyn.study import doe
-from rh_exudyn.study import optimize
+from rh_exudyn.study import optimise
 from rh_exudyn.study import rsm
 from rh_exudyn.cli import main
 from rh_exudyn.errors import SpecError
@@ -37,12 +37,12 @@ def test_bilinear_maximum_is_the_best_vertex():
     vals = s.predict(V)
     best = V[np.argmax(vals)]
     assert np.sum(vals == vals.max()) == 1  # the planted maximum is a unique vertex
-    opt = optimize.maximise(s)
+    opt = optimise.maximise(s)
     # reference: enumeration of the 16 vertices in this test; exact up to 1e-6
     np.testing.assert_allclose(opt.x, best, atol=1e-6)
     assert opt.objective == pytest.approx(vals.max(), abs=1e-12)
     # without vertex enumeration L-BFGS-B from the starts reaches it too
-    opt2 = optimize.maximise(s, vertices=False, n_starts=20, seed=4)
+    opt2 = optimise.maximise(s, vertices=False, n_starts=20, seed=4)
     np.testing.assert_allclose(opt2.x, best, atol=1e-6)
 
 
@@ -54,7 +54,7 @@ def test_concave_quadratic_interior_maximum():
              "B": 4 * b - 0.5 * a, "C": 2 * c, "A:B": 0.5, "A^2": -1.0, "B^2": -2.0,
              "C^2": -1.0}
     s = surface(terms, list("ABC"))
-    opt = optimize.maximise(s)
+    opt = optimise.maximise(s)
     # reference: the planted stationary point (Hessian [[-2, .5], [.5, -4]], -2: concave)
     np.testing.assert_allclose(opt.x, [0.3, -0.2, 0.1], atol=1e-6)
     assert opt.objective == pytest.approx(5.0, abs=1e-10)
@@ -67,17 +67,17 @@ def test_concave_quadratic_fitted_from_a_composite_design():
     Z = f.coded
     y = 5 - (Z[:, 0] - 0.3) ** 2 - 2 * (Z[:, 1] + 0.2) ** 2 - (Z[:, 2] - 0.1) ** 2 \
         + 0.5 * (Z[:, 0] - 0.3) * (Z[:, 1] + 0.2)
-    opt = optimize.maximise(rsm.fit_surface((Z, y), "y", names))
+    opt = optimise.maximise(rsm.fit_surface((Z, y), "y", names))
     np.testing.assert_allclose(opt.x, [0.3, -0.2, 0.1], atol=1e-6)  # planted optimum
 
 
 def test_robust_modes_on_a_control_by_noise_interaction():
     # y = 1 + 0.2 C - 0.5 N - 0.3 C N: at N=-1 y = 1.5 + 0.5 C, at N=+1 y = 0.5 - 0.1 C
     s = surface({"Intercept": 1.0, "C": 0.2, "N": -0.5, "C:N": -0.3}, ["C", "N"])
-    mean = optimize.maximise(s, "N", robust="mean")
-    worst = optimize.maximise(s, "N", robust="worst")
-    kstd = optimize.maximise(s, "N", robust="mean-kstd", k=1.0)
-    half = optimize.maximise(s, "N", robust="mean-kstd", k=0.5)
+    mean = optimise.maximise(s, "N", robust="mean")
+    worst = optimise.maximise(s, "N", robust="worst")
+    kstd = optimise.maximise(s, "N", robust="mean-kstd", k=1.0)
+    half = optimise.maximise(s, "N", robust="mean-kstd", k=0.5)
     # by hand: mean 1 + 0.2 C -> C = +1 (1.2); worst = 0.5 - 0.1 C -> C = -1 (0.6);
     # std = (1 + 0.6 C)/2, so k = 1: 0.5 - 0.1 C -> C = -1; k = 0.5: 0.75 + 0.05 C -> +1
     assert mean.coded["C"] == pytest.approx(1.0, abs=1e-9)
@@ -93,7 +93,7 @@ def test_worst_case_interior_crossing():
     # N=-1: 1.5 - 0.6 C, N=+1: 0.5 + 0.6 C; the worst case peaks where they cross,
     # C = 1 / 1.2 = 0.8333..., value 1.0 (hand computation)
     s = surface({"Intercept": 1.0, "N": -0.5, "C:N": 0.6, "C": 0.0}, ["C", "N"])
-    opt = optimize.maximise(s, "N", robust="worst")
+    opt = optimise.maximise(s, "N", robust="worst")
     assert opt.objective == pytest.approx(1.0, abs=1e-6)
     assert opt.coded["C"] == pytest.approx(1 / 1.2, abs=1e-5)
 
@@ -107,20 +107,20 @@ def test_conversions_inactive_factors_and_table6():
     assert factors["x2"].coded(21e3) == pytest.approx(0.5)
     s = surface({"Intercept": 7.0, "x1": 0.1, "ballast": -0.5, "x1:ballast": 0.05},
                 ["x1", "x2", "ballast"])
-    opt = optimize.maximise(s, "ballast")
+    opt = optimise.maximise(s, "ballast")
     assert opt.coded == {"x1": 1.0, "x2": 0.0} and opt.inactive == ("x2",)
     assert {f: factors[f].display(factors[f].natural(c)) for f, c in opt.coded.items()} == \
         pytest.approx({"x1": 10.0, "x2": 20.0})
-    rows = optimize.noise_table(s, {"baseline": {}, "optimum": opt}, "ballast")
+    rows = optimise.noise_table(s, {"baseline": {}, "optimum": opt}, "ballast")
     # baseline: 7 -+ 0.5; optimum: 7.1 -+ 0.55 (hand computation)
     assert rows[0]["per_noise"] == pytest.approx({"ballast=-1": 7.5, "ballast=1": 6.5})
     assert rows[1]["per_noise"] == pytest.approx({"ballast=-1": 7.55, "ballast=1": 6.65})
     assert rows[1]["mean"] == pytest.approx(7.1) and rows[1]["worst"] == pytest.approx(6.65)
-    assert "Table 6" in optimize.format_table6(rows)
+    assert "Table 6" in optimise.format_table6(rows)
     with pytest.raises(SpecError, match="'robust'"):
-        optimize.maximise(s, "ballast", robust="best")
+        optimise.maximise(s, "ballast", robust="best")
     with pytest.raises(SpecError, match="not a factor"):
-        optimize.maximise(s, "load")
+        optimise.maximise(s, "load")
 
 
 # ------------------------------------------------------------------------------- CLI
@@ -228,7 +228,7 @@ def test_cli_too_few_rows(tmp_path, capsys):
 def test_direct_search_respects_budget_and_improves():
     # a smooth concave function with its maximum inside the box at (0.3, -0.5): the
     # closed-form optimum is the reference; the search must not exceed its budget
-    from rh_exudyn.study.optimize import direct_search
+    from rh_exudyn.study.optimise import direct_search
 
     calls = []
 
@@ -248,12 +248,13 @@ def test_one_robust_combination_everywhere():
     """The optimiser, the refinement, the move past the box, the recommendation and the
     page's explorer share one combination (planted levels 4, 6: mean 5, worst 4,
     mean - 1 std = 4; ddof 0)."""
-    from rh_exudyn.study import excursion, explore, optimize, recommend, refine
+    from rh_exudyn.study import excursion, explore, recommend, refine
+    from rh_exudyn.study import optimise
 
-    assert refine.combine is optimize.combine and excursion.combine is optimize.combine
-    assert recommend.combine is optimize.combine
+    assert refine.combine is optimise.combine and excursion.combine is optimise.combine
+    assert recommend.combine is optimise.combine
     v = [4.0, 6.0]
-    assert [float(optimize.combine(v, r, 1.0)) for r in ("mean", "worst", "mean-kstd")] == [5.0, 4.0, 4.0]
+    assert [float(optimise.combine(v, r, 1.0)) for r in ("mean", "worst", "mean-kstd")] == [5.0, 4.0, 4.0]
     assert explore.combine(v, "mean-kstd", 2.0) == 3.0
     with pytest.raises(SpecError, match=r"expected robust in"):
-        optimize.combine(v, "median")
+        optimise.combine(v, "median")

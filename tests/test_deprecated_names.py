@@ -1,5 +1,5 @@
-"""The vehicle's mechanics live in their own layer, rh_exudyn.mechanics; the old path keeps
-working for one release, with a DeprecationWarning."""
+"""Renamed modules: the vehicle mechanics in their own layer (rh_exudyn.mechanics), the
+optimiser spelt optimise; the old paths keep working for one release, with a DeprecationWarning."""
 
 from __future__ import annotations
 
@@ -27,3 +27,12 @@ def test_the_file_layer_imports_no_mechanics():
     graph = import_graph()
     assert not [m for m, deps in graph.items() if m.startswith("rh_exudyn.files")
                 and any(d.startswith("rh_exudyn.mechanics") for d in deps)]
+
+
+def test_old_optimize_spelling_warns_and_gives_the_same_objects():
+    from rh_exudyn.study import optimise as new
+
+    sys.modules.pop("rh_exudyn.study.optimize", None)
+    with pytest.warns(DeprecationWarning, match=r"rh_exudyn\.study\.optimize is now rh_exudyn\.study\.optimise"):
+        old = importlib.import_module("rh_exudyn.study.optimize")
+    assert old.maximise is new.maximise and old.combine is new.combine
