@@ -731,3 +731,27 @@ def test_study_killed_after_its_batch_resumes_to_the_same_report(tmp_path, centr
     assert main(["study", str(DATA / "study_centre.yaml"), "--out", str(out), "--executor", "serial", "--quiet",
                  "--no-plots", "--resume"]) == 0
     assert _study_state(out) == _study_state(centre_study)
+
+
+def _sleepy(ctx, item):  # a pool item that would take 30 s
+    time.sleep(30.0)
+    return item
+
+
+def test_the_pool_stops_at_once_on_sigint_and_leaves_no_worker():
+    """map_in_pool (the pool correlate shares with the batch): SIGINT 1 s in stops it within
+    seconds (not after the running items), and no worker process survives."""
+    import multiprocessing
+    import os
+    import signal
+    import threading
+
+    from rh_exudyn.study.batch import map_in_pool, stop_on_signals
+
+    threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    start = time.perf_counter()
+    got = []
+    with stop_on_signals(), pytest.raises(KeyboardInterrupt):
+        map_in_pool(None, _sleepy, list(range(4)), got.append, 2)
+    assert time.perf_counter() - start < 10.0 and got == []
+    assert multiprocessing.active_children() == []

@@ -540,7 +540,9 @@ def test_cli_correlate_values_on_a_one_factor_study(tmp_path, capsys, monkeypatc
             self.metrics = {k: 0.9 * ad[k] + 0.001 for k in corr.METRICS}
             self.notes, self.wall_time = {}, 0.0
 
-    monkeypatch.setattr(corr, "simulate_handling_metrics", lambda vehicle, ballast, *, rv, settings, analytic:
+    from rh_exudyn.study import virtual_handling
+
+    monkeypatch.setattr(virtual_handling, "simulate_handling_metrics", lambda vehicle, ballast, *, rv, settings, analytic:
                         Planted(analytic))
     study = tmp_path / "study.yaml"
     study.write_text(ONE_FACTOR_STUDY)
@@ -622,3 +624,41 @@ def test_saturating_tyres_limit_the_lateral_acceleration():
     assert np.max(h["a_y"]) < 0.3 * G
     with pytest.raises(SimulationError, match="cannot reach"):
         vt.steady_state_metrics(h, veh.steering.ratio, veh.wheelbase)
+
+
+def test_correlate_refuses_a_bad_out_and_absurd_points_before_any_run(tmp_path, capsys, monkeypatch):
+    """A bad --out used to be refused only after the whole run (11-13 s); --points 1e9 used
+    to allocate 7.45 GiB: both refused at once now, with the option named."""
+    from rh_exudyn.study import virtual_handling
+
+    def no_run(*a, **k):
+        raise AssertionError("a run started")
+
+    monkeypatch.setattr(virtual_handling, "simulate_handling_metrics", no_run)
+    study = tmp_path / "study.yaml"
+    study.write_text(ONE_FACTOR_STUDY)
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    assert main(["correlate", str(study), "--out", str(blocker / "sub"), "--points", "1", "--workers", "1"]) == 2
+    assert str(blocker) in capsys.readouterr().err
+    assert main(["correlate", str(study), "--out", str(tmp_path / "c"), "--points", "1000000000"]) == 2
+    assert "expected --points >= 0 and <= 4096" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()
+
+
+def test_correlate_runs_through_the_batch_pool_with_capped_workers(monkeypatch):
+    """Never more workers than the cores or the points (41 processes for 6 runs before)."""
+    from rh_exudyn.study import batch
+
+    seen = {}
+
+    def fake_map(ctx, function, items, on_result, workers):
+        seen["workers"], seen["function"] = workers, function
+        for item in items:
+            on_result({"point": item.point, "ballast": item.ballast})
+
+    monkeypatch.setattr(corr, "map_in_pool", fake_map)
+    monkeypatch.setattr(batch.os, "cpu_count", lambda: 2)
+    pts = [corr.Point(point=i, kind="lhs", coded=(0.0,), ballast="kerb_2front") for i in range(6)]
+    rows = corr.run_points(None, pts, workers=40)
+    assert seen == {"workers": 2, "function": corr.run_point} and len(rows) == 6

@@ -31,16 +31,16 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    if args.points < 0:
-        raise SpecError(f"expected --points >= 0, found {args.points}", key="--points")
+    if not 0 <= args.points <= corr.MAX_POINTS:
+        raise SpecError(f"expected --points >= 0 and <= {corr.MAX_POINTS}, found {args.points}", key="--points")
     if args.workers is not None and args.workers < 1:
         raise SpecError(f"expected --workers >= 1, found {args.workers}", key="--workers")
     study = load_study(args.study)
-    rows, summary = corr.correlate_study(study, args.points, workers=args.workers)
-    if summary["failures"] == summary["runs"]:
-        first = next(r for r in rows)
-        raise SimulationError(f"every run failed; the first: {first['error']}", study.path)
-    with atomic_output_dir(args.out) as tmp:
+    with atomic_output_dir(args.out) as tmp:  # a bad --out is refused before any run
+        rows, summary = corr.correlate_study(study, args.points, workers=args.workers)
+        if summary["failures"] == summary["runs"]:
+            first = next(r for r in rows)
+            raise SimulationError(f"every run failed; the first: {first['error']}", study.path)
         report.write_correlation_csv(f"{tmp}/correlation.csv", rows, summary["factors"], corr.METRICS,
                                      corr.ALTERNATIVES)
         with open(f"{tmp}/correlation.md", "w") as fh:

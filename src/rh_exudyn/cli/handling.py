@@ -18,7 +18,7 @@ from rh_exudyn.metrics import plausibility
 from rh_exudyn.metrics.handling import handling_metrics
 from rh_exudyn.metrics.scoring import load_targets
 from rh_exudyn.report import handling as report
-from rh_exudyn.study.correlate import handling_record
+from rh_exudyn.study.virtual_handling import handling_record
 
 
 def register(subparsers) -> None:

@@ -466,6 +466,47 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
             "manifest": str(man_path)}
 
 
+_WORKER_FUNCTION = None
+
+
+def _init_generic_worker(ctx, function, parent: int) -> None:
+    global _WORKER_FUNCTION
+    _init_worker(ctx, parent)
+    _WORKER_FUNCTION = function
+
+
+def _call_in_worker(item):
+    return _WORKER_FUNCTION(_WORKER_CONTEXT, item)
+
+
+def map_in_pool(ctx, function, items, on_result, workers: int) -> None:
+    """``on_result(function(ctx, item))`` for every item, in a pool of ``workers`` processes
+    with the batch's guards: the context is sent once per worker; a worker dies with this
+    process (even after SIGKILL) and ignores Ctrl-C, which this process handles: call it
+    inside :func:`stop_on_signals`, and SIGINT or SIGTERM cancel the pending items and
+    terminate the workers at once; a worker that dies is a :class:`SimulationError`.
+    ``function`` must be a module-level function (it is pickled by name)."""
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_generic_worker,
+                               initargs=(ctx, function, os.getpid()))
+    try:
+        futures = [pool.submit(_call_in_worker, item) for item in items]
+        for fut in as_completed(futures):
+            on_result(fut.result())
+    except BrokenProcessPool:
+        _stop_pool(pool)
+        raise SimulationError("a pool worker process died (killed, or out of memory)") from None
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def stop_on_signals():
+    """A context in which SIGINT and SIGTERM raise KeyboardInterrupt (in the main thread)."""
+    return _Signals()
+
+
 def _run_pool(ctx, todo, record_row, workers):
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(ctx, os.getpid()))
     try:

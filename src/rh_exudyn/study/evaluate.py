@@ -136,7 +136,7 @@ def evaluate_ballast(vehicle: Vehicle, ballast: str, events: list[Scenario], gra
     metrics = {k: v for k, v in hm.metrics().items() if k in targets.handling}  # the scored ones
     record = hm.to_dict()
     if handling_mode == "simulated":
-        from rh_exudyn.study.correlate import simulate_handling_metrics
+        from rh_exudyn.study.virtual_handling import simulate_handling_metrics
 
         sim = simulate_handling_metrics(vehicle, ballast, rv=rv, analytic=hm)
         metrics = {k: sim.metrics[k] for k in metrics}
