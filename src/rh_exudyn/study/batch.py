@@ -138,10 +138,6 @@ def _init_worker(ctx: Context, parent: int) -> None:
     _WORKER_CONTEXT = ctx
 
 
-def _run_in_worker(task: Task) -> dict:
-    return run_task(_WORKER_CONTEXT, task)
-
-
 # ------------------------------------------------------------------------------ manifest
 
 
@@ -479,7 +475,8 @@ def _call_in_worker(item):
     return _WORKER_FUNCTION(_WORKER_CONTEXT, item)
 
 
-def map_in_pool(ctx, function, items, on_result, workers: int) -> None:
+def map_in_pool(ctx, function, items, on_result, workers: int, *,
+                died: str = "a pool worker process died (killed, or out of memory)") -> None:
     """``on_result(function(ctx, item))`` for every item, in a pool of ``workers`` processes
     with the batch's guards: the context is sent once per worker; a worker dies with this
     process (even after SIGKILL) and ignores Ctrl-C, which this process handles: call it
@@ -494,7 +491,7 @@ def map_in_pool(ctx, function, items, on_result, workers: int) -> None:
             on_result(fut.result())
     except BrokenProcessPool:
         _stop_pool(pool)
-        raise SimulationError("a pool worker process died (killed, or out of memory)") from None
+        raise SimulationError(died) from None
     except BaseException:
         _stop_pool(pool)
         raise
@@ -508,20 +505,9 @@ def stop_on_signals():
 
 
 def _run_pool(ctx, todo, record_row, workers):
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker, initargs=(ctx, os.getpid()))
-    try:
-        futures = [pool.submit(_run_in_worker, t) for t in todo]
-        for fut in as_completed(futures):
-            record_row(fut.result())
-    except BrokenProcessPool:
-        _stop_pool(pool)
-        raise SimulationError("a pool worker process died (killed, or out of memory); every finished run is "
-                              "in results.csv: resume the batch to continue") from None
-    except BaseException:
-        _stop_pool(pool)
-        raise
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    map_in_pool(ctx, run_task, todo, record_row, workers,
+                died="a pool worker process died (killed, or out of memory); every finished run is in results.csv: "
+                     "resume the batch to continue")
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
