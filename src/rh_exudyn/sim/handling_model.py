@@ -54,11 +54,8 @@ returns named time histories (SI) at every step.
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import math
-import signal
-import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,7 +67,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.mechanics.resolve import ResolvedVehicle
 from rh_exudyn.files.spec import CORNERS, Vehicle
-from rh_exudyn.sim.model import _console_reason, _points_expr as _curve_expr, _r, _solve_dynamic
+from rh_exudyn.sim.model import _console_reason, _points_expr as _curve_expr, _r, _solve_dynamic, signals_stop
 
 _esym = exu.symbolic
 _ids = itertools.count()
@@ -641,23 +638,8 @@ def _checked_outputs(q, qd, qdd, steps: int, test: str):
     return t, q, qd, qdd
 
 
-@contextlib.contextmanager
-def _sigint_stops(flag: list):
-    """While the solver runs, SIGINT appends to ``flag`` (the pre-step function then stops
-    the solver) instead of raising inside Exudyn's callback, where Exudyn would report it
-    as a solver failure.  Outside the main thread the handler cannot be set: unchanged."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.getsignal(signal.SIGINT)
-    if previous is not signal.default_int_handler:  # SIG_IGN or a caller's handler: respect it
-        yield
-        return
-    signal.signal(signal.SIGINT, lambda signum, frame: flag.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
+#: SIGINT / SIGTERM routed to the flag while the solver runs (any Python handler, a batch's too)
+_sigint_stops = signals_stop
 
 
 #: radial path error (fraction of the radius) at which a constant-radius run is stopped

@@ -31,6 +31,8 @@ import contextlib
 import io
 import itertools
 import math
+import signal
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -333,7 +335,11 @@ def simulate(rv: ResolvedVehicle, road_z: np.ndarray, road_v: np.ndarray, time_s
     inv_dt = 1.0 / time_step
     last = steps
 
+    interrupted: list = []
+
     def pre_step(mbs, t):  # runs once per step at the step's end time
+        if interrupted:  # SIGINT / SIGTERM (signals_stop): stop the solver, then re-raise outside it
+            return False
         j = int(t * inv_dt + 0.5)
         r = rows[j if j < last else last]
         set0(r[0]); set1(r[1]); set2(r[2]); set3(r[3])  # noqa: E702
@@ -344,7 +350,8 @@ def simulate(rv: ResolvedVehicle, road_z: np.ndarray, road_v: np.ndarray, time_s
     model.mbs.SetPreStepUserFunction(pre_step)
     settings = _settings(time_step, steps, solver)
     try:
-        ok, console = _solve_dynamic(model.mbs, settings, scenario)
+        with signals_stop(interrupted):
+            ok, console = _solve_dynamic(model.mbs, settings, scenario, interrupted)
         if ok is False:
             raise SimulationError(f"the solver did not converge{_console_reason(console)}", scenario)
         return _collect(model, road_z, road_v, time_step, scenario)
@@ -379,6 +386,36 @@ def _solve_dynamic(mbs, settings, where: str, interrupted: list | None = None) -
         raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
                               f"{_console_reason(console.getvalue())}", where) from None
     return ok, console.getvalue()
+
+
+@contextlib.contextmanager
+def signals_stop(flag: list):
+    """While an Exudyn solver runs Python user functions, SIGINT and SIGTERM append to
+    ``flag`` (the pre-step function then stops the solver) instead of raising inside
+    Exudyn's callback, where Exudyn reports the exception as a solver failure ("check your
+    Python code!") and a batch records an interrupted run as a failed one.
+
+    Only signals whose handler is a Python function (the default Ctrl-C handler, a batch's
+    own) are routed; on leaving, the handlers are restored and the first signal received is
+    handed to its handler (which raises :class:`KeyboardInterrupt` for the default and the
+    batch's handlers; if it returns, KeyboardInterrupt is raised anyway: the run was
+    stopped).  Outside the main thread the handlers cannot be set: unchanged."""
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            handler = signal.getsignal(sig)
+            if callable(handler):
+                previous[sig] = handler
+                signal.signal(sig, lambda signum, frame: flag.append((signum, frame)))
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if flag and previous:
+            signum, frame = flag[0]
+            previous[signum](signum, frame)
+            raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
 def _console_reason(text: str) -> str:
