@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from rh_exudyn.errors import SpecError
 from rh_exudyn.files.bundled import DEFAULT_GRADING, locate
 from rh_exudyn.files.schema import At, FileKind, MapOf, Obj, Quantity, Text, header
 from rh_exudyn.files.spec import RIDE_FEATURES, RIDE_METRICS
@@ -48,7 +49,13 @@ def _metrics(values: dict, at: At) -> dict:
     for name in RIDE_METRICS:
         if name not in values:
             raise at.child(name).error("missing ride metric (a grading file grades all four)")
-    own = {v["event"]: name for name, v in values.items()}
+    own: dict[str, str] = {}
+    for name, v in values.items():
+        if v["event"] in own:  # one event feeds one metric (a run's features are the metric's)
+            raise at.child(name).child("event").error(
+                f"the event {v['event']!r} is already the own event of the ride metric {own[v['event']]!r}; "
+                f"expected one event per ride metric")
+        own[v["event"]] = name
     for name, v in values.items():
         for event in v["also"]:
             if event in own:
@@ -90,3 +97,65 @@ KIND = FileKind("grading", SCHEMA_ID, "rh-exudyn ride grading file", GRADING)
 def read_grading(path=None) -> GradingValues:
     """Read and validate a grading file; a bare name is a bundled one (default: the bundled grading)."""
     return KIND.read(str(locate(path or DEFAULT_GRADING, "grading")))
+
+
+def metric_of_event(grading, scenario) -> str | None:
+    """The ride metric a scenario's run grades as its own event: its ``ride_metric`` when the
+    grading has it, else the metric whose ``event`` is the scenario's name (None: none)."""
+    if scenario.ride_metric in grading.metrics:
+        return scenario.ride_metric
+    return next((m.name for m in grading.metrics.values() if m.event == scenario.name), None)
+
+
+def check_events(grading, scenarios, file: str | None = None, key: str | None = None) -> None:
+    """Refuse, before any simulation, events that do not give the grading exactly what it
+    grades: every metric's own event once, every ``also`` event once, nothing else, and no
+    ``also`` event that declares a ``ride_metric`` (it would become that metric's own event
+    and replace it).  ``grading``: a :class:`GradingValues` or a ``ride.Grading``;
+    ``file``/``key``: where the list of events is written (a study's ``events``), else each
+    event is named by its file."""
+    also: dict[str, list[str]] = {}
+    for name, m in grading.metrics.items():
+        for event in m.also or {}:
+            also.setdefault(event, []).append(name)
+
+    def where(i: int) -> tuple[str | None, str | None]:
+        return (file, f"{key}[{i}]") if key else (scenarios[i].source or None, None)
+
+    def label(i: int) -> str:
+        return f"{key}[{i}]" if key else repr(scenarios[i].source or scenarios[i].name)
+
+    covered: dict[str, int] = {}
+    seen_also: dict[str, int] = {}
+    for i, sc in enumerate(scenarios):
+        if sc.name in also and sc.ride_metric:
+            own = grading.metrics[sc.ride_metric].event if sc.ride_metric in grading.metrics else None
+            instead = f" in place of {own!r}" if own and own != sc.name else ""
+            raise SpecError(f"the grading {grading.source} grades the event {sc.name!r} inside {also[sc.name]} "
+                            f"(their 'also'), but the scenario declares ride_metric {sc.ride_metric!r}, which would "
+                            f"make it that metric's own event{instead}; expected no ride_metric for an 'also' event",
+                            sc.source or file, "ride_metric")
+        metric = metric_of_event(grading, sc)
+        if metric is None and sc.name in also:
+            if sc.name in seen_also:
+                raise SpecError(f"the event {sc.name!r} is named twice ({label(seen_also[sc.name])} too)", *where(i))
+            seen_also[sc.name] = i
+            continue
+        if metric is None:
+            expected = sorted({m.event for m in grading.metrics.values()} | set(also))
+            raise SpecError(f"no ride metric of the grading {grading.source} is graded on the event {sc.name!r}; "
+                            f"expected events {expected}", *where(i))
+        if metric in covered:
+            raise SpecError(f"a second event for the ride metric {metric!r} ({label(covered[metric])} grades it)",
+                            *where(i))
+        covered[metric] = i
+    missing = [m for m in grading.metrics if m not in covered]
+    if missing:
+        need = {m: grading.metrics[m].event for m in missing}
+        raise SpecError(f"the events give no grade for {missing}; the grading needs the events {need}", file, key)
+    lacking = [e for e in also if e not in seen_also]
+    if lacking:
+        need = {e: also[e][0] if len(also[e]) == 1 else also[e] for e in lacking}
+        whose = "study's " if key else ""
+        raise SpecError(f"the grading {grading.source} also grades the events {lacking} (inside {need}); "
+                        f"expected them among the {whose}events", file, key)

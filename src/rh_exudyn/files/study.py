@@ -324,36 +324,7 @@ def check_inputs(study: Study) -> None:
             raise SpecError(f"unknown ballast {level!r}; the vehicle has {sorted(vehicle.ballasts)}", study.path,
                             "noise.levels")
     check_factor_levels(study, vehicle)  # static equilibrium at every noise level: rh_exudyn.study.context
-    covered: dict[str, int] = {}
-    also = {e: name for name, m in grading.metrics.items() for e in (m.also or {})}
-    seen_also: dict[str, int] = {}
-    for i, sc in enumerate(events):
-        metric = sc.ride_metric if sc.ride_metric in grading.metrics else next(
-            (m.name for m in grading.metrics.values() if m.event == sc.name), None)
-        if metric is None and sc.name in also:
-            if sc.name in seen_also:
-                raise SpecError(f"the event {sc.name!r} is named twice (events[{seen_also[sc.name]}] too)",
-                                study.path, f"events[{i}]")
-            seen_also[sc.name] = i
-            continue
-        if metric is None:
-            expected = sorted({m.event for m in grading.metrics.values()} | set(also))
-            raise SpecError(f"no ride metric of the grading {grading.source} is graded on the event {sc.name!r}; "
-                            f"expected events {expected}", study.path, f"events[{i}]")
-        if metric in covered:
-            raise SpecError(f"a second event for the ride metric {metric!r} (events[{covered[metric]}] grades it)",
-                            study.path, f"events[{i}]")
-        covered[metric] = i
-    missing = [m for m in grading.metrics if m not in covered]
-    if missing:
-        need = {m: grading.metrics[m].event for m in missing}
-        raise SpecError(f"the events give no grade for {missing}; the grading needs the events {need}",
-                        study.path, "events")
-    lacking = [e for e in also if e not in seen_also]
-    if lacking:
-        need = {e: also[e] for e in lacking}
-        raise SpecError(f"the grading {grading.source} also grades the events {lacking} (inside {need}); "
-                        f"expected them among the study's events", study.path, "events")
+    grading_file.check_events(grading, events, study.path, "events")
 
 
 def load_study(path: str | os.PathLike) -> Study:

@@ -17,6 +17,7 @@ from rh_exudyn.metrics import handling
 from rh_exudyn.metrics import ride
 from rh_exudyn.sim import simulation
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.grading import check_events
 from rh_exudyn.files.io import load_scenario
 from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics.scoring import Targets, handling_scores
@@ -112,6 +113,7 @@ def evaluate_ballast(vehicle: Vehicle, ballast: str, events: list[Scenario], gra
     scores their metrics; the analytic record is kept beside them and the tests' wall
     time is recorded as ``handling["simulation_wall_time"]`` (s)."""
     start = time.perf_counter()
+    check_events(grading, events)  # before any simulation: each event's role in the grading
     rv = resolve(vehicle, ballast)
     features, by_event = {}, {}
     for scenario in events:
