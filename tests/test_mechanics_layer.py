@@ -27,3 +27,14 @@ def test_the_file_layer_imports_no_mechanics():
     graph = import_graph()
     assert not [m for m, deps in graph.items() if m.startswith("rh_exudyn.files")
                 and any(d.startswith("rh_exudyn.mechanics") for d in deps)]
+
+
+def test_old_resolve_path_is_the_module_itself():
+    """Not a copy of its names: a monkeypatch or a setting made through the old path reaches
+    the code that runs (before, patching ``rh_exudyn.files.resolve._solve`` changed nothing)."""
+    from rh_exudyn.mechanics import resolve as new
+
+    sys.modules.pop("rh_exudyn.files.resolve", None)
+    with pytest.warns(DeprecationWarning):
+        old = importlib.import_module("rh_exudyn.files.resolve")
+    assert old is new

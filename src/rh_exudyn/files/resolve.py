@@ -5,10 +5,12 @@ release."""
 from __future__ import annotations
 
 import importlib
+import sys
 import warnings
 
 warnings.warn("rh_exudyn.files.resolve moved to rh_exudyn.mechanics.resolve; the old name goes in the next "
               "release", DeprecationWarning, stacklevel=2)
 
-_target = importlib.import_module("rh_exudyn.mechanics.resolve")  # not an import statement: files stays below
-globals().update({k: v for k, v in vars(_target).items() if not k.startswith("__")})
+# the old name is the module itself, not a copy of its names: a monkeypatch through it reaches the code
+sys.modules[__name__] = importlib.import_module("rh_exudyn.mechanics.resolve")  # not an import statement:
+# files stays below mechanics in the import graph
