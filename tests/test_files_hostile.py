@@ -165,6 +165,18 @@ def test_a_road_too_long_is_refused_with_its_key(tmp_path, strict_cli):
         io.load_scenario(tmp_path / "fine.yaml")
 
 
+
+def test_waves_too_many_samples_are_refused_with_their_key(tmp_path):
+    """The waves' length is waves x wavelength (no ``length`` key): 100 waves of 100 m at
+    dx 0.1 mm were 1e8 samples, a MemoryError traceback, before."""
+    data = _data("single_sided_waves")
+    data["road"].update(wavelength="100 m", waves=100, dx="0.1 mm")
+    (tmp_path / "waves.yaml").write_text(yaml.safe_dump(data), encoding="utf-8")
+    with pytest.raises(SpecError, match=r"road\.waves: expected a road of at most 2000000 samples "
+                                        r"\(\(lead_in \+ waves x wavelength \+ run_out\) / dx; 200 m at "
+                                        r"dx = 0\.0001 m\), got 10015 m"):
+        io.load_scenario(tmp_path / "waves.yaml")
+
 # ------------------------------------------------------- 5, 6: study checks up front
 def _study(tmp_path: Path, edit=None, events=None) -> Path:
     data = _data("paper_study")
