@@ -234,6 +234,31 @@ def test_calibrate_ride_cli_writes_a_usable_grading(tmp_path, capsys):
     assert g.metrics["harshness"].weights["seat_av"] == pytest.approx(-3.1, abs=1e-9)
 
 
+
+def test_calibrate_ride_writes_a_grading_in_the_current_folder(tmp_path, monkeypatch, capsys):
+    """``--out g.yaml`` (no folder): before, the read-back of the temporary ``.g.yaml.tmp``
+    took it for a bundled name and refused every such run."""
+    _write_ratings(tmp_path / "r.csv", _planted(10, 0.0), COLUMNS)
+    monkeypatch.chdir(tmp_path)
+    assert main(["calibrate-ride", "r.csv", "--out", "g.yaml"]) == 0
+    assert ride.load_grading(tmp_path / "g.yaml").metrics["harshness"].weights["seat_av"] == pytest.approx(-3.1)
+
+
+def test_calibrating_a_metric_with_also_events_says_it_drops_them(tmp_path, capsys):
+    """The ratings hold one event's features per row: the fitted absorption grades the cats'
+    eyes alone.  Before, the head-toss term vanished from the written grading without a word."""
+    rng = np.random.default_rng(3)
+    av, peak, jerk = rng.uniform(0.8, 1.6, 10), rng.uniform(3, 8, 10), rng.uniform(100, 400, 10)
+    rows = [["absorption", a, p, j, 10 - 1.5 * a - 0.2 * p - 0.003 * j] for a, p, j in zip(av, peak, jerk)]
+    _write_ratings(tmp_path / "r.csv", rows, ["metric", "seat_av", "seat_peak", "seat_jerk_peak", "subjective_grade"])
+    out = tmp_path / "g.yaml"
+    assert main(["calibrate-ride", str(tmp_path / "r.csv"), "--out", str(out)]) == 0
+    io = capsys.readouterr()
+    assert ("warning: absorption: the base grading also grades single_sided_waves (head_ay_aw); the ratings give "
+            "one event's features per row, so the calibrated absorption grades cats_eyes alone") in io.err
+    g = ride.load_grading(out)
+    assert not g.metrics["absorption"].also and "single_sided_waves" in g.metrics["absorption"].note
+
 def test_calibrate_ride_refuses_a_row_with_extra_cells_in_one_line(tmp_path, cli):
     _write_ratings(tmp_path / "r.csv", _planted(10, 0.0), COLUMNS)
     lines = (tmp_path / "r.csv").read_text().splitlines()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from rh_exudyn.study.calibrate import calibrate
 from rh_exudyn.errors import SpecError
 from rh_exudyn.metrics.ride import load_grading, write_grading
@@ -40,7 +42,7 @@ def run(args) -> int:
     tmp = out.with_name(f".{out.name}.tmp")
     try:
         write_grading(grading, tmp, header=f"Ride grading calibrated by rh-exudyn calibrate-ride from {args.ratings}")
-        load_grading(tmp)  # what we wrote must read back
+        load_grading(tmp.absolute())  # what we wrote must read back (a path, never taken for a bundled name)
     except SpecError as exc:  # name the file the user asked for, not the temporary one
         tmp.unlink(missing_ok=True)
         raise SpecError(f"the calibrated grading does not read back: {exc.detail}", str(out), exc.key) from None
@@ -48,9 +50,16 @@ def run(args) -> int:
         tmp.unlink(missing_ok=True)
         raise
     tmp.replace(out)
+    for f in fits:
+        if f.dropped_also:
+            terms = "; ".join(f"{e} ({', '.join(w)})" for e, w in f.dropped_also.items())
+            print(f"rh-exudyn calibrate-ride: warning: {f.metric}: the base grading also grades {terms}; the ratings "
+                  f"give one event's features per row, so the calibrated {f.metric} grades "
+                  f"{base.metrics[f.metric].event} alone (those terms are not in {out})", file=sys.stderr)
     if args.json:
         print(dumps({f.metric: {"offset": f.offset, "weights": f.weights, "conf_int": f.conf_int,
-                                "p_values": f.p_values, "r2": f.r2, "loo_rmse": f.loo_rmse, "rows": f.rows}
+                                "p_values": f.p_values, "r2": f.r2, "loo_rmse": f.loo_rmse, "rows": f.rows,
+                                "dropped_also": f.dropped_also}
                      for f in fits}))
         return 0
     level = 100 * (1 - args.alpha)

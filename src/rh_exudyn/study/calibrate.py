@@ -13,6 +13,7 @@ refuses under-determined fits (fewer rows than coefficients + 1).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 from dataclasses import dataclass
@@ -41,6 +42,9 @@ class MetricFit:
     r2: float
     loo_rmse: float  # leave-one-out RMS prediction error, grade points
     rows: int
+    #: the base metric's ``also`` terms (event -> {feature: weight}), not in the calibrated metric:
+    #: a ratings row holds one event's features, so the fit grades the metric's own event alone
+    dropped_also: dict = None
 
 
 def read_ratings(path: str) -> tuple[list[str], list[dict[str, str]]]:
@@ -133,8 +137,12 @@ def calibrate(path: str, base: Grading, *, features: dict[str, list[str]] | None
         if np.any((y < 0) | (y > 10)):
             raise SpecError("subjective grades must lie in [0, 10]", path, GRADE_COLUMN)
         fit = fit_metric(m, feats, X, y, alpha=alpha, source=path)
+        dropped = {e: dict(w) for e, w in base.metrics[m].also.items()}
+        fit = dataclasses.replace(fit, dropped_also=dropped)
         fits.append(fit)
+        without = (f"; the base's also-events {sorted(dropped)} are not graded (one event's features per rating)"
+                   if dropped else "")
         metrics[m] = MetricGrading(name=m, event=base.metrics[m].event, offset=fit.offset, weights=fit.weights,
                                    note=f"least-squares fit to {fit.rows} subjective ratings from {path} "
-                                        f"(R^2 {fit.r2:.3f}, leave-one-out RMS error {fit.loo_rmse:.3f})")
+                                        f"(R^2 {fit.r2:.3f}, leave-one-out RMS error {fit.loo_rmse:.3f}){without}")
     return Grading(metrics=metrics, source=""), fits
