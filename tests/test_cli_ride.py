@@ -464,3 +464,20 @@ def test_bad_duration_exits_2(cli, write_csv, tmp_path, duration, road_csv):
     assert code == 2
     assert_one_line_error(err, "--duration", "> 0 s")
     assert not (tmp_path / "out").exists()
+
+
+def test_the_text_summary_says_what_a_grade_leaves_out():
+    """``ride`` on the cats' eyes prints absorption without the waves' head toss, and on the
+    waves the points they cost in absorption: before, only ``--json`` said so."""
+    from rh_exudyn.cli.ride import format_summary
+
+    base = {"vehicle": "v", "ballast": "b", "scenario": "e", "speed": 13.9, "duration": 1.5, "time_step": 1e-3,
+            "enveloping": "tandem", "seat_az_peak": 1.0, "seat_az_rms": 0.5, "seat_ax_peak": 0.1, "seat_ay_peak": 0.1,
+            "body_pitch_acc_peak": 1.0, "body_roll_acc_peak": 1.0, "corners": {}, "liftoff": False,
+            "features": {"head_ay_aw": 0.61}}
+    cats = format_summary({**base, "grade": 6.44, "ride_metric": "absorption",
+                           "grade_excludes": ["single_sided_waves"]})
+    assert ("ride grade (absorption): 6.44 / 10; this event's terms only, without single_sided_waves "
+            "(graded in the same metric)") in cats
+    waves = format_summary({**base, "grade": None, "graded_in": {"absorption": -0.9156}})
+    assert "graded in absorption: -0.92 points" in waves and "head toss (head lateral, Wd) a_w 0.610 m/s^2" in waves

@@ -155,9 +155,16 @@ def format_summary(s: dict) -> str:
                      f"{feats['pitch_acc_we_rms']:.3f} rad/s^2; total value a_v {feats['seat_av']:.3f} m/s^2")
     for name, reason in (s.get("nan_features") or {}).items():
         lines.append(f"  {name}: not defined ({reason})")
+    if "head_ay_aw" in feats:
+        lines.append(f"  head toss (head lateral, Wd) a_w {feats['head_ay_aw']:.3f} m/s^2")
+    excludes = s.get("grade_excludes")
+    part = f"; this event's terms only, without {', '.join(excludes)} (graded in the same metric)" if excludes else ""
     if "grade" in s and s["grade"] is not None and s["grade"] == s["grade"]:
-        lines.append(f"  ride grade ({s.get('ride_metric', '')}): {s['grade']:.2f} / 10")
+        lines.append(f"  ride grade ({s.get('ride_metric', '')}): {s['grade']:.2f} / 10{part}")
     elif "grade" in s and s["grade"] is not None:
-        lines.append(f"  ride grade ({s.get('ride_metric', '')}): not defined (a feature it weighs is NaN)")
+        lines.append(f"  ride grade ({s.get('ride_metric', '')}): not defined (a feature it weighs is NaN){part}")
+    for metric, points in (s.get("graded_in") or {}).items():
+        lines.append(f"  graded in {metric}: {points:+.2f} points (this event's terms; the metric's own event "
+                     f"gives the rest)")
     return "\n".join(lines)
 
