@@ -85,3 +85,13 @@ def test_a_grading_refuses_two_metrics_on_one_event(tmp_path):
     with pytest.raises(SpecError, match=r"metrics\.absorption\.event: the event 'cats_eyes' is already the own "
                                         r"event of the ride metric 'harshness'"):
         ride.load_grading(path)
+
+
+def test_evaluate_scenarios_folder_without_an_also_event_says_why_it_is_needed(tmp_path):
+    for name in ("belgian_blocks", "cats_eyes", "potholes", "cross_ditch"):
+        shutil.copy(MINI / f"{name}.yaml", tmp_path)
+    with pytest.raises(SpecError) as info:
+        ev.load_events(tmp_path, ride.load_grading())
+    assert info.value.file == str(tmp_path / "single_sided_waves.yaml")
+    assert "grades the event 'single_sided_waves' in ['absorption']" in info.value.detail
+    assert len(ev.load_events(tmp_path, ride.load_grading("ride_grading_vertical"))) == 4

@@ -32,7 +32,17 @@ def load_events(folder: str | Path | None = None, grading: ride.Grading | None =
     names = grading.events if grading is not None else RIDE_EVENTS
     if folder is None:
         return [load_scenario(name) for name in names]
-    return [load_scenario(Path(folder) / f"{name}.yaml") for name in names]
+    out = []
+    for name in names:
+        path = Path(folder) / f"{name}.yaml"
+        if not path.exists():  # say why the file is needed, not only that it is missing
+            need = [m.name for m in grading.metrics.values() if name in m.events] if grading is not None else []
+            why = (f"the grading {grading.source} grades the event {name!r} in {need}" if need
+                   else f"the ride events are {list(names)}")
+            raise SpecError(f"file not found; {why}: expected {name}.yaml in the --scenarios folder {folder}",
+                            str(path))
+        out.append(load_scenario(path))
+    return out
 
 
 @dataclass
