@@ -35,4 +35,15 @@ def test_old_optimize_spelling_warns_and_gives_the_same_objects():
     sys.modules.pop("rh_exudyn.study.optimize", None)
     with pytest.warns(DeprecationWarning, match=r"rh_exudyn\.study\.optimize is now rh_exudyn\.study\.optimise"):
         old = importlib.import_module("rh_exudyn.study.optimize")
-    assert old.maximise is new.maximise and old.combine is new.combine
+    assert old is new  # the module itself: a monkeypatch through the old name reaches the code
+
+
+def test_old_resolve_path_is_the_module_itself():
+    """Not a copy of its names: a monkeypatch or a setting made through the old path reaches
+    the code that runs (before, patching ``rh_exudyn.files.resolve._solve`` changed nothing)."""
+    from rh_exudyn.mechanics import resolve as new
+
+    sys.modules.pop("rh_exudyn.files.resolve", None)
+    with pytest.warns(DeprecationWarning):
+        old = importlib.import_module("rh_exudyn.files.resolve")
+    assert old is new

@@ -17,6 +17,7 @@ from rh_exudyn.metrics import handling
 from rh_exudyn.metrics import ride
 from rh_exudyn.sim import simulation
 from rh_exudyn.errors import SpecError
+from rh_exudyn.files.grading import check_events
 from rh_exudyn.files.io import load_scenario
 from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics.scoring import Targets, handling_scores
@@ -31,7 +32,17 @@ def load_events(folder: str | Path | None = None, grading: ride.Grading | None =
     names = grading.events if grading is not None else RIDE_EVENTS
     if folder is None:
         return [load_scenario(name) for name in names]
-    return [load_scenario(Path(folder) / f"{name}.yaml") for name in names]
+    out = []
+    for name in names:
+        path = Path(folder) / f"{name}.yaml"
+        if not path.exists():  # say why the file is needed, not only that it is missing
+            need = [m.name for m in grading.metrics.values() if name in m.events] if grading is not None else []
+            why = (f"the grading {grading.source} grades the event {name!r} in {need}" if need
+                   else f"the ride events are {list(names)}")
+            raise SpecError(f"file not found; {why}: expected {name}.yaml in the --scenarios folder {folder}",
+                            str(path))
+        out.append(load_scenario(path))
+    return out
 
 
 @dataclass
@@ -112,6 +123,7 @@ def evaluate_ballast(vehicle: Vehicle, ballast: str, events: list[Scenario], gra
     scores their metrics; the analytic record is kept beside them and the tests' wall
     time is recorded as ``handling["simulation_wall_time"]`` (s)."""
     start = time.perf_counter()
+    check_events(grading, events)  # before any simulation: each event's role in the grading
     rv = resolve(vehicle, ballast)
     features, by_event = {}, {}
     for scenario in events:
