@@ -16,8 +16,9 @@ from rh_exudyn.study.pipeline import execute, load_study
 
 def register(sub) -> None:
     p = sub.add_parser("doe", help="run the study's design in batch, writing results.csv as runs finish",
-                       description="Evaluate every run of the study's design (four ride events + handling "
-                                   "at the run's ballast) and append each finished run to DIR/results.csv.")
+                       description="Evaluate every run of the study's design (the ride events the grading needs "
+                                   "+ handling at the run's ballast) and append each finished run to "
+                                   "DIR/results.csv.")
     add_batch_arguments(p)
     p.set_defaults(func=run)
 

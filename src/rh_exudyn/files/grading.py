@@ -1,7 +1,8 @@
 """Declaration of the ride grading file (``schema: rh-exudyn/ride-grading``) and its reader.
 
 For each of the four ride metrics: the event (scenario name) it is graded on, an offset
-``w0`` and weights of the event's features (per SI unit of the feature).  The reader
+``w0`` and weights of the event's features (per SI unit of the feature), and under ``also``
+the weights of further events' features graded into the same metric.  The reader
 returns the validated values (:class:`GradingValues`); :func:`rh_exudyn.metrics.ride.load_grading`
 builds the library's :class:`~rh_exudyn.metrics.ride.Grading` from them.
 """

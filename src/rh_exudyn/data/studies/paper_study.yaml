@@ -1,6 +1,6 @@
 # The paper's study (Vilela et al., section 3, Table 2): eight suspension factors in a
 # resolution-V 2^(8-2) fractional factorial crossed with the ballast noise factor
-# (64 x 2 = 128 evaluations of the four ride events + the handling metrics), response
+# (64 x 2 = 128 evaluations of the four ride events, the head-toss waves + the handling metrics), response
 # surface by backward elimination, robust optimum and a confirmation run.
 # The vehicle, targets, grading and events are bundled files named by name, so a copy
 # (`rh-exudyn show paper_study > my_study.yaml`) works from any folder; a path instead
