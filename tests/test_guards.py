@@ -199,8 +199,9 @@ def test_a_guarded_run_is_a_failed_row_in_a_batch(tmp_path):
         for axle in ("front", "rear"):
             d["axles"][axle]["bumper"]["curve"]["points"] = [[0, 0], [0.01, 1e9]]
     vehicle = load_vehicle(_vehicle_copy(tmp_path, wall))
-    ctx = batch.Context(vehicle=vehicle, factors=(), events=(load_scenario("potholes"),),
-                        grading=load_grading(), targets=load_targets())
+    grading = load_grading()  # the potholes first: the guard trips there, before the other events run
+    events = (load_scenario("potholes"),) + tuple(load_scenario(e) for e in grading.events if e != "potholes")
+    ctx = batch.Context(vehicle=vehicle, factors=(), events=events, grading=grading, targets=load_targets())
     row = batch.run_task(ctx, batch.Task(run_id=1, std_order=1, coded=(), noise_level="kerb_2front",
                                          coded_noise=-1.0))
     assert row["status"] == batch.STATUS_FAILED and "bumper contact is not resolved" in row["error"]
