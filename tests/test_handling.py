@@ -70,11 +70,11 @@ def _table(value, loads=(1000.0, 7000.0)):
 
 
 def _axle(name, *, track, rch, unsprung, k_spring, ir, c_damper, k_twist, corner, align=0.0,
-          camber=0.0, compliance=AxleCompliance(), loads=(1000.0, 7000.0)):
+          camber=0.0, compliance=AxleCompliance(), loads=(1000.0, 7000.0), free_radius=0.30):
     stop = Stop(clearance=0.3, installation_ratio=1.0, curve=_linear(1e5))
     tyre = Tyre(pressure=2e5, radial_stiffness=Table1D((1e5, 3e5), (2e5, 2e5)),
                 cornering_stiffness=_table(corner, loads), aligning_stiffness=_table(align, loads),
-                damping=0.0, contact_length=0.1, camber_stiffness=camber)
+                damping=0.0, contact_length=0.1, free_radius=free_radius, camber_stiffness=camber)
     return Axle(name=name, track=track, roll_centre_height=rch, unsprung_mass=unsprung,
                 spring=Spring(k_spring, ir),
                 damper=Damper(_linear(c_damper), _linear(c_damper), installation_ratio=ir),

@@ -77,6 +77,8 @@ def test_bundled_vehicle_loads_in_si():
     assert v.front.anti_roll.shear_modulus == pytest.approx(80e9, rel=1e-15)  # 80 GPa
     assert v.front.damper.rebound.y[-1] == 1600.0                           # last point [1.0, 1600]
     assert v.rear.anti_roll.added_wheel_rate == pytest.approx(5000.0, rel=1e-15)  # 5 N/mm
+    # 175/65 R14: 14 x 25.4 / 2 + 0.65 x 175 = 291.55 mm, written 0.2916 m on both axles
+    assert v.front.tyre.free_radius == v.rear.tyre.free_radius == 0.2916
     assert set(v.ballasts) == {"kerb_2front", "gvm"}
     assert v.ballasts["kerb_2front"].mass == 150.0                          # 2 x 75 kg
     assert v.ballasts["gvm"].mass == 410.0                                  # 2x75 + 3x70 + 50 kg
@@ -128,6 +130,14 @@ BAD_VEHICLES = [
      r"body\.sprung_mass: missing required key"),
     ("missing-section", "remove", "axles.rear.tyre", None, "axles.rear.tyre",
      r"axles\.rear\.tyre: missing required key"),
+    # the tyre radius is required (no 0.28 m guess): the message names the range it expects
+    ("missing-free-radius", "remove", "axles.front.tyre.free_radius", None, "axles.front.tyre.free_radius",
+     r"axles\.front\.tyre\.free_radius: missing required key; expected a value >= 0\.15 and <= 0\.6 m "
+     r"\(free \(unloaded\) tyre radius\)$"),
+    ("missing-rear-free-radius", "remove", "axles.rear.tyre.free_radius", None, "axles.rear.tyre.free_radius",
+     r"axles\.rear\.tyre\.free_radius: missing required key; expected a value >= 0\.15 and <= 0\.6 m"),
+    ("free-radius-in-inches", "change", "axles.rear.tyre.free_radius", 14, "axles.rear.tyre.free_radius",
+     r"axles\.rear\.tyre\.free_radius: expected a value >= 0\.15 and <= 0\.6 m, got 14"),
     ("list-for-number", "change", "body.sprung_mass", [960, 100], "body.sprung_mass",
      r"body\.sprung_mass: expected a mass .*got list \[960, 100\]"),
     ("string-for-number", "change", "body.sprung_mass", "heavy", "body.sprung_mass",

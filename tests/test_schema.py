@@ -328,7 +328,7 @@ STUDY_ERRORS = [
      r"expected a relative change > -100 %"),
     ("unknown-parameter", lambda d: d["factors"][0].update(parameter="rear.anti_roll.rate"), "factors[0].parameter",
      r"expected a numeric vehicle parameter path such as 'front\.spring\.rate' \(closest: "
-     r"rear\.anti_roll\..*'rh-exudyn schema study' lists all 59\), got 'rear\.anti_roll\.rate'"),
+     r"rear\.anti_roll\..*'rh-exudyn schema study' lists all 61\), got 'rear\.anti_roll\.rate'"),
     ("handling-mode", lambda d: d.update(handling="measured"), "handling",
      r"expected one of \['analytic', 'simulated'\], got 'measured'"),
     ("tolerance-unknown-factor", lambda d: d.update(tolerances=[{"factor": "x99", "value": "1 N/mm"}]),

@@ -396,6 +396,17 @@ def _what(decl: Decl) -> str:
     return "a value"
 
 
+def _missing(decl: Decl) -> str:
+    """The message for a required key left out: a quantity names what it expects (its
+    range and description), ``missing required key; expected a value >= 0.15 and <= 0.6 m
+    (free (unloaded) tyre radius)``."""
+    if isinstance(decl, Quantity):
+        what = f" ({decl.description})" if decl.description else ""
+        bounded = decl.lo is not None or decl.hi is not None
+        return f"missing required key; expected {decl.range_text() if bounded else _what(decl)}{what}"
+    return "missing required key"
+
+
 def _key_name(key, at: At, what: str = "a name") -> str:
     if not isinstance(key, str):
         text = key.text if isinstance(key, RawKey) else str(key)  # the key as written in the file
@@ -436,7 +447,7 @@ class Obj(Decl):
             value = raw.get(name, None)
             if name not in raw:
                 if decl.required:
-                    raise at.child(name).error("missing required key")
+                    raise at.child(name).error(_missing(decl))
                 values[name] = decl.default
             elif value is None and not decl.required and not getattr(decl, "nullable", False):
                 raise at.child(name).error(f"expected {_what(decl)} (leave the key out for its default), "

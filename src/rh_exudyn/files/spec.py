@@ -274,7 +274,10 @@ class Tyre:
     ``pressure`` (Pa) is the inflation pressure used; ``radial_stiffness`` (N/m) is
     tabulated over pressure; ``cornering_stiffness`` (N/rad per tyre) and
     ``aligning_stiffness`` (N m/rad per tyre) over pressure (rows) and vertical load
-    (columns, N); ``damping`` (N s/m); ``contact_length`` (m) for the enveloping filter.
+    (columns, N); ``damping`` (N s/m); ``contact_length`` (m) for the enveloping filter;
+    ``free_radius`` (m) the free (unloaded) radius: the loaded radius at a load is
+    ``free_radius - load / radial_rate`` (:meth:`loaded_radius`), and the enveloping cams
+    of the ride's road input are tyre-sized (half axes = the free radius).
     """
 
     pressure: float
@@ -283,6 +286,7 @@ class Tyre:
     aligning_stiffness: Table2D
     damping: float
     contact_length: float
+    free_radius: float  # m, free (unloaded) tyre radius
     camber_stiffness: float = 0.0  # N/rad per tyre (camber thrust)
 
     def __post_init__(self):
@@ -308,6 +312,11 @@ class Tyre:
     def radial_rate(self) -> float:
         """Radial stiffness at the inflation pressure, N/m."""
         return self.radial_stiffness(self.pressure)
+
+    def loaded_radius(self, load: float) -> float:
+        """Loaded radius (m) at a vertical ``load`` (N): the free radius minus the static
+        deflection ``load / radial_rate`` (linear radial spring at the inflation pressure)."""
+        return self.free_radius - load / self.radial_rate
 
     def cornering(self, load: float) -> float:
         """Cornering stiffness (N/rad) at the inflation pressure and vertical load ``load`` (N)."""

@@ -347,6 +347,7 @@ _TYRE = Obj({
                                       allow_zero=True, hi=1e6),
     "damping": Quantity("damping", "radial damping of the tyre", lo=0, hi=1e5),
     "contact_length": Quantity("length", "contact patch length (enveloping filter)", lo=0, lo_open=True, hi=1.0),
+    "free_radius": Quantity("length", "free (unloaded) tyre radius", lo=0.15, hi=0.6),
     "camber_stiffness": Quantity("cornering_stiffness", "camber thrust stiffness per tyre", default=0.0, lo=0,
                                  hi=1e7),
 }, "tyre", build=_tyre)

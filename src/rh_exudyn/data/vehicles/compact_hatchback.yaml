@@ -93,6 +93,8 @@ axles:
       camber_stiffness: 50 N/deg   # camber thrust ~ 1/14 of cornering stiffness, radial tyre
       damping: 100 N s/m       # small radial damping of a passenger tyre
       contact_length: 0.14 m   # at ~3.2 kN static load and 30 psi
+      free_radius: 0.2916 m    # 175/65 R14: rim 14 x 25.4 / 2 = 177.8 mm + section height
+                               # 0.65 x 175 = 113.75 mm -> 291.55 mm
     compliance:                # steer positive out of the turn (adds understeer on the front)
       roll_steer: 0.05         # deg/deg, mild roll understeer of a MacPherson front
       lateral_force_steer: 0.12 deg/kN   # compliance understeer from soft lower-arm rear bushes (ride-tuned)
@@ -162,6 +164,7 @@ axles:
       camber_stiffness: 50 N/deg
       damping: 100 N s/m
       contact_length: 0.12 m   # lighter rear load, shorter patch
+      free_radius: 0.2916 m    # the same 175/65 R14 as the front (177.8 + 113.75 mm)
     compliance:                # twist beam: roll understeer, slight lateral-force oversteer
       roll_steer: -0.10        # deg/deg (negative = into the turn = roll understeer of a twist beam)
       lateral_force_steer: 0.02 deg/kN
