@@ -221,8 +221,11 @@ def test_load_transfer_term_closed_form():
     ay = v.test_conditions.lateral_acceleration
     ms, hr, kt = 1100.0, inp.roll_arm, inp.roll_stiffness
     a_s, L = 1.0, 2.5
-    dff = ay / 1.5 * (ms * hr * inp.roll_stiffness_front / kt + ms * (L - a_s) / L * 0.05 + 80.0 * 0.28)
-    dfr = ay / 1.45 * (ms * hr * inp.roll_stiffness_rear / kt + ms * a_s / L * 0.20 + 70.0 * 0.28)
+    # unsprung CG at the loaded tyre radius: free radius 0.30 m minus the static deflection
+    # (tyre rate 200 N/mm); 2 m_u = 80 kg front, 70 kg rear
+    hf, hr_u = 0.30 - inp.tyre_load_front / 2e5, 0.30 - inp.tyre_load_rear / 2e5
+    dff = ay / 1.5 * (ms * hr * inp.roll_stiffness_front / kt + ms * (L - a_s) / L * 0.05 + 80.0 * hf)
+    dfr = ay / 1.45 * (ms * hr * inp.roll_stiffness_rear / kt + ms * a_s / L * 0.20 + 70.0 * hr_u)
     np.testing.assert_allclose([b.front.load_transfer, b.rear.load_transfer], [dff, dfr], rtol=1e-12)
     cf0 = 2 * v.front.tyre.cornering(inp.tyre_load_front)
     cr0 = 2 * v.rear.tyre.cornering(inp.tyre_load_rear)
@@ -234,6 +237,45 @@ def test_load_transfer_term_closed_form():
     assert m.understeer_budget_deg_per_g["lateral_load_transfer"] == pytest.approx(expected, rel=1e-7)
     # load transfer reduces both axles' stiffness; with the rear's larger transfer the term is oversteer
     assert cf < cf0 and cr < cr0
+
+
+def test_unsprung_load_transfer_follows_the_loaded_tyre_radius():
+    # the unsprung part of the lateral load transfer is 2 m_u h_u a_y / t with h_u the
+    # axle's loaded radius, free_radius - F_z / k_t; the paper's roll model keeps the
+    # elastic part independent of h_u, so +0.05 m of free radius moves the transfer by
+    # exactly 2 m_u 0.05 a_y / t (the radius changes nothing else of the planted car)
+    base = hand_vehicle()
+    bigger = hand_vehicle(front=dict(free_radius=0.35), rear=dict(free_radius=0.35))
+    m0 = hd.handling_metrics(base, "empty", roll_gradient_model="paper")
+    m1 = hd.handling_metrics(bigger, "empty", roll_gradient_model="paper")
+    inp = m0.inputs
+    assert m1.inputs == inp
+    ay = base.test_conditions.lateral_acceleration
+    assert m0.budget.front.unsprung_cg_height == pytest.approx(0.30 - inp.tyre_load_front / 2e5, rel=1e-15)
+    assert m0.budget.rear.unsprung_cg_height == pytest.approx(0.30 - inp.tyre_load_rear / 2e5, rel=1e-15)
+    assert hd.unsprung_cg_heights(base, inp) == (m0.budget.front.unsprung_cg_height,
+                                                 m0.budget.rear.unsprung_cg_height)
+    d_front = m1.budget.front.load_transfer - m0.budget.front.load_transfer
+    d_rear = m1.budget.rear.load_transfer - m0.budget.rear.load_transfer
+    assert d_front == pytest.approx(2 * 40.0 * 0.05 * ay / 1.5, rel=1e-9)
+    assert d_rear == pytest.approx(2 * 35.0 * 0.05 * ay / 1.45, rel=1e-9)
+    # the override sets both axles' height and ignores the tyre
+    o0 = hd.handling_metrics(base, "empty", roll_gradient_model="paper", unsprung_cg_height=0.28)
+    o1 = hd.handling_metrics(bigger, "empty", roll_gradient_model="paper", unsprung_cg_height=0.28)
+    assert o0.budget == o1.budget and o0.budget.front.unsprung_cg_height == o0.budget.rear.unsprung_cg_height == 0.28
+    # the compliant roll model's overturning moments carry the same heights
+    args = hd._compliant_roll_inputs(bigger, resolve(bigger, "empty"), m1.inputs, None)
+    moments, weights = args[4], args[5]
+    np.testing.assert_allclose(np.subtract(moments, weights),
+                               [80.0 * m1.budget.front.unsprung_cg_height, 70.0 * m1.budget.rear.unsprung_cg_height],
+                               rtol=1e-15)
+
+
+def test_the_fixed_unsprung_cg_height_is_deprecated():
+    with pytest.warns(DeprecationWarning, match="UNSPRUNG_CG_HEIGHT is deprecated"):
+        assert hd.UNSPRUNG_CG_HEIGHT == 0.28
+    with pytest.raises(AttributeError):
+        hd.NO_SUCH_NAME  # noqa: B018
 
 
 def test_full_budget_against_linear_solve():

@@ -591,12 +591,13 @@ def test_compliant_budget_load_transfer_and_table_secant():
     ms_h = inp.sprung_mass * inp.roll_arm
     phi = ms_h / (inp.roll_stiffness - ms_h * G)  # rigid tyres: closed-form body roll per m/s^2
     moment = 0.0
-    for axle, st, k_phi, share in ((veh.front, b.front, inp.roll_stiffness_front, (L - a_s) / L),
-                                   (veh.rear, b.rear, inp.roll_stiffness_rear, a_s / L)):
+    h_u = hd.unsprung_cg_heights(veh, inp)  # the loaded tyre radii (rigid tyres: the free radii)
+    for axle, st, k_phi, share, h in ((veh.front, b.front, inp.roll_stiffness_front, (L - a_s) / L, h_u[0]),
+                                      (veh.rear, b.rear, inp.roll_stiffness_rear, a_s / L, h_u[1])):
         # lateral load transfer (Milliken ch. 18): elastic K_phi,i phi a_y, geometric
         # M_s,i h_rc,i a_y and unsprung 2 m_u h_u a_y, over the track
         d = ay * (k_phi * phi + inp.sprung_mass * share * axle.roll_centre_height
-                  + 2 * axle.unsprung_mass * hd.UNSPRUNG_CG_HEIGHT) / axle.track
+                  + 2 * axle.unsprung_mass * h) / axle.track
         assert st.load_transfer == pytest.approx(d, rel=2e-3)
         moment += st.load_transfer * axle.track
         # the tent: C(F_s + d) + C(F_s - d) = 2 C(F_s) + (C_hi - 2 C_mid + C_lo) d / spread
@@ -606,7 +607,7 @@ def test_compliant_budget_load_transfer_and_table_secant():
     # moment balance of the whole car: the load transfer times the track is the lateral
     # inertia force at the CG heights plus gravity's moment of the sprung CG's roll shift
     ref = ay * (inp.sprung_mass * (inp.roll_axis_height_at_cg + inp.roll_arm) + inp.sprung_mass * G * inp.roll_arm * phi
-                + 4 * 0.5 * (veh.front.unsprung_mass + veh.rear.unsprung_mass) * hd.UNSPRUNG_CG_HEIGHT)
+                + 2 * (veh.front.unsprung_mass * h_u[0] + veh.rear.unsprung_mass * h_u[1]))
     assert moment == pytest.approx(ref, rel=5e-3)
 
 

@@ -57,7 +57,6 @@ __all__ = [
     "TRANSIENT_METRICS",
     "DAMPER_REFERENCE_VELOCITY",
     "FREQUENCY_GRID_HZ",
-    "UNSPRUNG_CG_HEIGHT",
     "FrequencyResponse",
     "HandlingInputs",
     "HandlingMetrics",
@@ -82,13 +81,24 @@ __all__ = [
     "steering_sensitivity_constant_speed",
     "state_space_response",
     "understeer_budget",
+    "unsprung_cg_heights",
     "yaw_roll_state_space",
 ]
 
-#: Height of the unsprung masses' CG above the ground (m), used for the unsprung part
-#: of the lateral load transfer.  The vehicle file has no wheel radius; 0.28 m is the
-#: loaded radius of a 175/65 R14 tyre (0.29 m free radius).
-UNSPRUNG_CG_HEIGHT = 0.28
+#: The former fixed unsprung CG height (m).  The height is now each axle's loaded tyre
+#: radius (:func:`unsprung_cg_heights`, from the vehicle file's ``tyre.free_radius``);
+#: the name stays importable, with a DeprecationWarning, for one release.
+_DEPRECATED = {"UNSPRUNG_CG_HEIGHT": (0.28, "the unsprung CG height is each axle's loaded tyre radius, "
+                                            "unsprung_cg_heights(vehicle, inputs)")}
+
+
+def __getattr__(name: str):
+    if name in _DEPRECATED:
+        value, instead = _DEPRECATED[name]
+        warnings.warn(f"rh_exudyn.metrics.handling.{name} is deprecated and goes in the next release: {instead}",
+                      DeprecationWarning, stacklevel=2)
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 #: Wheel-velocity amplitude (m/s) at which the damper curves are linearised for the roll
 #: response (energy-equivalent viscous coefficient over one sinusoidal cycle, rebound
@@ -175,12 +185,13 @@ def roll_gradient_compliant(sprung_mass: float, roll_arm: float, roll_stiffness_
 
     with ``K_i`` the suspension roll stiffness, ``K_t,i = k_t t^2 / 2`` the tyres' roll
     stiffness, ``G_i`` the axle's geometric and unsprung overturning moment per unit
-    ``a_y`` (``M_s,i h_i + m_u,i h_u``) and ``W_i`` (kg m) the sprung axle mass times its
-    roll-centre height (gravity's moment as the axle rolls on its tyres).  The result is
-    signed: a roll axis above the CG (``H_r < 0``) gives a negative gradient, the body
-    leaning into the turn.  NaN (every entry with ``full``) when the system has no
-    stable solution (its matrix is not positive definite: gravity's overturning moment
-    exceeds the roll stiffness).  With ``full``, ``(phi, phi_t,f, phi_t,r)``.
+    ``a_y`` (``M_s,i h_i + 2 m_u,i h_u,i``, ``h_u,i`` the axle's loaded tyre radius) and
+    ``W_i`` (kg m) the sprung axle mass times its roll-centre height (gravity's moment as
+    the axle rolls on its tyres).  The result is signed: a roll axis above the CG
+    (``H_r < 0``) gives a negative gradient, the body leaning into the turn.  NaN (every
+    entry with ``full``) when the system has no stable solution (its matrix is not
+    positive definite: gravity's overturning moment exceeds the roll stiffness).  With
+    ``full``, ``(phi, phi_t,f, phi_t,r)``.
     """
     kf, kr = roll_stiffness_axles
     tf, tr = tyre_roll_stiffness_axles
@@ -809,6 +820,7 @@ class AxleTyreState:
     cornering_axle_loaded: float  # N/rad, 2 C(Fz) + C'' dFz^2 at the test lateral acceleration
     aligning_static: float  # N m/rad per tyre at the static load
     camber_stiffness: float  # N/rad per tyre
+    unsprung_cg_height: float  # m, height of the unsprung CG used in the load transfer
 
 
 @dataclass(frozen=True)
@@ -854,12 +866,31 @@ def _curvature(axle: Axle) -> float:
     return float(2.0 * c2 / scale**2)
 
 
+def unsprung_cg_heights(vehicle: Vehicle, inputs: HandlingInputs) -> tuple[float, float]:
+    """Height (m) of the front and rear unsprung CGs above the ground: each axle's loaded
+    tyre radius at its static load, ``free_radius - F_z / k_t`` (``F_z`` the mean static
+    tyre load of the ballast, ``k_t`` the radial stiffness at the axle's pressure).
+
+    The unsprung mass is taken at the wheel centre (wheel, hub and brake dominate it)."""
+    return (vehicle.front.tyre.loaded_radius(inputs.tyre_load_front),
+            vehicle.rear.tyre.loaded_radius(inputs.tyre_load_rear))
+
+
+def _unsprung_heights(vehicle: Vehicle, inputs: HandlingInputs, unsprung_cg_height: float | None) -> dict:
+    """{axle name: unsprung CG height}: the loaded tyre radii, or the override for both."""
+    if unsprung_cg_height is None:
+        front, rear = unsprung_cg_heights(vehicle, inputs)
+    else:
+        front = rear = float(unsprung_cg_height)
+    return {"front": front, "rear": rear}
+
+
 def _load_transfer(inp: HandlingInputs, vehicle: Vehicle, axle: Axle, a_y: float,
                    unsprung_cg_height: float, suspension_roll: float | None = None) -> float:
     """Lateral load transfer of one axle (N): elastic (roll moment shared in proportion
     to the roll stiffnesses, or ``K_phi,i phi_s,i`` for a given suspension roll per unit
     ``a_y``, which carries gravity's overturning moment), geometric (sprung axle load at
-    the roll centre) and unsprung parts."""
+    the roll centre) and unsprung parts (``unsprung_cg_height``: this axle's, m)."""
     L = inp.wheelbase
     a_s = inp.sprung_cg_to_front_axle
     share = a_s / L if axle.name == "rear" else (L - a_s) / L
@@ -888,11 +919,11 @@ def _axle_state(inp, vehicle, axle, a_y, unsprung_cg_height, load_sensitivity, s
                         file=vehicle.source or None, key=f"axles.{axle.name}.tyre.cornering_stiffness")
     return AxleTyreState(static_load=fz, load_transfer=dfz, cornering_static=c0, cornering_curvature=c2,
                          cornering_axle_loaded=loaded, aligning_static=axle.tyre.aligning(fz),
-                         camber_stiffness=axle.tyre.camber_stiffness)
+                         camber_stiffness=axle.tyre.camber_stiffness, unsprung_cg_height=unsprung_cg_height)
 
 
 def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
-                      unsprung_cg_height: float = UNSPRUNG_CG_HEIGHT,
+                      unsprung_cg_height: float | None = None,
                       load_sensitivity: bool = True, roll_axles=None) -> UndersteerBudget:
     """Understeer gradient as a budget (METHOD 4.2), per unit lateral acceleration.
 
@@ -913,8 +944,9 @@ def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
         For the tyre tables, compliances and steering.
     inputs : HandlingInputs
         From :func:`handling_inputs` for the same vehicle.
-    unsprung_cg_height : float
-        Unsprung CG height (m) for the load transfer.
+    unsprung_cg_height : float, optional
+        Unsprung CG height (m) of both axles for the load transfer, an override; default
+        each axle's loaded tyre radius at its static load (:func:`unsprung_cg_heights`).
     load_sensitivity : bool
         If false, the lateral load transfer term is omitted (``C_i`` at the static loads).
     roll_axles : tuple, optional
@@ -928,9 +960,10 @@ def understeer_budget(vehicle: Vehicle, inputs: HandlingInputs, *,
     """
     a_y = inputs.test_lateral_acceleration
     sus = (None, None) if roll_axles is None else roll_axles[:2]
-    fr = _axle_state(inputs, vehicle, vehicle.front, a_y, unsprung_cg_height, load_sensitivity, sus[0],
+    h_u = _unsprung_heights(vehicle, inputs, unsprung_cg_height)
+    fr = _axle_state(inputs, vehicle, vehicle.front, a_y, h_u["front"], load_sensitivity, sus[0],
                      table_secant=roll_axles is not None)
-    rr = _axle_state(inputs, vehicle, vehicle.rear, a_y, unsprung_cg_height, load_sensitivity, sus[1],
+    rr = _axle_state(inputs, vehicle, vehicle.rear, a_y, h_u["rear"], load_sensitivity, sus[1],
                      table_secant=roll_axles is not None)
     M, L = inputs.total_mass, inputs.wheelbase
     a, b = inputs.cg_to_front_axle, inputs.cg_to_rear_axle
@@ -1103,7 +1136,7 @@ def _input_errors(fn):
 def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | None = None,
                      tyres_in_roll_stiffness: bool = False,
                      damper_reference_velocity: float = DAMPER_REFERENCE_VELOCITY,
-                     unsprung_cg_height: float = UNSPRUNG_CG_HEIGHT,
+                     unsprung_cg_height: float | None = None,
                      load_sensitivity: bool = True,
                      frequency_hz=FREQUENCY_GRID_HZ,
                      roll_gradient_model: str = DEFAULT_ROLL_GRADIENT_MODEL,
@@ -1313,16 +1346,18 @@ def compliant_roll_arm(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInput
 _NULL_FORM = {"printed": "eq9", "derived": "eq9", "bicycle": "bicycle", "yaw_roll": "yaw_roll"}
 
 
-def _compliant_roll_inputs(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInputs, unsprung_cg_height: float):
+def _compliant_roll_inputs(vehicle: Vehicle, rv: ResolvedVehicle, inp: HandlingInputs,
+                           unsprung_cg_height: float | None):
     """Arguments of :func:`roll_gradient_compliant` for one ballast (per axle front, rear)."""
     L, a_s = inp.wheelbase, inp.sprung_cg_to_front_axle
     share = {"front": (L - a_s) / L, "rear": a_s / L}
+    h_u = _unsprung_heights(vehicle, inp, unsprung_cg_height)
     tyre_k, moments, weights = [], [], []
     for k, axle in ((0, vehicle.front), (2, vehicle.rear)):
         t = axle.track
         tyre_k.append(0.5 * (rv.corners[k].tyre_rate + rv.corners[k + 1].tyre_rate) * t * t / 2.0)
         ms_h = inp.sprung_mass * share[axle.name] * axle.roll_centre_height
-        moments.append(ms_h + 2.0 * axle.unsprung_mass * unsprung_cg_height)
+        moments.append(ms_h + 2.0 * axle.unsprung_mass * h_u[axle.name])
         weights.append(ms_h)
     return (inp.sprung_mass, compliant_roll_arm(vehicle, rv, inp), (inp.roll_stiffness_front, inp.roll_stiffness_rear),
             tuple(tyre_k), tuple(moments), tuple(weights))
