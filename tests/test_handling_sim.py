@@ -121,6 +121,58 @@ def test_symmetric_car_without_steer_does_not_drift():
     assert np.max(np.abs(h["speed"] - veh.test_conditions.speed)) < 0.03
 
 
+def _free_radius(veh, front: float, rear: float):
+    axles = {ax.name: dc.replace(ax, tyre=dc.replace(ax.tyre, free_radius=r))
+             for ax, r in ((veh.front, front), (veh.rear, rear))}
+    return dc.replace(veh, front=axles["front"], rear=axles["rear"])
+
+
+def test_wheel_centre_height_follows_the_tyre_free_radius():
+    veh = load_vehicle("compact_hatchback")
+    rv = resolve(veh, "kerb_2front")
+    opts = hm.HandlingModelOptions()
+    assert opts.wheel_centre_height is None  # from the tyres
+    bigger = _free_radius(veh, veh.front.tyre.free_radius + 0.05, veh.rear.tyre.free_radius)
+    rv_big = resolve(bigger, "kerb_2front")
+    for i, corner in enumerate(rv.corners):
+        tyre = (veh.front if i < 2 else veh.rear).tyre
+        # the tyre law's free radius is the file's, exactly; the wheel centre sits the
+        # design deflection (preload + m_u g) / k_t below it
+        height, radius = hm.corner_heights(veh, rv, i, opts)
+        assert radius == tyre.free_radius
+        assert height == pytest.approx(tyre.free_radius - corner.tyre_deflection_design, abs=1e-15)
+        geo = hm.corner_geometry(veh, rv, i, opts)
+        assert geo.wheel_centre[2] + rv.cg[2] == pytest.approx(height, abs=1e-15)
+        # +0.05 m of front free radius lifts the front wheel centres by 0.05 m, not the rear
+        up = hm.corner_geometry(bigger, rv_big, i, opts).wheel_centre[2] - geo.wheel_centre[2]
+        assert up == pytest.approx(0.05 if i < 2 else 0.0, abs=1e-12)
+        assert hm.corner_heights(bigger, rv_big, i, opts)[1] == (0.05 if i < 2 else 0.0) + tyre.free_radius
+        # a given height overrides the tyre for all four corners (the former fixed 0.28 m)
+        fixed = hm.HandlingModelOptions(wheel_centre_height=0.28)
+        assert hm.corner_heights(veh, rv, i, fixed) == (0.28, 0.28 + corner.tyre_deflection_design)
+    # the built car carries its static tyre loads at the start with the taller front tyres:
+    # driving straight for 1 s it moves as the bundled car does (the speed controller's
+    # start, 0.5 mm of heave and 1.5 mrad of pitch, is in both; measured apart by 21 um and
+    # 26 urad, from the contact forces' lever).  A tyre law whose free radius missed the
+    # wheel-centre height by the 0.05 m would start 50 mm off its static deflection.
+    solver = hm.HandlingSolver(time_step=0.02)
+    base = hm.simulate_handling(veh, rv, np.zeros(51), veh.test_conditions.speed, solver=solver)
+    tall = hm.simulate_handling(bigger, rv_big, np.zeros(51), veh.test_conditions.speed, solver=solver)
+    assert np.max(np.abs(tall["z"] - base["z"])) < 1e-4
+    assert np.max(np.abs(tall["pitch"] - base["pitch"])) < 1e-4
+
+
+def test_a_tyre_deflected_beyond_its_free_radius_is_refused():
+    veh = _free_radius(load_vehicle("compact_hatchback"), 0.15, 0.2916)
+    soft = Table1D(veh.front.tyre.radial_stiffness.x, (2e4, 2e4, 2e4))  # 20 N/mm: ~0.18 m of deflection
+    veh = dc.replace(veh, front=dc.replace(veh.front, tyre=dc.replace(veh.front.tyre, radial_stiffness=soft)))
+    rv = resolve(veh, "kerb_2front")
+    with pytest.raises(SpecError, match=r"front tyre's deflection at the design position, .* is not less than its "
+                                        r"free radius, 150 mm") as info:
+        hm.corner_geometry(veh, rv, 0, hm.HandlingModelOptions())
+    assert info.value.key == "axles.front.tyre.free_radius"
+
+
 # ------------------------------------------------------------------ bad input
 def test_zero_speed_is_refused():
     veh = load_vehicle("compact_hatchback")

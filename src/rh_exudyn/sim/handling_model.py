@@ -104,8 +104,11 @@ MAX_SIDESLIP = 0.35
 class HandlingModelOptions:
     """Modelling choices of the handling model (SI).
 
-    ``wheel_centre_height``: wheel-centre height at the kerb design position (m; the
-    vehicle file has no wheel radius: 0.28 m is the loaded radius of a 175/65 R14).
+    ``wheel_centre_height``: wheel-centre height at the kerb design position (m).
+    ``None`` (the default): each corner's from its tyre, the file's ``free_radius``
+    minus the tyre's deflection at the design position, so the tyre law's free radius is
+    the file's ``free_radius`` (:func:`corner_heights`).  A number sets it for the four
+    corners (each tyre's free radius is then that height plus its design deflection).
     ``friction_coefficient``: ``None`` for linear tyres (the default: the analytic
     metrics are linear), else the saturation law's ``mu``.
     ``speed_gain``: gain of the speed controller, 1/s (force ``-g_v M (u - V)``).
@@ -115,7 +118,7 @@ class HandlingModelOptions:
     ``camber_thrust``: include the tyres' camber thrust.
     """
 
-    wheel_centre_height: float = 0.28
+    wheel_centre_height: float | None = None
     friction_coefficient: float | None = None
     speed_gain: float = 10.0
     steer_damping_ratio: float = 0.7
@@ -220,6 +223,29 @@ def tyre_load_curves(axle) -> tuple[tuple[list, list], tuple[list, list]]:
             load_curve(al, [tyre.aligning(f) for f in al]))
 
 
+def corner_heights(vehicle: Vehicle, rv: ResolvedVehicle, i: int,
+                   options: HandlingModelOptions) -> tuple[float, float]:
+    """``(wheel-centre height at the kerb design position, tyre free radius)`` of corner
+    ``i``, m.  By default from the tyre: the free radius is the file's ``free_radius``
+    and the wheel centre sits the design tyre deflection ``(preload + m_u g) / k_t``
+    below it; ``options.wheel_centre_height`` sets the height instead (the free radius is
+    then the height plus the deflection).  The tyre law's compression is
+    ``free radius - wheel-centre height``, so it carries the design load at the design
+    position either way."""
+    axle = vehicle.front if i < 2 else vehicle.rear
+    deflection = rv.corners[i].tyre_deflection_design
+    if options.wheel_centre_height is not None:
+        height = float(options.wheel_centre_height)
+        return height, height + deflection
+    radius = axle.tyre.free_radius
+    height = radius - deflection
+    if not height > 0.0:
+        raise SpecError(f"the {axle.name} tyre's deflection at the design position, {deflection * 1e3:.4g} mm, "
+                        f"is not less than its free radius, {radius * 1e3:.4g} mm (check the radial stiffness "
+                        f"and the radius)", file=vehicle.source or None, key=f"axles.{axle.name}.tyre.free_radius")
+    return height, radius
+
+
 def corner_geometry(vehicle: Vehicle, rv: ResolvedVehicle, i: int,
                     options: HandlingModelOptions) -> CornerGeometry:
     """Swing-arm geometry, steer compliance and trail of corner ``i`` (see module doc)."""
@@ -227,7 +253,7 @@ def corner_geometry(vehicle: Vehicle, rv: ResolvedVehicle, i: int,
     side = 1.0 if i % 2 == 0 else -1.0  # left +1
     t = axle.track
     cg = rv.cg
-    hw = options.wheel_centre_height
+    hw = corner_heights(vehicle, rv, i, options)[0]
     gamma = axle.compliance.roll_camber
     eps = axle.compliance.roll_steer
     one_minus = 1.0 - gamma
@@ -465,7 +491,7 @@ class _Model:
             m_wheel = mbs.AddMarker(eii.MarkerKinematicTreeRigid(objectNumber=tree, linkNumber=10 + i,
                                                                   localPosition=[-gi.trail, 0.0, 0.0]))
             corn, align = tyre_load_curves(axle)
-            radius0 = options.wheel_centre_height + corner.tyre_deflection_design
+            radius0 = corner_heights(vehicle, rv, i, options)[1]
             cam = axle.tyre.camber_stiffness if options.camber_thrust else 0.0
             o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[m_wheel, m_ground]))
             self._symbolic(o, _tyre_law(corner, radius0, corn, align, cam, options.friction_coefficient),
