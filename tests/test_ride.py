@@ -158,6 +158,30 @@ def _history(t, pitch, road_rear, travel_f=None, travel_r=None):
     return cols
 
 
+def test_the_ride_envelops_each_axles_road_with_its_tyre():
+    # the ride's road input: each axle's tandem cams have its tyre's free radius as half
+    # axes (Schmeitz: a_e ~ b_e ~ r0), so the rear road is enveloped with the rear tyre
+    import dataclasses as dc
+
+    from rh_exudyn.mechanics.resolve import resolve
+    from rh_exudyn.sim import road
+
+    veh = load_vehicle(VEHICLE)
+    veh = dc.replace(veh, front=dc.replace(veh.front, tyre=dc.replace(veh.front.tyre, free_radius=0.25)),
+                     rear=dc.replace(veh.rear, tyre=dc.replace(veh.rear.tyre, free_radius=0.35)))
+    rv = resolve(veh, "kerb_2front")
+    sc = load_scenario(ROOT / "scenarios" / "cats_eyes.yaml")
+    profile, rear = simulation.axle_profiles(rv, sc)
+    t, z, _ = simulation.corner_inputs(rv, sc, profile, rear_profile=rear)
+    args = dict(speed=sc.speed, wheelbase=rv.wheelbase, t=t, enveloping=sc.enveloping)
+    for cols, corner, r in ((slice(0, 2), rv.corners[0], 0.25), (slice(2, 4), rv.corners[2], 0.35)):
+        ref, _ = road.corner_inputs(profile, contact_length=corner.contact_length,
+                                    envelop_options={"cam_half_length": r, "cam_height": r}, **args)
+        np.testing.assert_array_equal(z[:, cols], ref[:, cols])
+        old, _ = road.corner_inputs(profile, contact_length=corner.contact_length, **args)  # 0.30 m cams
+        assert np.max(np.abs(z[:, cols] - old[:, cols])) > 1e-4
+
+
 def test_pitch_after_obstacle_on_a_known_decay():
     # pitch = A exp(-s t') cos(w t') after the rear leaves the obstacle at t0: settling to
     # 10 % of the peak takes about ln(10)/s (closed form of the envelope), within one

@@ -394,6 +394,43 @@ def test_corner_inputs_own_contact_length_per_axle():
     assert z[:, 2].max() < z[:, 0].max()          # longer rear patch: lower peak
 
 
+def test_corner_inputs_envelop_each_axle_with_its_tyre_radius():
+    # a 40 mm step on both tracks; the tandem cams of each axle get its tyre's free radius
+    # as both half axes: the enveloped road is envelop(..., cam_half_length=r, cam_height=r)
+    x = np.arange(0.0, 6.0, 0.005)
+    step = np.where(x >= 3.0, 0.04, 0.0)
+    p = RoadProfile(x=x, z_left=step, z_right=step)
+    radii, lengths = (0.25, 0.35), (0.14, 0.12)
+    fn = road.corner_input_function(p, speed=V50, wheelbase=2.5, contact_length=lengths, tyre_radius=radii)
+    assert fn.rear is not fn.front
+    for prof, cl, r in ((fn.front, lengths[0], radii[0]), (fn.rear, lengths[1], radii[1])):
+        raw = p.heights(prof.x)[0]
+        ref = road.envelop(prof.x, raw, cl, cam_half_length=r, cam_height=r)
+        assert_allclose(prof.z_left, ref, rtol=0, atol=1e-15)
+        assert_allclose(prof.z_right, ref, rtol=0, atol=1e-15)
+        # and not the library's default 0.30 m cams: a smaller tyre rides up later, a bigger sooner
+        default = road.envelop(prof.x, raw, cl)
+        ahead = prof.x < 3.0
+        assert np.max(np.abs(ref - default)) > 1e-3
+        assert np.all(np.sign(ref - default)[ahead & (np.abs(ref - default) > 1e-9)] == (1 if r > 0.30 else -1))
+    # one radius for both axles, same patch: one profile read by both (rear = front delayed)
+    same = road.corner_input_function(p, speed=V50, wheelbase=2.5, contact_length=0.14, tyre_radius=0.2916)
+    assert same.rear is same.front
+    assert same.front.meta["enveloping"]["cam_half_length"] == same.front.meta["enveloping"]["cam_height"] == 0.2916
+    # without a radius the library default stays: 0.30 m cams
+    plain = road.corner_input_function(p, speed=V50, wheelbase=2.5, contact_length=0.14)
+    assert plain.front.meta["enveloping"]["cam_half_length"] == plain.front.meta["enveloping"]["cam_height"] == 0.30
+    # a radius and a cam size in envelop_options at once is ambiguous
+    with pytest.raises(SpecError, match=r"tyre_radius sets the cams' half axes; give it or envelop_options "
+                                        r"\['cam_height'\], not both"):
+        road.corner_input_function(p, speed=V50, wheelbase=2.5, contact_length=0.14, tyre_radius=0.29,
+                                   envelop_options={"cam_height": 0.2})
+    with pytest.raises(SpecError, match=r"tyre_radius must be > 0 m"):
+        road.corner_input_function(p, speed=V50, wheelbase=2.5, contact_length=0.14, tyre_radius=(0.29, 0.0))
+    with pytest.raises(SpecError, match=r"tyre_radius must be one length or \(front, rear\)"):
+        road.corner_input_function(p, speed=V50, wheelbase=2.5, contact_length=0.14, tyre_radius=(0.29, 0.3, 0.3))
+
+
 def test_corner_inputs_validation():
     p = road.cross_ditch()
     t = np.linspace(0, 1, 11)

@@ -36,6 +36,7 @@ def resolved_dict(rv) -> dict:
             "tyre_damping": c.tyre_damping,
             "tyre_deflection_design": c.tyre_deflection_design,
             "contact_length": c.contact_length,
+            "tyre_free_radius": c.tyre_free_radius,
             "bump_clearance": float(bump[i]),
             "bump_clearance_design": c.bump_clearance_design,
             "bumper_curve": [list(p) for p in zip(c.bumper_curve.x, c.bumper_curve.y)],

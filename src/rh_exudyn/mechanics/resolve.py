@@ -46,6 +46,7 @@ class Corner:
     tyre_damping: float  # N s/m
     tyre_deflection_design: float  # m, tyre compression at the design position (kerb)
     contact_length: float  # m
+    tyre_free_radius: float  # m, free (unloaded) tyre radius: the ride's enveloping cams' half axes
     bump_clearance_design: float  # m of wheel travel, at the kerb design position
     bumper_curve: Curve  # force (N) vs compression beyond the clearance (m)
     rebound_clearance_design: float  # m of wheel travel in extension, at kerb design position
@@ -292,6 +293,7 @@ def _resolve(vehicle: Vehicle, ballast: str) -> ResolvedVehicle:
                 tyre_damping=axle.tyre.damping,
                 tyre_deflection_design=float((preload[k] + axle.unsprung_mass * G) / kt),
                 contact_length=axle.tyre.contact_length,
+                tyre_free_radius=axle.tyre.free_radius,
                 bump_clearance_design=axle.bumper.wheel_clearance,
                 bumper_curve=axle.bumper.wheel_curve(),
                 rebound_clearance_design=axle.rebound_stop.wheel_clearance,

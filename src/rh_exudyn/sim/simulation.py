@@ -286,7 +286,11 @@ def axle_profiles(vehicle: ResolvedVehicle, scenario: Scenario) -> tuple[road.Ro
 
 def corner_inputs(vehicle: ResolvedVehicle, scenario: Scenario, profile: road.RoadProfile,
                   enveloping: str | None = None, rear_profile: road.RoadProfile | None = None):
-    """Times and road inputs ``(t, z, zdot)`` for the run; ``z``/``zdot`` are (n + 1, 4)."""
+    """Times and road inputs ``(t, z, zdot)`` for the run; ``z``/``zdot`` are (n + 1, 4).
+
+    Each axle's road is enveloped with its own tyre: its contact length and, for the
+    tandem cams, its free radius as the cams' half axes (``tyre_radius`` of
+    :func:`~rh_exudyn.sim.wheel_inputs.corner_inputs`)."""
     ratio = scenario.duration / scenario.time_step
     if not math.isfinite(ratio) or ratio > MAX_STEPS:
         raise SpecError(f"{scenario.duration:g} s at a {scenario.time_step:g} s step is more than {MAX_STEPS} steps",
@@ -298,8 +302,10 @@ def corner_inputs(vehicle: ResolvedVehicle, scenario: Scenario, profile: road.Ro
     t = np.arange(steps + 1) * scenario.time_step
     method = scenario.enveloping if enveloping is None else enveloping
     lengths = (vehicle.corners[0].contact_length, vehicle.corners[2].contact_length)
+    radii = (vehicle.corners[0].tyre_free_radius, vehicle.corners[2].tyre_free_radius)
     z, zd = road.corner_inputs(profile, speed=scenario.speed, wheelbase=vehicle.wheelbase, t=t,
-                               contact_length=lengths, enveloping=method, rear_profile=rear_profile)
+                               contact_length=lengths, enveloping=method, rear_profile=rear_profile,
+                               tyre_radius=radii)
     return t, z, step_rates(z, zd, scenario.time_step)
 
 

@@ -40,7 +40,7 @@ class CornerInputs:
     ----------
     front, rear : RoadProfile
         (Enveloped) profiles read by the front and rear tyres (the same object when
-        both axles use the same contact length).
+        both axles use the same contact length and tyre radius).
     speed : float
         Forward speed V, m/s.
     wheelbase : float
@@ -74,15 +74,27 @@ class CornerInputs:
         return z, zdot
 
 
+def _per_axle(name: str, value) -> tuple[float, float]:
+    """``(front, rear)`` of a length given once for both axles or as a pair; each > 0."""
+    if np.ndim(value) == 0:
+        front = rear = value
+    else:
+        pair = list(value)
+        if len(pair) != 2:
+            raise SpecError(f"{name} must be one length or (front, rear), got {value!r}", key=name)
+        front, rear = pair
+    return _positive(name, front), _positive(name, rear)
+
+
 def corner_input_function(profile: RoadProfile, *, speed: float, wheelbase: float, contact_length=None,
                           enveloping: str = "tandem", x0: float | None = None,
                           envelop_options: Mapping[str, Any] | None = None,
-                          rear_profile: RoadProfile | None = None) -> CornerInputs:
+                          rear_profile: RoadProfile | None = None, tyre_radius=None) -> CornerInputs:
     """Prepare the wheel inputs of :func:`corner_inputs` once, for evaluation at any time.
 
     Parameters
     ----------
-    profile, speed, wheelbase, contact_length, enveloping, x0, envelop_options, rear_profile
+    profile, speed, wheelbase, contact_length, enveloping, x0, envelop_options, rear_profile, tyre_radius
         As in :func:`corner_inputs`.
 
     Returns
@@ -106,24 +118,26 @@ def corner_input_function(profile: RoadProfile, *, speed: float, wheelbase: floa
         if contact_length is None:
             raise SpecError(f"contact_length (m) is required with enveloping={enveloping!r}",
                             key="contact_length")
-        if np.ndim(contact_length) == 0:
-            cl_f = cl_r = contact_length
-        else:
-            cl = list(contact_length)
-            if len(cl) != 2:
-                raise SpecError(f"contact_length must be one length or (front, rear), got {contact_length!r}",
-                                key="contact_length")
-            cl_f, cl_r = cl
-        cl_f = _positive("contact_length", cl_f)
-        cl_r = _positive("contact_length", cl_r)
-        prof_f = envelop_profile(profile, cl_f, enveloping, **opts)
-        prof_r = prof_f if (cl_r == cl_f and rear is profile) else envelop_profile(rear, cl_r, enveloping, **opts)
+        cl_f, cl_r = _per_axle("contact_length", contact_length)
+        opts_f, opts_r = opts, dict(opts)
+        if tyre_radius is not None:
+            both = [k for k in ("cam_half_length", "cam_height") if k in opts]
+            if both:
+                raise SpecError(f"tyre_radius sets the cams' half axes; give it or envelop_options {both}, "
+                                f"not both", key="tyre_radius")
+            r_f, r_r = _per_axle("tyre_radius", tyre_radius)
+            opts_f = {**opts, "cam_half_length": r_f, "cam_height": r_f}
+            opts_r = {**opts, "cam_half_length": r_r, "cam_height": r_r}
+        prof_f = envelop_profile(profile, cl_f, enveloping, **opts_f)
+        same = cl_r == cl_f and rear is profile and opts_r == opts_f
+        prof_r = prof_f if same else envelop_profile(rear, cl_r, enveloping, **opts_r)
     return CornerInputs(front=prof_f, rear=prof_r, speed=speed, wheelbase=wheelbase, x0=x_start)
 
 
 def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, contact_length=None,
                   enveloping: str = "tandem", x0: float | None = None,
-                  envelop_options: Mapping[str, Any] | None = None, rear_profile: RoadProfile | None = None):
+                  envelop_options: Mapping[str, Any] | None = None, rear_profile: RoadProfile | None = None,
+                  tyre_radius=None):
     """Road height and its rate under the four contact patches at times ``t``.
 
     Parameters
@@ -150,6 +164,13 @@ def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, co
     rear_profile : RoadProfile, optional
         The road under the rear wheels when it is not ``profile`` (an OpenCRG surface
         read on the rear track, :mod:`rh_exudyn.sim.crg`); same x as ``profile``.
+    tyre_radius : float or (float, float), optional
+        Free radius of the front and rear tyres, m (a single value for both): each
+        axle's tandem cams get it as both half axes (``cam_half_length = cam_height =
+        r0``, Schmeitz's finding), so the rear road is enveloped with the rear tyre.
+        Default: the cams of :func:`envelop` (0.30 m) or ``envelop_options``; giving
+        both this and a cam size in ``envelop_options`` is refused.  The ride
+        simulation passes the vehicle's tyres.
 
     Returns
     -------
@@ -165,8 +186,8 @@ def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, co
     Front axle at ``x_f(t) = x0 + V t``, rear axle at ``x_f(t) - L``, computed as
     ``x0 + V (t - L/V)``.  Before the profile's first x the road is flat at the first
     row's heights, beyond the last x flat at the last row's.  When both axles use the
-    same contact length they read the same (enveloped) profile, so the rear input at t
-    is bit for bit the front input at ``t - L/V``.  For evaluation at arbitrary times
+    same contact length and tyre radius they read the same (enveloped) profile, so the
+    rear input at t is bit for bit the front input at ``t - L/V``.  For evaluation at arbitrary times
     inside a solver, use :func:`corner_input_function` (the enveloping is done once).
     """
     ta = _as_1d("t", t) if np.ndim(t) else np.array([float(t)])
@@ -180,7 +201,7 @@ def corner_inputs(profile: RoadProfile, *, speed: float, wheelbase: float, t, co
                         f"t[{i + 1}] = {float(ta[i + 1])!r}", key="t")
     fn = corner_input_function(profile, speed=speed, wheelbase=wheelbase, contact_length=contact_length,
                                enveloping=enveloping, x0=x0, envelop_options=envelop_options,
-                               rear_profile=rear_profile)
+                               rear_profile=rear_profile, tyre_radius=tyre_radius)
     check_section_covers_run(profile, speed=fn.speed, wheelbase=fn.wheelbase, x0=fn.x0, end_time=float(ta[-1]),
                              time_step=float(ta[1] - ta[0]) if ta.size > 1 else 0.0)
     if fn.front is profile and ta.size > 1:  # point contact: the raw profile, sampled once a step
