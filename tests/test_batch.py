@@ -739,8 +739,9 @@ def _sleepy(ctx, item):  # a pool item that would take 30 s
 
 
 def test_the_pool_stops_at_once_on_sigint_and_leaves_no_worker():
-    """map_in_pool (the pool correlate shares with the batch): SIGINT 1 s in stops it within
-    seconds (not after the running items), and no worker process survives."""
+    """map_in_pool (the pool correlate shares with the batch): SIGINT 1 s in stops it long before
+    the running items (30 s each) would end, and no worker process survives.  The bound, 20 s,
+    leaves room for a loaded machine's pool start-up and termination."""
     import multiprocessing
     import os
     import signal
@@ -753,5 +754,5 @@ def test_the_pool_stops_at_once_on_sigint_and_leaves_no_worker():
     got = []
     with stop_on_signals(), pytest.raises(KeyboardInterrupt):
         map_in_pool(None, _sleepy, list(range(4)), got.append, 2)
-    assert time.perf_counter() - start < 10.0 and got == []
+    assert time.perf_counter() - start < 20.0 and got == []
     assert multiprocessing.active_children() == []

@@ -141,6 +141,8 @@ def test_road_in_millimetres_is_a_simulation_failure(tmp_path, capsys):
 
 
 def test_bumper_wall_is_a_simulation_failure(tmp_path, capsys):
+    """The wall bumper's contact is the reason given, also when the solver gives up before the
+    end (it does on this car: the steps it finished are searched for the contact)."""
     def wall(d):
         for axle in ("front", "rear"):
             d["axles"][axle]["bumper"]["curve"]["points"] = [[0, 0], [0.01, 1e9]]  # 1e9 N in 0.01 mm
@@ -205,3 +207,4 @@ def test_a_guarded_run_is_a_failed_row_in_a_batch(tmp_path):
     row = batch.run_task(ctx, batch.Task(run_id=1, std_order=1, coded=(), noise_level="kerb_2front",
                                          coded_noise=-1.0))
     assert row["status"] == batch.STATUS_FAILED and "bumper contact is not resolved" in row["error"]
+

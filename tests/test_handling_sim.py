@@ -523,7 +523,16 @@ def test_compliant_budget_roll_steer_follows_each_axles_suspension_roll():
 
 
 def _ranks(x):
-    return np.argsort(np.argsort(x)).astype(float)  # no ties in simulated metrics
+    """Ranks with ties averaged (Spearman's definition: the analytic steady-state metrics tie
+    where only the dampers change), computed by hand: the mean position of each value."""
+    x = np.asarray(x, dtype=float)
+    order = np.argsort(x, kind="stable")
+    ranks = np.empty(x.size)
+    ranks[order] = np.arange(x.size, dtype=float)
+    for v in np.unique(x):
+        tie = x == v
+        ranks[tie] = ranks[tie].mean()
+    return ranks
 
 
 def _check_correlate_output(d: dict, out, n_points: int):

@@ -353,13 +353,30 @@ def simulate(rv: ResolvedVehicle, road_z: np.ndarray, road_v: np.ndarray, time_s
     model.mbs.SetPreStepUserFunction(pre_step)
     settings = _settings(time_step, steps, solver)
     try:
-        with signals_stop(interrupted):
-            ok, console = _solve_dynamic(model.mbs, settings, scenario, interrupted)
-        if ok is False:
-            raise SimulationError(f"the solver did not converge{_console_reason(console)}", scenario)
+        try:
+            with signals_stop(interrupted):
+                ok, console = _solve_dynamic(model.mbs, settings, scenario, interrupted)
+            if ok is False:
+                raise SimulationError(f"the solver did not converge{_console_reason(console)}", scenario)
+        except SimulationError as exc:
+            exc.partial_history = _partial(model, road_z, road_v, time_step, scenario)
+            raise
         return _collect(model, road_z, road_v, time_step, scenario)
     finally:
         model.close()
+
+
+def _partial(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory | None:
+    """The outputs of the steps a failed solve finished (for a diagnosis of why it failed:
+    :func:`rh_exudyn.sim.simulation.run` looks for an unresolved stop contact in them), or
+    None when there are too few or they cannot be read."""
+    try:
+        m = int(model.sensor("body_q").shape[0])
+        if m < 2:
+            return None
+        return _collect(model, road_z[:m], road_v[:m], time_step, scenario)
+    except Exception:  # noqa: BLE001 - a diagnosis only: the solver's own error stands
+        return None
 
 
 def _solve_dynamic(mbs, settings, where: str, interrupted: list | None = None) -> tuple[bool, str]:

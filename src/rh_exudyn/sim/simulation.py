@@ -367,6 +367,12 @@ def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "
         if exc.key != ROAD_START_KEY:
             raise
         raise SpecError(exc.detail, file=_road_file(scenario), key=ROAD_START_KEY) from None
+    except SimulationError as exc:  # the root cause, when the steps before the failure show one
+        partial = getattr(exc, "partial_history", None)
+        if partial is not None:
+            with np.errstate(all="ignore"):
+                check_stop_contacts(rv, partial, scenario.time_step, scenario.name)
+        raise
     check_physical(rv, history, scenario.name)
     check_stop_contacts(rv, history, scenario.time_step, scenario.name)
     return RideRun(vehicle=rv, scenario=scenario, history=history, profile=profile, rear_profile=rear)
