@@ -24,3 +24,24 @@ def test_ride_model_items_are_named_and_found_by_name():
         assert mbs.GetNode(mbs.GetNodeNumber("body node"))["nodeType"] == "RigidBodyRxyz"
     finally:
         m.close()
+
+
+def test_handling_model_items_are_named_and_found_by_name():
+    from rh_exudyn.sim import handling_model as hm
+
+    vehicle = load_vehicle(VEHICLE)
+    rv = resolve(vehicle, "kerb_2front")
+    m = hm._Model(vehicle, rv, 100 / 3.6, hm.HandlingModelOptions())
+    try:
+        mbs = m.mbs
+        names = [mbs.GetObject(i)["name"] for i in range(mbs.systemData.NumberOfObjects())]
+        assert len(names) == len(set(names))
+        for c in model.CORNERS:
+            for item in (f"suspension {c}", f"steering {c}", f"tyre {c}"):
+                assert item in names
+        assert {"vehicle", "speed control", "anti-roll front"} <= set(names)
+        assert mbs.GetObject(mbs.GetObjectNumber("tyre FL"))["objectType"] == "ConnectorRigidBodySpringDamper"
+    finally:
+        close = getattr(m, "close", None)
+        if close:
+            close()

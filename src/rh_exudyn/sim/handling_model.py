@@ -395,10 +395,11 @@ class _Model:
         self.geometry = geo
         g = rv.gravity
 
-        ground = mbs.AddObject(eii.ObjectGround())
-        m_ground = mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
-        ground_node = mbs.AddNode(eii.NodePointGround())
-        m_gc = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
+        ground = mbs.AddObject(eii.ObjectGround(name="ground"))
+        m_ground = mbs.AddMarker(eii.MarkerBodyRigid(name="ground frame", bodyNumber=ground,
+                                                     localPosition=[0.0, 0.0, 0.0]))
+        ground_node = mbs.AddNode(eii.NodePointGround(name="ground node"))
+        m_gc = mbs.AddMarker(eii.MarkerNodeCoordinate(name="ground coordinate", nodeNumber=ground_node, coordinate=0))
 
         # initial state: the ride model's static equilibrium, mapped onto the tree
         q_ride = rv.q_static
@@ -462,10 +463,11 @@ class _Model:
                 out.Append([float(a) for a in v])
             return out
 
-        node = mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * 14, initialCoordinates=list(q0),
+        node = mbs.AddNode(eii.NodeGenericODE2(name="vehicle coordinates", referenceCoordinates=[0.0] * 14,
+                                               initialCoordinates=list(q0),
                                                initialCoordinates_t=list(qd0), numberOfODE2Coordinates=14))
         tree = mbs.AddObject(eii.ObjectKinematicTree(
-            nodeNumber=node, gravity=[0.0, 0.0, -g], jointTypes=types, linkParents=parents,
+            name="vehicle", nodeNumber=node, gravity=[0.0, 0.0, -g], jointTypes=types, linkParents=parents,
             jointTransformations=m3list(trans), jointOffsets=v3list(offsets), linkInertiasCOM=m3list(inertias),
             linkCOMs=v3list(coms), linkMasses=masses, baseOffset=zero3))
         self.node, self.tree = node, tree
@@ -479,30 +481,34 @@ class _Model:
             axle = vehicle.front if i < 2 else vehicle.rear
             m_arm = coord_marker(6 + i)
             arm_markers.append(m_arm)
-            o = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[m_gc, m_arm]))
+            c = CORNERS[i]
+            o = mbs.AddObject(eii.CoordinateSpringDamper(name=f"suspension {c}", markerNumbers=[m_gc, m_arm]))
             self._symbolic(o, _suspension_law(corner, gi.lever), "springForceUserFunction")
             m_steer = coord_marker(10 + i)
             command = self.delta if i < 2 else _r(0.0)
-            o = mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[m_gc, m_steer]))
+            o = mbs.AddObject(eii.CoordinateSpringDamper(name=f"steering {c}", markerNumbers=[m_gc, m_steer]))
             self._symbolic(o, _steer_law(gi.steer_stiffness, gi.steer_damping, command), "springForceUserFunction")
             m_wheel = mbs.AddMarker(eii.MarkerKinematicTreeRigid(objectNumber=tree, linkNumber=10 + i,
                                                                   localPosition=[-gi.trail, 0.0, 0.0]))
             corn, align = tyre_load_curves(axle)
             radius0 = corner_heights(vehicle, rv, i, options)[1]
             cam = axle.tyre.camber_stiffness if options.camber_thrust else 0.0
-            o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[m_wheel, m_ground]))
+            o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(name=f"tyre {c}",
+                                                                     markerNumbers=[m_wheel, m_ground]))
             self._symbolic(o, _tyre_law(corner, radius0, corn, align, cam, options.friction_coefficient),
                            "springForceTorqueUserFunction")
-        for left, right in ((0, 1), (2, 3)):
+        for left, right, axle_name in ((0, 1, "front"), (2, 3, "rear")):
             lv = geo[left].lever
             k = rv.corners[left].anti_roll_rate * lv * lv / 2.0
             if k > 0.0:
-                mbs.AddObject(eii.CoordinateSpringDamper(markerNumbers=[arm_markers[right], arm_markers[left]],
+                mbs.AddObject(eii.CoordinateSpringDamper(name=f"anti-roll {axle_name}",
+                                                         markerNumbers=[arm_markers[right], arm_markers[left]],
                                                          stiffness=k))
         m_body = mbs.AddMarker(eii.MarkerKinematicTreeRigid(objectNumber=tree, linkNumber=_CHASSIS,
                                                              localPosition=zero3))
         total = rv.sprung_mass + sum(c.unsprung_mass for c in rv.corners)
-        o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[m_body, m_ground]))
+        o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(name="speed control",
+                                                                 markerNumbers=[m_body, m_ground]))
         self._symbolic(o, _speed_law(options.speed_gain * total, speed, ramp, total), "springForceTorqueUserFunction")
 
         kw = dict(storeInternal=True, writeToFile=False)

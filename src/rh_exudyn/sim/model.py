@@ -220,7 +220,8 @@ class _Model:
             mbs.AddLoad(eii.LoadCoordinate(name=f"wheel {c} gravity", markerNumber=m_wheel,
                                            load=-corner.unsprung_mass * g))
             m_ext = mbs.AddMarker(eii.MarkerBodiesRelativeTranslationCoordinate(
-                name=f"suspension {c} travel", bodyNumbers=[wheel, body], localPosition0=[0.0, 0.0, 0.0], localPosition1=[x, y, 0.0],
+                name=f"suspension {c} travel", bodyNumbers=[wheel, body], localPosition0=[0.0, 0.0, 0.0],
+                localPosition1=[x, y, 0.0],
                 axis0=[1.0, 0.0, 0.0]))
             o_susp = mbs.AddObject(eii.CoordinateSpringDamper(name=f"suspension {c}", markerNumbers=[m_ground, m_ext]))
             self._symbolic(o_susp, _suspension_law(corner))
@@ -238,7 +239,8 @@ class _Model:
             k = rv.corners[left].anti_roll_rate / 2.0
             if k > 0.0:
                 mbs.AddObject(eii.CoordinateSpringDamper(
-                    name=f"anti-roll {axle}", markerNumbers=[self.ext_markers[right], self.ext_markers[left]], stiffness=k))
+                    name=f"anti-roll {axle}", markerNumbers=[self.ext_markers[right], self.ext_markers[left]],
+                    stiffness=k))
 
         self.body_node, self.body = body_node, body
         self.sensors = {}
