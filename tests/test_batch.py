@@ -52,6 +52,7 @@ def serial_out(tmp_path_factory):
     out = tmp_path_factory.mktemp("serial") / "run"
     _, _, summary = execute(load_study(STUDY), out, executor="serial", quiet=True)
     assert summary["failures"] == 0
+    assert summary["workers"] == 1  # a serial batch says so (it used to report the cores)
     return out
 
 

@@ -458,7 +458,8 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
         raise SimulationError(f"every run of the batch failed ({n_failed} of {len(tasks)}; rows in {results}); "
                               f"the first: {first_error[:300]}")
     return {"runs": len(tasks), "run_now": len(todo), "skipped": len(done), "failures": n_failed,
-            "workers": n_workers, "wall_time": time.perf_counter() - start, "results": str(results),
+            "workers": 1 if executor == "serial" else n_workers, "wall_time": time.perf_counter() - start,
+            "results": str(results),
             "manifest": str(man_path)}
 
 
