@@ -364,7 +364,6 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
              "ST_interval": [nan, nan]}
     grade_surfaces: dict = {}
     for r in sens_mod.extra_responses(header, handling):
-        entry = None
         try:
             table = results.read_table(path, r)
         except SpecError:  # a non-finite value in an ok row, say: nothing here to stand behind
@@ -376,24 +375,28 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
                                         study.noise_levels)
         zero = {"S1": 0.0, "S1_conf": 0.0, "ST": 0.0, "ST_conf": 0.0, "S1_interval": [0.0, 0.0],
                 "ST_interval": [0.0, 0.0]}
+        surface = None  # kept for the grades: f_ride composed from their surfaces
         try:
             if np.ptp(table.y) <= 1e-12 * max(1.0, float(np.max(np.abs(table.y)))):  # no variance to share
                 entry = {f: dict(zero, per_noise={lv: dict(zero) for lv in study.noise_levels}) for f in eff}
+                surface = _Constant(table.factors, float(np.mean(table.y)))
             else:
-                entry = indices(fit(table, study.alpha))
+                surface = fit(table, study.alpha)
+                entry = indices(surface)
                 noise_col = table.X[:, list(table.factors).index(study.noise_name)]
                 for lv in sens_mod.constant_levels(table.y, noise_col, _levels(study), study.noise_levels):
                     for f in entry:  # e.g. a bumper that never touches at kerb: no shares to give
                         entry[f]["per_noise"][lv] = dict(zero)
         except (SpecError, ValueError, np.linalg.LinAlgError):  # a degenerate column: the runs' effects stand alone
             entry = {f: dict(blank, per_noise={lv: dict(blank) for lv in study.noise_levels}) for f in eff}
+            surface = None
         for f, e in eff.items():
             entry[f]["effect"] = e["mean"]
             for lv, d in e["per_noise"].items():
                 entry[f]["per_noise"][lv]["effect"] = d
         out[r] = entry
-        if r.startswith("grade_") and entry and math.isfinite(next(iter(entry.values()))["ST"]):
-            grade_surfaces[r[len("grade_"):]] = _grade_surface(table, study)
+        if r.startswith("grade_"):
+            grade_surfaces[r[len("grade_"):]] = surface
     composed = _f_ride_from_grades(study, grade_surfaces)
     if composed is not None:
         out[F_RIDE_FROM_GRADES] = indices(composed)
@@ -402,16 +405,6 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
 
 #: ``sensitivity`` key of f_ride composed from the grade surfaces (:func:`_f_ride_from_grades`)
 F_RIDE_FROM_GRADES = "f_ride_from_grades"
-
-
-def _grade_surface(table, study):
-    """A grade's surface, or None when a degenerate column leaves nothing to fit."""
-    try:
-        if np.ptp(table.y) <= 1e-12 * max(1.0, float(np.max(np.abs(table.y)))):
-            return _Constant(table.factors, float(np.mean(table.y)))
-        return fit(table, study.alpha)
-    except (SpecError, ValueError, np.linalg.LinAlgError):
-        return None
 
 
 @dataclass(frozen=True)

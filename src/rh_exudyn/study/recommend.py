@@ -218,7 +218,7 @@ def metric_specs(targets, grading, ride_metrics: Sequence[str], features: Sequen
     weights = {m: dict(g.weights) for m, g in grading.metrics.items()}
     owner = {}
     for m, g in grading.metrics.items():  # an `also` event: its features are rows too, weighed in its metric
-        for event, ws in (getattr(g, "also", None) or {}).items():
+        for event, ws in g.also.items():
             weights[event], owner[event] = dict(ws), m
     for metric in ride_metrics:
         for feat in features:
