@@ -128,8 +128,9 @@ def pareto_console(rec: dict) -> str:
 # ------------------------------------------------------------------------- sensitivity
 
 
-#: the responses the Sobol plot shows (the objective and its two halves); the others are in the tables
-SOBOL_PLOT_RESPONSES = ("f_optimisation", "f_ride", "f_handling")
+#: the responses the Sobol plot shows (the objective and its two halves, and f_ride composed from the
+#: grades, where a factor the direct fit of f_ride drops keeps its share); the others are in the tables
+SOBOL_PLOT_RESPONSES = ("f_optimisation", "f_ride", "f_ride_from_grades", "f_handling")
 
 
 def sobol_plot(out: Path, sens: dict, study=None) -> str:
