@@ -102,10 +102,77 @@ def test_without_room_or_with_an_interior_optimum_nothing_is_simulated():
 def test_a_failed_path_run_ends_the_path_without_being_taken_for_a_gain():
     surf, x0, y0 = start()
     sim = Sim(fail=lambda pts: pts[:, 0] > 1.2)  # every run beyond x1 = 1.2 fails
-    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=200)
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=200, polish=False)
     assert ex.stop == "no_gain" and ex.failed == 2
     np.testing.assert_allclose(ex.best_point, x0, atol=0)
     assert ex.gain == 0.0
+    assert ex.polish == () and ex.polish_stop == "skipped"
+
+
+def test_the_polish_steps_past_failed_runs_to_the_last_point_that_runs():
+    surf, x0, y0 = start()
+    sim = Sim(fail=lambda pts: pts[:, 0] > 1.2)  # every run beyond x1 = 1.2 fails
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=200)
+    assert ex.stop == "no_gain" and ex.polish_stop == "converged"
+    # the polls at x1 = 1.5 and 1.25 fail; 1.125 (the smallest step, 0.125) runs and is better
+    assert ex.best_point[0] == pytest.approx(1.125, abs=1e-12) and ex.best_point[1] == pytest.approx(0.3, abs=1e-9)
+    # closed form: 8 - (1.125 - 1.8)^2 against the start's 8 - (1 - 1.8)^2
+    assert ex.best_value == pytest.approx(8.0 - 0.675 ** 2, abs=1e-12)
+    assert ex.polish_gain == pytest.approx(0.8 ** 2 - 0.675 ** 2, abs=1e-12) == pytest.approx(ex.gain, abs=1e-12)
+    assert all(p.accepted is False for p in ex.polish if not np.isfinite(p.value))
+    assert ex.runs == len(sim.points) * 2
+
+
+def quartic(x, noise):
+    """8 - (x1 - 1.8)^2 - 4 (x2 + 0.45)^4: separable, x2's optimum at -0.45 where no quadratic of a region
+    away from it puts it; the noise term cancels in the mean."""
+    x = np.atleast_2d(x)
+    return 8.0 - (x[:, 0] - OPT[0]) ** 2 - 4.0 * (x[:, 1] + 0.45) ** 4 + 0.1 * noise * x[:, 1]
+
+
+class QuarticSim(Sim):
+    def __call__(self, points, purpose):
+        pts = np.atleast_2d(points)
+        self.points.extend(pts.tolist())
+        return np.column_stack([quartic(pts, -1.0), quartic(pts, 1.0)])
+
+
+def test_the_polish_finds_what_the_quadratic_surfaces_miss_within_its_smallest_step():
+    surf, x0, _ = start()  # the box surface of the quadratic: it puts x2's optimum at 0.3
+    y0 = np.array([quartic(x0, -1.0)[0], quartic(x0, 1.0)[0]])
+    lo, hi = [-1.0, -1.0], [3.0, 1.0]
+    off = excursion(QuarticSim(), ["x1", "x2"], x0, y0, surf, lo=lo, hi=hi, budget=400, polish=False)
+    sim = QuarticSim()
+    ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=lo, hi=hi, budget=400)
+    assert ex.polish_stop == "converged" and ex.polish_step == pytest.approx(0.125)
+    # a converged compass search on a separable unimodal function: no +-h step improves, so each
+    # coordinate lies within h = 0.125 of its optimum (1.8, -0.45)
+    assert abs(ex.best_point[0] - 1.8) < 0.125 and abs(ex.best_point[1] + 0.45) < 0.125
+    assert ex.best_value >= off.best_value and ex.polish_gain == pytest.approx(ex.best_value - off.best_value)
+    # every point reported was simulated, the limits and the budget hold
+    pts = np.array(sim.points)
+    assert any(np.allclose(p, ex.best_point, atol=1e-12) for p in pts)
+    assert ex.best_value == pytest.approx(float(np.mean([quartic(ex.best_point, v)[0] for v in (-1, 1)])), abs=1e-12)
+    assert np.all(pts >= np.array(lo) - 1e-12) and np.all(pts <= np.array(hi) + 1e-12)
+    assert ex.runs == 2 * len(pts) <= 400
+    # the polls are the last points simulated, and none repeats a point simulated before it
+    polled = [tuple(np.round(p, 9)) for p in pts[-len(ex.polish):]]
+    assert polled == [tuple(np.round(p.coded, 9)) for p in ex.polish]
+    before = {tuple(np.round(p, 9)) for p in pts[:-len(ex.polish)]}
+    assert len(set(polled)) == len(polled) and not before & set(polled)
+
+
+def test_the_polish_stops_on_the_budget_and_within_the_limits():
+    surf, x0, _ = start()
+    y0 = np.array([quartic(x0, -1.0)[0], quartic(x0, 1.0)[0]])
+    for budget in (40, 47, 60):
+        sim = QuarticSim()
+        ex = excursion(sim, ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[1.9, 1.0], budget=budget)
+        assert ex.runs <= budget and ex.runs == 2 * len(sim.points)
+        assert max(p[0] for p in sim.points) <= 1.9 + 1e-12
+        if ex.polish:
+            assert ex.polish_stop in ("budget", "converged")
+            assert ex.polish_stop == "converged" or ex.runs + 2 > budget
 
 
 def test_limits_inside_the_box_are_refused():

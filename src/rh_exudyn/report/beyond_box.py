@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
+
 from rh_exudyn.report.plots import markdown_table
 
 PATH_PLOT = "beyond_box_path.png"
@@ -36,14 +38,20 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
     fig, axes = plt.subplots(1 + len(moved), 1, figsize=(7.5, 2.2 + 1.6 * len(moved)), sharex=True, squeeze=False)
     ax = axes[0, 0]
     vals = [p["value"] if math.isfinite(p["value"]) else float("nan") for p in pts]
-    ax.plot(steps, vals, "o-", color="C0")
+    ax.plot(steps, vals, "o-", color="C0", ms=4, lw=0.8, label="simulated point")
+    ax.plot(steps, np.fmax.accumulate(vals), "-", color="k", lw=1.2, drawstyle="steps-post", label="best so far")
+    polls = [i for i, p in enumerate(pts) if p.get("kind") == "poll"]
+    if polls:
+        ax.axvspan(polls[0] - 0.5, polls[-1] + 0.5, color="0.9", zorder=0, label="compass search polls")
+        kept = [i for i in polls if pts[i].get("accepted")]
+        ax.plot(kept, [vals[i] for i in kept], "^", color="C2", label="poll kept (new best)")
     for i, p in enumerate(pts):
         if p.get("kind") == "confirm":
             ax.plot([i], [vals[i]], "s", color="C3", label="local-design optimum (confirmed)" if i == steps[-1] or
                     not any(q.get("kind") == "confirm" for q in pts[i + 1:]) else None)
     ax.axhline(rec["start"]["value"], color="0.5", lw=0.8, ls="--", label="start (in the box)")
     ax.set_ylabel(f"{study.response}\n(simulated, {study.robust})")
-    ax.set_title("Beyond the box: simulated points along the path of steepest ascent")
+    ax.set_title("Beyond the box: simulated points (path of steepest ascent, local optima, polls)")
     ax.legend(fontsize=8, loc="lower right")
     for j, n in enumerate(moved, start=1):
         f = by[n]
@@ -74,8 +82,15 @@ def section(study, rec: dict, plot: str | None) -> list[str]:
              f"{rec['budget']} simulations). From the best confirmed point in the box (simulated "
              f"{rec['start']['value']:.3f}, {study.robust} of {study.response}) it followed the surface's path of "
              f"steepest ascent, simulating each step, and ran a local design where the simulation stopped "
-             f"improving. It stopped because {rec['stop_reason']}, after {rec['runs']} simulations "
-             f"({rec['failed']} failed).", ""]
+             f"improving. The ascent stopped because {rec['stop_reason']}."]
+    pol = rec.get("polish") or {}
+    if pol.get("polls"):
+        lines[-1] += (f" With the budget left, a compass search on the simulation moved one factor at a time from "
+                      f"the best point (steps of 0.5 coded units halving to {pol['step']:g}, each poll simulated "
+                      f"at every noise level): {pol['improved']} of its {pol['polls']} polls improved, a gain of "
+                      f"{pol['gain']:+.3f}; it stopped because {pol['stop_reason']}.")
+    lines[-1] += f" In all {rec['runs']} simulations ({rec['failed']} failed)."
+    lines.append("")
     gain = rec["gain"]
     if gain > 0:
         pct = "" if rec["gain_percent"] is None else f" ({rec['gain_percent']:+.1f} %)"
@@ -109,5 +124,8 @@ def section(study, rec: dict, plot: str | None) -> list[str]:
 
 
 def console(rec: dict) -> str:
-    return (f"beyond the box: {rec['runs']} of {rec['budget']} simulations, stop: {rec['stop']}; best simulated "
-            f"{rec['best']['value']:.3f} ({rec['gain']:+.3f} beyond the box's best)")
+    pol = rec.get("polish") or {}
+    polish = (f", polish {pol['gain']:+.3f} in {pol['polls']} polls (stop: {pol['stop']})"
+              if pol.get("polls") else "")
+    return (f"beyond the box: {rec['runs']} of {rec['budget']} simulations, stop: {rec['stop']}{polish}; best "
+            f"simulated {rec['best']['value']:.3f} ({rec['gain']:+.3f} beyond the box's best)")

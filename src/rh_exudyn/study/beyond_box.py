@@ -39,7 +39,8 @@ def wanted(study) -> bool:
 def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
                opts: an.RunOptions = an.RunOptions(), *, ledger: dict | None = None) -> BeyondBoxStage | None:
     """Sequential steepest ascent from ``start`` (coded; its simulated response per noise level)
-    beyond the box within the factors' limits; None when the study declares no limits.
+    beyond the box within the factors' limits, then the compass search on the simulation with
+    the budget left; None when the study declares no limits.
     With a ``ledger`` its runs and failures are counted under the stage ``beyond the box``."""
     study = sctx.study
     if not wanted(study):
@@ -95,12 +96,16 @@ def flag(record: dict, recommendation: dict, factors) -> dict:
                       for n in outside) or "nowhere"
     rec_outside = [n for n, c in (recommendation.get("coded") or {}).items() if abs(c) > 1.0 + 1e-6]
     if record["gain"] > 0:
-        what = (f"the path of steepest ascent past the box gained {record['gain']:+.3f} in simulation "
+        what = (f"the move past the box gained {record['gain']:+.3f} in simulation "
                 f"({moved})")
     else:
-        what = "the path of steepest ascent past the box found no simulated gain"
-    sentence = (f"{what}; it stopped because {record['stop_reason']} ({record['runs']} of {record['budget']} "
-                f"simulations)")
+        what = "the move past the box found no simulated gain"
+    sentence = f"{what}; the ascent stopped because {record['stop_reason']}"
+    pol = record.get("polish") or {}
+    if pol.get("polls"):
+        sentence += (f"; a compass search on the simulation from its best point then gained {pol['gain']:+.3f} "
+                     f"({pol['improved']} of {pol['polls']} polls improved) and stopped because {pol['stop_reason']}")
+    sentence += f" ({record['runs']} of {record['budget']} simulations)"
     if rec_outside:
         sentence += ("; the recommendation lies outside the DOE box (within the engineering limits): its "
                      "prediction and interval come from the box's surface extrapolated, the simulated figures "

@@ -27,9 +27,22 @@ One move (all coordinates are coded units of the study's box; the box is
    maximised in its region, and that optimum is confirmed.  The better of it and the
    best path point is the new best; the local region becomes the current region.
 
-Stop also when the next simulation would exceed the run ``budget`` (``budget``).  Every
-point reported as best was simulated: the excursion never returns a prediction as a
-result.  Everything here is pure (the simulation comes in as a callback), so the
+Stop also when the next simulation would exceed the run ``budget`` (``budget``).
+
+Then, with the budget left, a *polish on the simulation*: a compass search (Kolda, Lewis
+and Torczon, SIAM Review 45, 2003) from the best simulated point.  The surfaces' lack of
+fit on the bundled car (s of about 0.2 from the bumper contacts and the clipped scores)
+is larger than the gains left near the optimum, so a quadratic cannot resolve them and a
+direct search on the simulation can: each factor in turn is moved by ``polish_step``
+coded units up and down (ordered by the last surface's gradient, the direction that
+just paid first), clipped to the limits, simulated at every noise level and kept at the
+first improvement; when no move improves, the step halves, down to ``polish_min_step``
+(``converged``: a local optimum of the simulation at that resolution) or until the next
+poll would exceed the budget (``budget``).  It runs only after the ascent simulated
+something (an interior box optimum is the refinement's business, not this stage's).
+
+Every point reported as best was simulated: the excursion never returns a prediction
+as a result.  Everything here is pure (the simulation comes in as a callback), so the
 algorithm is tested on planted functions.
 """
 
@@ -61,17 +74,25 @@ STOP_REASONS = {
     "budget": "the next simulation would exceed the run budget",
 }
 
+POLISH_STOPS = {
+    "converged": "no single-factor step of the smallest size improved the simulated objective (a local optimum "
+                 "of the simulation at that resolution)",
+    "budget": "the next poll would exceed the run budget",
+    "skipped": "nothing was left to polish (the ascent simulated nothing or spent the budget)",
+}
+
 
 @dataclass(frozen=True)
 class Point:
     """A simulated point of the excursion (coded, study units)."""
 
-    kind: str  # "path" | "confirm"
+    kind: str  # "path" | "confirm" | "poll"
     move: int
     coded: tuple[float, ...]
     per_noise: tuple[float, ...]
     value: float  # robust criterion (-inf when a run failed)
     predicted: float | None = None
+    accepted: bool | None = None  # a poll: it improved on the best so far and became the new best
 
 
 @dataclass(frozen=True)
@@ -104,6 +125,11 @@ class Excursion:
     budget: int
     failed: int
     at_limit: tuple[str, ...]  # factors of the best point sitting on a limit
+    polish: tuple[Point, ...] = ()  # the compass search's polls, in order (move = 0)
+    polish_stop: str = "skipped"
+    polish_step: float | None = None  # the last step size polled (coded units)
+    polish_runs: int = 0
+    polish_gain: float = 0.0  # simulated gain of the polish over the ascent's best
 
     @property
     def gain(self) -> float:
@@ -120,7 +146,8 @@ class Excursion:
 
         def pt(p: Point) -> dict:
             return {"kind": p.kind, "move": p.move, "coded": dict(zip(self.factors, p.coded)),
-                    "simulated": per(p.per_noise), "value": p.value, "predicted": p.predicted}
+                    "simulated": per(p.per_noise), "value": p.value, "predicted": p.predicted,
+                    **({} if p.accepted is None else {"accepted": p.accepted})}
 
         return {"factors": list(self.factors), "stop": self.stop, "stop_reason": STOP_REASONS[self.stop],
                 "runs": self.runs, "budget": self.budget, "failed": self.failed,
@@ -134,7 +161,11 @@ class Excursion:
                                                                  "high": dict(zip(self.factors, m.high))},
                            "design_runs": m.design_runs, "design_failed": m.design_failed,
                            "confirm": None if m.confirm is None else pt(m.confirm)} for m in self.moves],
-                "points": [pt(p) for m in self.moves for p in (*m.path, *([m.confirm] if m.confirm else []))]}
+                "polish": {"stop": self.polish_stop, "stop_reason": POLISH_STOPS[self.polish_stop],
+                           "runs": self.polish_runs, "gain": self.polish_gain, "step": self.polish_step,
+                           "polls": len(self.polish), "improved": sum(1 for p in self.polish if p.accepted)},
+                "points": [pt(p) for m in self.moves for p in (*m.path, *([m.confirm] if m.confirm else []))]
+                + [pt(p) for p in self.polish]}
 
 
 def _snap(x: np.ndarray) -> np.ndarray:
@@ -182,7 +213,8 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
               start_per_noise: Sequence[float], surface: Surface, lo: Sequence[float], hi: Sequence[float], *,
               noise: str | None = "ballast", levels: Sequence[float] = (-1.0, 1.0), robust: str = "mean",
               k: float = 1.0, alpha: float = 0.05, budget: int = 200, step: float = 0.5, radius: float = 0.5,
-              max_path: int = 8, seed: int = 0) -> Excursion:
+              max_path: int = 8, seed: int = 0, polish: bool = True, polish_step: float = 0.5,
+              polish_min_step: float = 0.125) -> Excursion:
     """Sequential steepest ascent beyond the factor box within the limits (see the module docstring).
 
     Parameters
@@ -204,6 +236,9 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         Step along the path and half-width of a local design (coded units of the box).
     max_path : int
         Most steps of one path.
+    polish, polish_step, polish_min_step
+        Whether the budget left after the ascent goes to the compass search on the simulation,
+        its first and smallest step (coded units of the box).
     """
     factors = tuple(factors)
     n = len(factors)
@@ -216,6 +251,9 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         raise SpecError(f"expected a run budget >= 0, got {budget!r}", key="budget")
     if not (step > 0 and radius > 0 and max_path >= 1):
         raise SpecError(f"expected step > 0, radius > 0, max_path >= 1, got {step}, {radius}, {max_path}", key="step")
+    if polish and not (0 < polish_min_step <= polish_step):
+        raise SpecError(f"expected 0 < polish_min_step <= polish_step, got {polish_min_step}, {polish_step}",
+                        key="polish_step")
     lv = tuple(float(v) for v in levels) if noise else (0.0,)
     L = len(lv)
     names = list(factors) + ([noise] if noise else [])
@@ -227,6 +265,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
     reg_lo, reg_hi = -np.ones(n), np.ones(n)
     runs = failed = 0
     moves: list[Move] = []
+    designed: dict[tuple, tuple] = {}  # the local designs' points -> (criterion, per noise): not simulated again
     stop = "interior"
 
     def run(points: np.ndarray, purpose: str) -> np.ndarray:
@@ -281,6 +320,8 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
             break
         mid, half = 0.5 * (low + high), 0.5 * (high - low)
         yd = run(mid + local * half, "design")
+        designed.update((tuple(_snap(q).tolist()), (crit(yq), tuple(yq.tolist())))
+                        for q, yq in zip(mid + local * half, yd))
         X = np.vstack([np.column_stack([local, np.full(len(local), v)]) if noise else local for v in lv])
         Y = np.concatenate([yd[:, j] for j in range(L)])
         ok = np.isfinite(Y)
@@ -296,7 +337,68 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
             x, val, best_per = p, conf.value, conf.per_noise
         model = _Model(surf, factors, noise, lv, robust, k, mid=mid, half=half)
         reg_lo, reg_hi = low, high
+    polls: list[Point] = []
+    polish_stop, last_step, ascent_runs, ascent_val = "skipped", None, runs, val
+    if polish and runs > 0 and stop != "budget":
+        known = {**designed, tuple(_snap(x).tolist()): (val, tuple(best_per))}
+        known.update((p.coded, (p.value, p.per_noise)) for m in moves
+                     for p in (*m.path, *([m.confirm] if m.confirm else [])))
+        x, val, best_per, polls, polish_stop, last_step = _compass(
+            run, crit, model, x, val, best_per, lo, hi, known, budget - runs, L, polish_step, polish_min_step)
     at_limit = tuple(f for f, xi, a, b in zip(factors, x, lo, hi) if xi <= a + ON_BOUND or xi >= b - ON_BOUND)
     return Excursion(factors=factors, start_point=tuple(np.asarray(start, float).tolist()), start_value=start_val,
                      best_point=tuple(x.tolist()), best_value=val, best_per_noise=tuple(best_per),
-                     moves=tuple(moves), stop=stop, runs=runs, budget=int(budget), failed=failed, at_limit=at_limit)
+                     moves=tuple(moves), stop=stop, runs=runs, budget=int(budget), failed=failed, at_limit=at_limit,
+                     polish=tuple(polls), polish_stop=polish_stop, polish_step=last_step,
+                     polish_runs=runs - ascent_runs, polish_gain=val - ascent_val if polls else 0.0)
+
+
+def _compass(run, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: np.ndarray, hi: np.ndarray,
+             known: dict, budget: int, L: int, step: float, min_step: float):
+    """Compass search on the simulation from ``x`` within [lo, hi] (see the module docstring).
+
+    ``run(points, "poll")`` simulates, ``crit`` combines the noise levels, ``known`` maps the
+    coded points already simulated to their criterion and per-noise responses (they are not
+    simulated again; a local design's point better than the best is taken as it stands) and
+    ``budget`` is the runs left.  Returns the best point, its criterion and per-noise
+    responses, the polls, the stop and the last step size polled."""
+    polls: list[Point] = []
+    spent = 0
+    last = None  # (factor, sign) of the last improving poll: polled first at the next point
+    while True:
+        g = model.gradient(x)
+        order = sorted(range(len(x)), key=lambda i: -abs(g[i]))
+        dirs = [(i, 1.0 if g[i] >= 0 else -1.0) for i in order] + [(i, -1.0 if g[i] >= 0 else 1.0) for i in order]
+        if last in dirs:
+            dirs.remove(last)
+            dirs.insert(0, last)
+        improved = False
+        for i, sign in dirs:
+            p = x.copy()
+            p[i] = np.clip(x[i] + sign * step, lo[i], hi[i])
+            p = _snap(p)
+            if abs(p[i] - x[i]) <= ON_BOUND:
+                continue  # at the limit on that side
+            key = tuple(p.tolist())
+            if key in known:
+                v, yk = known[key]
+                if not v > val:
+                    continue  # simulated already, and no better than the best
+                y = np.asarray(yk)
+            else:
+                if spent + L > budget:
+                    return x, val, best_per, polls, "budget", step
+                y = run(p[None, :], "poll")[0]
+                spent += L
+                v = crit(y)
+                known[key] = (v, tuple(y.tolist()))
+            polls.append(Point("poll", 0, key, tuple(y.tolist()), v, model.value(p), accepted=v > val))
+            if v > val:
+                x, val, best_per = p, v, tuple(y.tolist())
+                last, improved = (i, sign), True
+                break
+        if not improved:
+            if step / 2.0 < min_step - 1e-12:
+                return x, val, best_per, polls, "converged", step
+            step /= 2.0
+            last = None
