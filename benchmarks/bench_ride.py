@@ -36,7 +36,7 @@ sys.path.insert(0, str(HERE))
 import hand_models as hm  # noqa: E402
 
 from rh_exudyn.files import io
-from rh_exudyn.sim import model
+from rh_exudyn.sim import ride_model
 from rh_exudyn.sim import simulation  # noqa: E402
 from rh_exudyn.mechanics.resolve import resolve  # noqa: E402
 
@@ -103,12 +103,12 @@ def _cpu_model() -> str:
 
 
 # --------------------------------------------------------------------------------------
-# Exudyn variants (built from model.py's pieces; for the speed-up study only)
+# Exudyn variants (built from ride_model.py's pieces; for the speed-up study only)
 # --------------------------------------------------------------------------------------
 def _seg_tree(x, xs, ys, lo, hi):
     """Piecewise-linear curve (linear extension) as a balanced IfThenElse tree over its
     segments: only the branch taken is evaluated."""
-    sym = model._esym
+    sym = ride_model._esym
     if hi - lo == 1:
         k = lo
         s = (ys[k + 1] - ys[k]) / (xs[k + 1] - xs[k])
@@ -119,10 +119,10 @@ def _seg_tree(x, xs, ys, lo, hi):
 
 
 def tree_suspension_law(corner):
-    """Same law as ``model._suspension_law``, recorded with IfThenElse branches: the
+    """Same law as ``ride_model._suspension_law``, recorded with IfThenElse branches: the
     bumper and rebound stop only evaluated past their clearances, the damper curve as a
     segment tree (log2 of the segments instead of every hinge)."""
-    sym = model._esym
+    sym = ride_model._esym
     R = lambda v: sym.Real(float(v))  # noqa: E731
     pre, kw = R(corner.preload), R(corner.wheel_rate)
     bc, rc = R(corner.bump_clearance_design), R(corner.rebound_clearance_design)
@@ -144,7 +144,7 @@ def _held_tree(t, dt, vals, lo, hi):
     """The value a per-step pre-step function would hold, ``vals[j]`` for
     ``(j - 1/2) dt <= t < (j + 1/2) dt`` (the pre-step's ``j = int(t / dt + 1/2)``), as a
     balanced IfThenElse tree over the time: the road inside Exudyn's C++ loop."""
-    sym = model._esym
+    sym = ride_model._esym
     if hi - lo == 1:
         return sym.Real(float(vals[lo]))
     mid = (lo + hi) // 2
@@ -153,10 +153,10 @@ def _held_tree(t, dt, vals, lo, hi):
 
 
 def tree_tyre_law_factory(road_z, road_v, dt):
-    """A replacement of ``model._tyre_law`` whose road height and rate are trees of the
+    """A replacement of ``ride_model._tyre_law`` whose road height and rate are trees of the
     solver's time (one per corner, in the order the model builds its corners)."""
     corners = iter(range(4))
-    sym = model._esym
+    sym = ride_model._esym
     n = road_z.shape[0]
 
     def factory(corner, zr_unused, vr_unused):
@@ -178,29 +178,29 @@ def tree_tyre_law_factory(road_z, road_v, dt):
 
 @contextlib.contextmanager
 def _tyre_law(factory):
-    orig = model._tyre_law
+    orig = ride_model._tyre_law
     if factory is not None:
-        model._tyre_law = factory
+        ride_model._tyre_law = factory
     try:
         yield
     finally:
-        model._tyre_law = orig
+        ride_model._tyre_law = orig
 
 
 @contextlib.contextmanager
 def _suspension_law(law):
-    orig = model._suspension_law
+    orig = ride_model._suspension_law
     if law is not None:
-        model._suspension_law = law
+        ride_model._suspension_law = law
     try:
         yield
     finally:
-        model._suspension_law = orig
+        ride_model._suspension_law = orig
 
 
 VARIANTS = {
     # name: (pre-step kind, suspension law, Newton relative tolerance)
-    "replica of model.simulate": ("orig", None, 1e-4),
+    "replica of ride_model.simulate": ("orig", None, 1e-4),
     "A: list pre-step": ("list", None, 1e-4),
     "B: A + IfThenElse laws": ("list", tree_suspension_law, 1e-4),
     "C: B + newton relTol 1e-3": ("list", tree_suspension_law, 1e-3),
@@ -212,11 +212,11 @@ VARIANTS = {
 
 
 def simulate_variant(rv, road_z, road_v, dt, prestep="orig", law=None, rel_tol=1e-4):
-    """``model.simulate`` rebuilt from its pieces, with optional changes."""
+    """``ride_model.simulate`` rebuilt from its pieces, with optional changes."""
     steps = road_z.shape[0] - 1
     build_start = time.perf_counter()
     with _suspension_law(law), _tyre_law(tree_tyre_law_factory(road_z, road_v, dt) if prestep == "tree" else None):
-        m = model._Model(rv, q0=rv.q_static)
+        m = ride_model._Model(rv, q0=rv.q_static)
     simulate_variant.build_time = time.perf_counter() - build_start
     zr, vr = m.road_z, m.road_v
     inv_dt = 1.0 / dt
@@ -246,9 +246,9 @@ def simulate_variant(rv, road_z, road_v, dt, prestep="orig", law=None, rel_tol=1
     if prestep != "tree":
         pre_step(m.mbs, 0.0)
         m.mbs.SetPreStepUserFunction(pre_step)
-    settings = model._settings(dt, steps, model.SolverSettings(newton_relative_tolerance=rel_tol))
+    settings = ride_model._settings(dt, steps, ride_model.SolverSettings(newton_relative_tolerance=rel_tol))
     m.mbs.SolveDynamic(settings)
-    return model._collect(m, road_z, road_v, dt, "")
+    return ride_model._collect(m, road_z, road_v, dt, "")
 
 
 # --------------------------------------------------------------------------------------
@@ -269,13 +269,13 @@ def bench_event(name, rv, p, args, ivp_events):
     # the same road inputs for everything else
     profile = simulation.build_profile(sc)
     _, z, zd = simulation.corner_inputs(rv, sc, profile)
-    r["sim_wall"], _, _ = timed(lambda: model.simulate(rv, z, zd, dt, name), args.repeat)
+    r["sim_wall"], _, _ = timed(lambda: ride_model.simulate(rv, z, zd, dt, name), args.repeat)
 
     # converged reference: Exudyn at dt / ref_factor
     f = args.ref_factor
     sc_ref = replace(sc, time_step=dt / f)
     _, zf, zdf = simulation.corner_inputs(rv, sc_ref, profile)
-    ref_h = model.simulate(rv, zf, zdf, dt / f, name)
+    ref_h = ride_model.simulate(rv, zf, zdf, dt / f, name)
     ref = ref_h["seat_az"][::f]
     r["ref_rms"] = float(np.sqrt(np.mean(ref ** 2)))
     r["acc"] = rms_err(seat, ref)
@@ -311,7 +311,7 @@ def bench_event(name, rv, p, args, ivp_events):
 
 
 def run_variants(events, rv, args):
-    print("\nSpeed-up study: model.simulate rebuilt from model.py's pieces (solve + outputs, road inputs "
+    print("\nSpeed-up study: ride_model.simulate rebuilt from ride_model.py's pieces (solve + outputs, road inputs "
           "given),\nmedian of %d runs; accuracy vs the same converged reference." % args.repeat)
     print(f"{'event':16s} {'variant':28s} {'wall s':>8s} {'10s@1ms s':>9s} {'vs replica':>10s} "
           f"{'seat err %':>10s} {'vs replica %':>12s}")
@@ -324,8 +324,8 @@ def run_variants(events, rv, args):
         if np.any(z[0]):
             print(f"{name:16s} (skipped: road not flat at t = 0)")
             continue
-        ref = model.simulate(rv, zf, zdf, dt / args.ref_factor)["seat_az"][::args.ref_factor]
-        official = model.simulate(rv, z, zd, dt)["seat_az"]
+        ref = ride_model.simulate(rv, zf, zdf, dt / args.ref_factor)["seat_az"][::args.ref_factor]
+        official = ride_model.simulate(rv, z, zd, dt)["seat_az"]
         base = None
         # interleave the variants so that machine noise hits them alike
         results = {k: [] for k in VARIANTS}
@@ -343,8 +343,8 @@ def run_variants(events, rv, args):
             base = base or w
             note = ""
             if k.startswith("replica"):
-                note = "  (bit-identical to model.simulate)" if np.array_equal(seats[k], official) else \
-                    f"  (differs from model.simulate by {rms_err(seats[k], official):.2g} %)"
+                note = "  (bit-identical to ride_model.simulate)" if np.array_equal(seats[k], official) else \
+                    f"  (differs from ride_model.simulate by {rms_err(seats[k], official):.2g} %)"
             print(f"{name:16s} {k:28s} {w:8.3f} {w / (len(z) - 1) * 10_000:9.3f} {w / base:10.2f} "
                   f"{rms_err(seats[k], ref):10.3f} {rms_err(seats[k], official):12.2g}{note}")
 
@@ -367,7 +367,7 @@ def main(argv=None) -> int:
     ap.add_argument("--ivp-atol", default="1e-9,1e-7",
                     help="solve_ivp atol on positions (m, rad) and velocities (m/s, rad/s) (default 1e-9,1e-7)")
     ap.add_argument("--variants", action="store_true",
-                    help="also time variants of model.simulate (speed-up study, see README)")
+                    help="also time variants of ride_model.simulate (speed-up study, see README)")
     ap.add_argument("--strict", action="store_true", help="exit 1 if a target fails")
     args = ap.parse_args(argv)
     if args.quick:

@@ -1,7 +1,7 @@
 """Independent hand-written implementations of the 7-DOF ride equations.
 
 These are yardsticks for ``benchmarks/bench_ride.py``: the same equations as the Exudyn
-model of ``rh_exudyn.sim.model`` (METHOD section 1, conventions of ``rh_exudyn.mechanics.resolve``),
+model of ``rh_exudyn.sim.ride_model`` (METHOD section 1, conventions of ``rh_exudyn.mechanics.resolve``),
 written again from the parameters of a :class:`~rh_exudyn.mechanics.resolve.ResolvedVehicle`
 without calling ``resolve.corner_forces`` / ``generalized_forces`` or Exudyn.
 

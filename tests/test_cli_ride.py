@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from conftest import BALLASTS, SCENARIOS, VEHICLE, assert_one_line_error
-from rh_exudyn.sim import model
+from rh_exudyn.sim import ride_model
 from rh_exudyn.errors import SimulationError
 from rh_exudyn.units import G
 
@@ -181,7 +181,7 @@ def test_simulation_failure_exits_3(cli, monkeypatch, tmp_path):
     def fail(*args, **kwargs):
         raise SimulationError("non-finite state at t = 0.123 s", "cats_eyes")
 
-    monkeypatch.setattr(model, "simulate", fail)
+    monkeypatch.setattr(ride_model, "simulate", fail)
     out = tmp_path / "out"
     code, stdout, err = cli("ride", VEHICLE, _scenario("cats_eyes"), "--out", out)
     assert code == 3
@@ -194,7 +194,7 @@ def test_failure_while_writing_leaves_no_partial_folder(cli, monkeypatch, tmp_pa
         Path(path).write_text("t,seat_az\n0,0\n")
         raise SimulationError("interrupted while writing")
 
-    monkeypatch.setattr(model.TimeHistory, "to_csv", half_written)
+    monkeypatch.setattr(ride_model.TimeHistory, "to_csv", half_written)
     out = tmp_path / "out"
     code, _, err = cli("ride", VEHICLE, _scenario("cross_ditch"), "--duration", "0.2", "--out", out)
     assert code == 3

@@ -16,7 +16,7 @@ from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import comfort as cf
 from rh_exudyn.metrics import ride
 from rh_exudyn.sim import simulation
-from rh_exudyn.sim.model import column_names, seat_accelerations
+from rh_exudyn.sim.ride_model import column_names, seat_accelerations
 from rh_exudyn.study.factors import _set_path
 
 G = 9.81

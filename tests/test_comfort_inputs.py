@@ -11,7 +11,7 @@ import pytest
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.metrics import comfort as cf
-from rh_exudyn.sim.model import column_names
+from rh_exudyn.sim.ride_model import column_names
 
 
 def _write(path, t, a, header="t,a"):

@@ -20,7 +20,7 @@ import exudyn as exu
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.mechanics.resolve import corner_forces, resolve
 from rh_exudyn.sim import handling_model as hm
-from rh_exudyn.sim import model as rm
+from rh_exudyn.sim import ride_model as rm
 
 CURRENT = exu.ConfigurationType.Current
 N_STATES = 12

@@ -21,7 +21,7 @@ from rh_exudyn.cli import main
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files.io import load_scenario, load_vehicle
 from rh_exudyn.mechanics.resolve import resolve
-from rh_exudyn.sim import linear, model, simulation
+from rh_exudyn.sim import linear, ride_model, simulation
 
 REPO = Path(__file__).resolve().parents[1]
 VEHICLE = REPO / "vehicles" / "compact_hatchback.yaml"
@@ -95,7 +95,7 @@ def _step_response(rv, h, duration=1.0, t0=0.1, height=0.01):
     n = int(round(duration / h))
     t = np.arange(n + 1) * h
     z = np.where(t[:, None] >= t0 - 1e-12, height, 0.0) * np.ones((1, 4))
-    return model.simulate(rv, z, np.zeros_like(z), h, "step")
+    return ride_model.simulate(rv, z, np.zeros_like(z), h, "step")
 
 
 def test_time_step_bound_measurement():
@@ -164,7 +164,7 @@ def test_check_physical_bounds_from_the_vehicle():
     assert bounds["compression"][0] == pytest.approx(rv.bump_clearance[0] + lb + max(lb, 0.05))
     for column, value in (("travel_FL", 1e6), ("travel_RR", -1e6), ("tyre_force_RL", 1e13),
                           ("damper_force_FR", -1e13), ("bumper_force_FL", math.nan)):
-        bad = model.TimeHistory(columns={**h.columns, column: h[column] + value})
+        bad = ride_model.TimeHistory(columns={**h.columns, column: h[column] + value})
         with pytest.raises(SimulationError, match=column.split("_")[-1]):
             simulation.check_physical(rv, bad)
 

@@ -22,7 +22,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from rh_exudyn.sim import linear
-from rh_exudyn.sim import model
+from rh_exudyn.sim import ride_model
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.files.spec import Ballast, Curve, PointMass
@@ -53,9 +53,9 @@ def exudyn_linearized(rv):
     """Exudyn's M, K, D at the static state, reduced to the 7 free coordinates.
 
     Calls ``ComputeLinearizedSystem`` on the model's own system directly, because
-    ``model.linearized_matrices`` is broken (see test_model_linearized_matrices_api).
+    ``ride_model.linearized_matrices`` is broken (see test_model_linearized_matrices_api).
     """
-    m = model._Model(rv, with_sensors=False)
+    m = ride_model._Model(rv, with_sensors=False)
     M, K, D = (np.asarray(a) for a in m.mbs.ComputeLinearizedSystem())
     ix = np.ix_(FREE, FREE)
     return M[ix], K[ix], D[ix]
@@ -74,7 +74,7 @@ def linear_damper_variant(rv, damper_slope="mean"):
 @pytest.mark.parametrize("ballast", ["kerb_2front", "gvm", "driver_only"])
 def test_natural_frequencies_match_exudyn(ballast):
     rv = rv_of(ballast)
-    f_exu = model.natural_frequencies(rv)
+    f_exu = ride_model.natural_frequencies(rv)
     f_lin = linear.natural_frequencies(rv)
     print(f"\n{ballast}: f = {np.round(f_lin, 4)} Hz, max rel. error {np.max(np.abs(f_lin / f_exu - 1)):.2e}")
     assert f_exu.shape == (7,)
@@ -88,7 +88,7 @@ def test_small_angle_kinematics_is_close_but_not_exact(ballast):
     changes: it must still be within 1e-3 (measured 5e-6 / 6.4e-4 for kerb_2front / gvm;
     the static-pitch terms are of order pitch_static^2 = 4.2e-4 at gvm)."""
     rv = rv_of(ballast)
-    f_exu = model.natural_frequencies(rv)
+    f_exu = ride_model.natural_frequencies(rv)
     assert_allclose(linear.natural_frequencies(rv, kinematics="small_angle"), f_exu, rtol=1e-3, atol=0.0)
 
 
@@ -109,7 +109,7 @@ def test_damped_modes_match_exudyn_with_linear_dampers(ballast):
     """With linear dampers (the oracle's 'mean' slope) the damped eigenvalues must agree;
     measured 2e-8 in frequency, 8e-8 in damping ratio."""
     rv = linear_damper_variant(rv_of(ballast))
-    m = model._Model(rv, with_sensors=False)
+    m = ride_model._Model(rv, with_sensors=False)
     lam, _ = m.mbs.ComputeODE2Eigenvalues(computeComplexEigenvalues=True, useAbsoluteValues=False)
     lam = np.asarray(lam)
     lam = lam[lam.imag > 0]
@@ -121,11 +121,11 @@ def test_damped_modes_match_exudyn_with_linear_dampers(ballast):
 
 
 def test_model_linearized_matrices_api():
-    """model.linearized_matrices is documented 'for tests'; it must run and return the
+    """ride_model.linearized_matrices is documented 'for tests'; it must run and return the
     full 10x10 matrices (it passed useSparseSolver=, which exudyn 1.13's
     ComputeLinearizedSystem does not accept)."""
     rv = rv_of("kerb_2front")
-    M, K, D = model.linearized_matrices(rv)
+    M, K, D = ride_model.linearized_matrices(rv)
     assert M.shape == K.shape == D.shape == (10, 10)
     # reduced M equals the oracle's to rounding (see test_linearized_matrices_match_exudyn)
     assert_allclose(M[np.ix_(FREE, FREE)], linear.mass_matrix(rv), rtol=0.0, atol=1e-9 * rv.sprung_mass)
@@ -226,7 +226,7 @@ def test_frequency_response_matches_exudyn_steady_state(f_hz):
     ph = np.exp(1j * w * t)[:, None] * W[None, :]
     z = A * s[:, None] * ph.real
     zd = A * (s[:, None] * (1j * w * ph).real + ds[:, None] * ph.real)
-    th = model.simulate(rv, z, zd, dt)
+    th = ride_model.simulate(rv, z, zd, dt)
     assert not np.any(th.corner("liftoff")) and not np.any(th.corner("bumper_force"))  # linear range
     sel = t >= 3.0
     X = np.column_stack([np.cos(w * t[sel]), np.sin(w * t[sel])])
@@ -273,8 +273,8 @@ def test_exudyn_frequencies_report_a_divergent_mode_as_nan(monkeypatch):
         def close(self):
             pass
 
-    monkeypatch.setattr(model, "_Model", FakeModel)
-    f = model.natural_frequencies(None)
+    monkeypatch.setattr(ride_model, "_Model", FakeModel)
+    f = ride_model.natural_frequencies(None)
     assert math.isnan(f[0])
     assert_allclose(f[1:], [1.0, 2.0, 12.0, 12.5, 13.0, 13.5], rtol=1e-12)
 

@@ -6,17 +6,17 @@ from __future__ import annotations
 from conftest import VEHICLE
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.mechanics.resolve import resolve
-from rh_exudyn.sim import model
+from rh_exudyn.sim import ride_model
 
 
 def test_ride_model_items_are_named_and_found_by_name():
     rv = resolve(load_vehicle(VEHICLE), "kerb_2front")
-    m = model._Model(rv, with_sensors=False)
+    m = ride_model._Model(rv, with_sensors=False)
     try:
         mbs = m.mbs
         names = [mbs.GetObject(i)["name"] for i in range(mbs.systemData.NumberOfObjects())]
         assert len(names) == len(set(names))  # unique
-        for c in model.CORNERS:
+        for c in ride_model.CORNERS:
             for item in (f"wheel {c}", f"suspension {c}", f"tyre {c}"):
                 assert item in names
         assert {"body", "anti-roll front"} <= set(names)
@@ -36,7 +36,7 @@ def test_handling_model_items_are_named_and_found_by_name():
         mbs = m.mbs
         names = [mbs.GetObject(i)["name"] for i in range(mbs.systemData.NumberOfObjects())]
         assert len(names) == len(set(names))
-        for c in model.CORNERS:
+        for c in ride_model.CORNERS:
             for item in (f"suspension {c}", f"steering {c}", f"tyre {c}"):
                 assert item in names
         assert {"vehicle", "speed control", "anti-roll front"} <= set(names)

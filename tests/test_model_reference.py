@@ -37,7 +37,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from rh_exudyn.sim import model
+from rh_exudyn.sim import ride_model
 from rh_exudyn.sim import road
 from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.mechanics.resolve import resolve
@@ -71,7 +71,7 @@ def random_runs(ballast: str):
     p = RANDOM
     t = np.arange(int(round(p["duration"] / p["dt"])) + 1) * p["dt"]
     z, zd = ref.sum_of_sines_road(t, p["speed"], rv.wheelbase, seed=1, rms=p["rms"])
-    return rv, model.simulate(rv, z, zd, p["dt"]), ref.simulate(rv, z, zd, p["dt"], substeps=4)
+    return rv, ride_model.simulate(rv, z, zd, p["dt"]), ref.simulate(rv, z, zd, p["dt"], substeps=4)
 
 
 @lru_cache(maxsize=None)
@@ -80,7 +80,7 @@ def pothole_runs(ballast: str):
     p = POTHOLE
     t = np.arange(int(round(p["duration"] / p["dt"])) + 1) * p["dt"]
     z, zd = ref.pothole_road(t, p["speed"], rv.wheelbase, depth=p["depth"], length=p["length"], edge=p["edge"])
-    return rv, model.simulate(rv, z, zd, p["dt"]), ref.simulate(rv, z, zd, p["dt"], substeps=4)
+    return rv, ride_model.simulate(rv, z, zd, p["dt"]), ref.simulate(rv, z, zd, p["dt"], substeps=4)
 
 
 # ------------------------------------------------------------------ (a) random road
@@ -191,7 +191,7 @@ def deep_hole_runs(ballast: str):
     t = np.arange(int(round(p["duration"] / p["dt"])) + 1) * p["dt"]
     z, zd = ref.pothole_road(t, p["speed"], rv.wheelbase, depth=p["depth"], length=p["length"], edge=p["edge"],
                              start=p["start"], tracks=(True, False))
-    return rv, model.simulate(rv, z, zd, p["dt"]), ref.simulate(rv, z, zd, p["dt"], substeps=4)
+    return rv, ride_model.simulate(rv, z, zd, p["dt"]), ref.simulate(rv, z, zd, p["dt"], substeps=4)
 
 
 @pytest.mark.parametrize("ballast", BALLASTS)
@@ -232,7 +232,7 @@ def test_flat_road_stays_static(ballast):
     tolerance 1e-5 m / rad."""
     rv = rv_of(ballast)
     n = 500
-    th = model.simulate(rv, np.zeros((n + 1, 4)), np.zeros((n + 1, 4)), 1e-3)
+    th = ride_model.simulate(rv, np.zeros((n + 1, 4)), np.zeros((n + 1, 4)), 1e-3)
     assert_allclose(th.extra["q"], np.broadcast_to(rv.q_static, (n + 1, 7)), rtol=0.0, atol=1e-5)
 
 
@@ -247,7 +247,7 @@ def test_slow_road_ramp_shifts_the_car(ballast):
     dt, rise = 1e-3, 0.02
     t = np.arange(3001) * dt
     s, ds = ref.smooth_step(t / 1.0)
-    th = model.simulate(rv, rise * s[:, None] * np.ones(4), rise * ds[:, None] * np.ones(4), dt)
+    th = ride_model.simulate(rv, rise * s[:, None] * np.ones(4), rise * ds[:, None] * np.ones(4), dt)
     last = slice(-500, None)  # the last 0.5 s
     assert_allclose(th.extra["q"][last], np.broadcast_to(rv.q_static + rise * OFFSET, (500, 7)), rtol=0.0, atol=5e-5)
     for col in ("spring_force", "tyre_force", "antiroll_force", "travel"):
@@ -257,12 +257,12 @@ def test_slow_road_ramp_shifts_the_car(ballast):
 
 @pytest.mark.parametrize("ballast", BALLASTS)
 def test_constant_road_offset_from_start(ballast):
-    """A road raised by 20 mm from t = 0: model.simulate starts in the equilibrium on
+    """A road raised by 20 mm from t = 0: ride_model.simulate starts in the equilibrium on
     that road, which is rv.q_static shifted by 20 mm; the car then stays there (same
     1e-5 kinematic allowance as on the flat road)."""
     rv = rv_of(ballast)
     n, rise = 500, 0.02
-    th = model.simulate(rv, np.full((n + 1, 4), rise), np.zeros((n + 1, 4)), 1e-3)
+    th = ride_model.simulate(rv, np.full((n + 1, 4), rise), np.zeros((n + 1, 4)), 1e-3)
     assert_allclose(th.extra["q"], np.broadcast_to(rv.q_static + rise * OFFSET, (n + 1, 7)), rtol=0.0, atol=1e-5)
 
 
@@ -285,11 +285,11 @@ def test_rear_input_is_front_delayed_and_response_is_causal():
     assert_allclose(z[:delay_steps, 2:4], 0.0, rtol=0.0, atol=1e-12)
     k_rear = int(np.argmax(np.any(np.abs(z[:, 2:4]) > 0.0, axis=1)))  # first sample the rear road moves
     assert k_rear > delay_steps - 2
-    full = model.simulate(rv, z, zd, dt)
+    full = ride_model.simulate(rv, z, zd, dt)
     z0, zd0 = z.copy(), zd.copy()
     z0[:, 2:4] = 0.0
     zd0[:, 2:4] = 0.0
-    front_only = model.simulate(rv, z0, zd0, dt)
+    front_only = ride_model.simulate(rv, z0, zd0, dt)
     # before the rear input: bit-identical computations (0 difference; 1e-12 allowed)
     assert_allclose(full.extra["q"][:k_rear], front_only.extra["q"][:k_rear], rtol=0.0, atol=1e-12)
     # the rear input makes itself felt at once: the 1-cos ditch drops 4 mm in its first

@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from rh_exudyn.sim.model import column_names
+from rh_exudyn.sim.ride_model import column_names
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -108,7 +108,7 @@ def test_default_grading_sees_roll_and_the_vertical_one_stays_bundled(cli):
 def test_mtvv_of_a_run_under_one_second_is_nan_with_a_reason():
     """The 1 s running r.m.s. of a 0.8 s run never covers a window: MTVV is not defined
     (before: silently a_w).  A 2 s run keeps it, >= a_w (a maximum of 1 s means)."""
-    from rh_exudyn.sim.model import column_names
+    from rh_exudyn.sim.ride_model import column_names
 
     fs = 1000.0
 

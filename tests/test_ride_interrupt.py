@@ -11,7 +11,7 @@ import pytest
 
 from rh_exudyn.errors import SimulationError
 from rh_exudyn.files.io import load_scenario, load_vehicle
-from rh_exudyn.sim import model as ride_model
+from rh_exudyn.sim import ride_model
 from rh_exudyn.sim import simulation
 
 

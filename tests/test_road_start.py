@@ -63,13 +63,13 @@ def test_road_start_failure_names_the_road_file(write_csv, monkeypatch, rv):
     """A static-equilibrium failure caused by the road reaches the user with the road's
     file (the model does not know it): simulation.run re-raises it naming the CSV."""
     from rh_exudyn.mechanics.resolve import ROAD_START_KEY
-    from rh_exudyn.sim import model, simulation
+    from rh_exudyn.sim import ride_model, simulation
 
     def fail(*args, **kwargs):
         static_equilibrium(rv, road_z=np.array([0.5, 0.0, 0.0, 0.0]))  # raises: lifts RL
         raise AssertionError("expected a SpecError")
 
-    monkeypatch.setattr(model, "simulate", fail)
+    monkeypatch.setattr(ride_model, "simulate", fail)
     path = write_csv("road.csv", [(0, 0, 0), (50, 0, 0)])
     with pytest.raises(SpecError) as exc:
         simulation.run(rv, simulation.csv_scenario(str(path), 10.0, duration=0.3))

@@ -11,9 +11,9 @@ import pytest
 
 from conftest import BALLASTS, SCENARIOS, VEHICLE
 from rh_exudyn.files import io
-from rh_exudyn.sim import model
+from rh_exudyn.sim import ride_model
 from rh_exudyn.sim import simulation
-from rh_exudyn.sim.model import column_names
+from rh_exudyn.sim.ride_model import column_names
 from rh_exudyn.mechanics.resolve import resolve
 
 CORNERS = ("FL", "FR", "RL", "RR")
@@ -156,7 +156,7 @@ def test_static_equilibrium_on_a_flat_road(resolved, ballast):
     rv = resolved[ballast]
     steps = 1000  # 1 s at 1 ms
     zeros = np.zeros((steps + 1, 4))
-    h = model.simulate(rv, zeros, zeros, 1e-3, "flat")
+    h = ride_model.simulate(rv, zeros, zeros, 1e-3, "flat")
     # contract: body accelerations below 1e-3 m/s^2 (rad/s^2) and the body does not move
     assert np.max(np.abs(h["seat_az"])) < 1e-3
     assert np.max(np.abs(h.extra["heave_acc"])) < 1e-3

@@ -90,7 +90,7 @@ def is_ride_output(path: Path, t: np.ndarray, a: np.ndarray, column: str) -> boo
     ``ride`` starts every run from static equilibrium, the state the weighting filter
     starts from too, and assesses its seat acceleration whole; its ``timeseries.csv``
     is recognised by its documented header (exactly the columns of
-    :func:`rh_exudyn.sim.model.column_names`, in order), a first row at t = 0 and, in
+    :func:`rh_exudyn.sim.ride_model.column_names`, in order), a first row at t = 0 and, in
     the column assessed, a first value at rest (at most ``REST_RTOL`` of the record's
     r.m.s.: the equilibrium's zero acceleration).  A file cut from a run (first row
     later than 0 or not at rest) is judged like any measured record.
@@ -104,7 +104,7 @@ def is_ride_output(path: Path, t: np.ndarray, a: np.ndarray, column: str) -> boo
         return False
     if not header or header[0] != "t":
         return False
-    from rh_exudyn.sim.model import column_names  # loads Exudyn: only for a file that may be ride's
+    from rh_exudyn.sim.ride_model import column_names  # loads Exudyn: only for a file that may be ride's
 
     if header != column_names() or column not in header:
         return False

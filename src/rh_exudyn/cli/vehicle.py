@@ -20,7 +20,7 @@ def register(sub) -> None:
 
 def resolved_dict(rv) -> dict:
     """The resolved model as plain data (SI; keys documented in docs/vehicle.md)."""
-    from rh_exudyn.sim.model import natural_frequencies
+    from rh_exudyn.sim.ride_model import natural_frequencies
 
     corners = {}
     bump, rebound, tyre_load, travel = rv.bump_clearance, rv.rebound_clearance, rv.static_tyre_load, rv.static_travel

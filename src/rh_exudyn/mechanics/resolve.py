@@ -157,7 +157,7 @@ class ResolvedVehicle:
 
 
 # --------------------------------------------------------------------------------------
-# force laws (numpy); model.py records the very same expressions symbolically
+# force laws (numpy); ride_model.py records the very same expressions symbolically
 # --------------------------------------------------------------------------------------
 def corner_forces(rv: ResolvedVehicle, q, qd, road_z, road_v) -> dict[str, np.ndarray]:
     """Every link force for coordinates ``q``, velocities ``qd`` and road inputs.

@@ -49,7 +49,7 @@ def features(history, static_spring_force) -> dict:
 
     Parameters
     ----------
-    history : rh_exudyn.sim.model.TimeHistory
+    history : rh_exudyn.sim.ride_model.TimeHistory
         Time histories of the run.
     static_spring_force : array_like, shape (4,)
         Static spring force per corner (N), removed from the spring force.

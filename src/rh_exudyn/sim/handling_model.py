@@ -67,7 +67,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.mechanics.resolve import ResolvedVehicle
 from rh_exudyn.files.spec import CORNERS, Vehicle
-from rh_exudyn.sim.model import _console_reason, _points_expr as _curve_expr, _r, _solve_dynamic, signals_stop
+from rh_exudyn.sim.ride_model import _console_reason, _points_expr as _curve_expr, _r, _solve_dynamic, signals_stop
 
 _esym = exu.symbolic
 _ids = itertools.count()
@@ -649,7 +649,7 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
 def _solve(model, solver: HandlingSolver, steps: int, test: str, interrupted: list) -> tuple[bool, str]:
     """Run the solver with SIGINT routed to ``interrupted`` (see :func:`_sigint_stops`);
     an interrupt propagates as :class:`KeyboardInterrupt`.  Returns ``(ok, console)``
-    of :func:`rh_exudyn.sim.model._solve_dynamic`."""
+    of :func:`rh_exudyn.sim.ride_model._solve_dynamic`."""
     with _sigint_stops(interrupted):
         ok, console = _solve_dynamic(model.mbs, _settings(solver, steps), test, interrupted)
     if interrupted:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from rh_exudyn.sim import linear
-from rh_exudyn.sim import model
+from rh_exudyn.sim import ride_model
 from rh_exudyn.sim import road
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.files import scenario as scenario_file
@@ -131,7 +131,7 @@ def physical_bounds(rv: ResolvedVehicle) -> dict[str, np.ndarray]:
 _FORCES = ("spring_force", "damper_force", "bumper_force", "rebound_force", "antiroll_force", "tyre_force")
 
 
-def check_physical(rv: ResolvedVehicle, history: model.TimeHistory, scenario: str = "") -> None:
+def check_physical(rv: ResolvedVehicle, history: ride_model.TimeHistory, scenario: str = "") -> None:
     """Raise SimulationError when a run left the bounds of :func:`physical_bounds`.
 
     The message names the corner, the quantity, its value, the bound and the time.
@@ -162,7 +162,7 @@ def check_physical(rv: ResolvedVehicle, history: model.TimeHistory, scenario: st
 CONTACT_OMEGA_H_FAIL = 2.0
 
 
-def stop_contacts(rv: ResolvedVehicle, history: model.TimeHistory, time_step: float) -> list[dict]:
+def stop_contacts(rv: ResolvedVehicle, history: ride_model.TimeHistory, time_step: float) -> list[dict]:
     """Bump- and rebound-stop contacts stiffer than the time step resolves.
 
     For each corner and stop that the run entered, the stiffest curve segment reached
@@ -188,7 +188,7 @@ def stop_contacts(rv: ResolvedVehicle, history: model.TimeHistory, time_step: fl
     return out
 
 
-def check_stop_contacts(rv: ResolvedVehicle, history: model.TimeHistory, time_step: float,
+def check_stop_contacts(rv: ResolvedVehicle, history: ride_model.TimeHistory, time_step: float,
                         scenario: str = "") -> list[dict]:
     """Raise SimulationError for a stop contact with omega h > CONTACT_OMEGA_H_FAIL;
     return the milder ones (OMEGA_H_MAX < omega h <= CONTACT_OMEGA_H_FAIL) as warnings."""
@@ -213,7 +213,7 @@ class RideRun:
 
     vehicle: ResolvedVehicle
     scenario: Scenario
-    history: model.TimeHistory
+    history: ride_model.TimeHistory
     profile: road.RoadProfile
     rear_profile: road.RoadProfile | None = None
 
@@ -336,7 +336,7 @@ def _road_file(scenario: Scenario) -> str | None:
 
 def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "kerb_2front", *,
         duration: float | None = None, enveloping: str | None = None,
-        solver: model.SolverSettings = model.SolverSettings()) -> RideRun:
+        solver: ride_model.SolverSettings = ride_model.SolverSettings()) -> RideRun:
     """Simulate ``vehicle`` at ``ballast`` over ``scenario``.
 
     ``duration`` (s) shortens or lengthens the scenario; ``enveloping`` overrides its
@@ -362,7 +362,7 @@ def run(vehicle: Vehicle | ResolvedVehicle, scenario: Scenario, ballast: str = "
     profile, rear = axle_profiles(rv, scenario)
     _, z, zd = corner_inputs(rv, scenario, profile, rear_profile=rear)
     try:
-        history = model.simulate(rv, z, zd, scenario.time_step, scenario.name, solver)
+        history = ride_model.simulate(rv, z, zd, scenario.time_step, scenario.name, solver)
     except SpecError as exc:
         if exc.key != ROAD_START_KEY:
             raise

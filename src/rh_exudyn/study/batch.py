@@ -168,7 +168,7 @@ def manifest(inputs: dict[str, str], design: dict, seeds: dict, layout: rf.Layou
     """Provenance record of a batch (what a resume checks: see results.check_same_study)."""
     import scipy
 
-    from rh_exudyn.sim.model import exudyn_version
+    from rh_exudyn.sim.ride_model import exudyn_version
 
     out = {
         "package": "rh-exudyn", "version": __version__, "results_format": rf.RESULTS_FORMAT,
