@@ -1,5 +1,6 @@
 """Renamed modules: the vehicle mechanics in their own layer (rh_exudyn.mechanics), the
-optimiser spelt optimise; the old paths keep working for one release, with a DeprecationWarning."""
+optimiser spelt optimise, the ride model named beside the handling model (rh_exudyn.sim.ride_model);
+the old paths keep working for one release, with a DeprecationWarning."""
 
 from __future__ import annotations
 
@@ -47,3 +48,16 @@ def test_old_resolve_path_is_the_module_itself():
     with pytest.warns(DeprecationWarning):
         old = importlib.import_module("rh_exudyn.files.resolve")
     assert old is new
+
+
+def test_old_ride_model_path_warns_and_gives_the_same_objects():
+    from rh_exudyn.sim import ride_model as new
+
+    sys.modules.pop("rh_exudyn.sim.model", None)
+    with pytest.warns(DeprecationWarning, match=r"rh_exudyn\.sim\.model moved to rh_exudyn\.sim\.ride_model"):
+        old = importlib.import_module("rh_exudyn.sim.model")
+    assert old is new  # the module itself: a monkeypatch through the old name reaches the code
+    sys.modules.pop("rh_exudyn.sim.model", None)
+    with pytest.warns(DeprecationWarning, match=r"rh_exudyn\.sim\.ride_model"):
+        from rh_exudyn.sim.model import TimeHistory, natural_frequencies, simulate
+    assert (simulate, TimeHistory, natural_frequencies) == (new.simulate, new.TimeHistory, new.natural_frequencies)
