@@ -199,8 +199,10 @@ def test_the_only_statsmodels_importer_is_the_one_the_docs_name():
 
 def test_the_exudyn_importers_are_the_ones_the_docs_name():
     text = " ".join((ROOT / "docs" / "model.md").read_text(encoding="utf-8").split())
-    assert "only `sim/` imports Exudyn (this module and `rh_exudyn.sim.handling_model`)" in text
-    assert _importers("exudyn") == {"rh_exudyn.sim.ride_model", "rh_exudyn.sim.handling_model"}
+    assert ("only `sim/` imports Exudyn (this module, `rh_exudyn.sim.handling_model` and their shared scaffold "
+            "`rh_exudyn.sim.exudyn_model`") in text
+    assert _importers("exudyn") == {"rh_exudyn.sim.ride_model", "rh_exudyn.sim.handling_model",
+                                    "rh_exudyn.sim.exudyn_model"}
 
 
 def test_the_scipy_optimize_importers_are_the_ones_the_docs_name():

@@ -54,7 +54,6 @@ returns named time histories (SI) at every step.
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -62,15 +61,15 @@ import numpy as np
 
 import exudyn as exu
 import exudyn.itemInterface as eii
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.mechanics.resolve import ResolvedVehicle
 from rh_exudyn.files.spec import CORNERS, Vehicle
-from rh_exudyn.sim.ride_model import _console_reason, _points_expr as _curve_expr, _r, _solve_dynamic, signals_stop
+from rh_exudyn.sim.exudyn_model import (ExudynModel, check_finite, check_rows, console_reason,
+                                        points_expr as _curve_expr, real as _r, simulation_settings)
+from rh_exudyn.sim.exudyn_model import exudyn_version  # noqa: F401 - this module's API too
 
 _esym = exu.symbolic
-_ids = itertools.count()
 
 #: names of the 14 coordinates, in order
 COORDINATES = ("x", "y", "z", "yaw", "pitch", "roll") + tuple(f"arm_{c}" for c in CORNERS) + tuple(
@@ -383,14 +382,12 @@ def _speed_law(gain_mass: float, speed: float, ramp: "SpeedRamp | None" = None, 
 # --------------------------------------------------------------------------------------
 # the model
 # --------------------------------------------------------------------------------------
-class _Model:
+class _Model(ExudynModel):
     def __init__(self, vehicle: Vehicle, rv: ResolvedVehicle, speed: float, options: HandlingModelOptions,
                  ramp: SpeedRamp | None = None, radius: float | None = None):
-        self.SC = exu.SystemContainer()
-        mbs = self.mbs = self.SC.AddSystem()
-        self._keep = []
-        uid = next(_ids)
-        self.delta = _esym.Real(f"road_wheel_angle_{uid}", 0.0)
+        super().__init__()
+        mbs = self.mbs
+        self.delta = _esym.Real(f"road_wheel_angle_{self.uid}", 0.0)
         geo = [corner_geometry(vehicle, rv, i, options) for i in range(4)]
         self.geometry = geo
         g = rv.gravity
@@ -398,8 +395,7 @@ class _Model:
         ground = mbs.AddObject(eii.ObjectGround(name="ground"))
         m_ground = mbs.AddMarker(eii.MarkerBodyRigid(name="ground frame", bodyNumber=ground,
                                                      localPosition=[0.0, 0.0, 0.0]))
-        ground_node = mbs.AddNode(eii.NodePointGround(name="ground node"))
-        m_gc = mbs.AddMarker(eii.MarkerNodeCoordinate(name="ground coordinate", nodeNumber=ground_node, coordinate=0))
+        m_gc = self.ground_coordinate()
 
         # initial state: the ride model's static equilibrium, mapped onto the tree
         q_ride = rv.q_static
@@ -483,11 +479,11 @@ class _Model:
             arm_markers.append(m_arm)
             c = CORNERS[i]
             o = mbs.AddObject(eii.CoordinateSpringDamper(name=f"suspension {c}", markerNumbers=[m_gc, m_arm]))
-            self._symbolic(o, _suspension_law(corner, gi.lever), "springForceUserFunction")
+            self.set_symbolic(o, _suspension_law(corner, gi.lever))
             m_steer = coord_marker(10 + i)
             command = self.delta if i < 2 else _r(0.0)
             o = mbs.AddObject(eii.CoordinateSpringDamper(name=f"steering {c}", markerNumbers=[m_gc, m_steer]))
-            self._symbolic(o, _steer_law(gi.steer_stiffness, gi.steer_damping, command), "springForceUserFunction")
+            self.set_symbolic(o, _steer_law(gi.steer_stiffness, gi.steer_damping, command))
             m_wheel = mbs.AddMarker(eii.MarkerKinematicTreeRigid(objectNumber=tree, linkNumber=10 + i,
                                                                   localPosition=[-gi.trail, 0.0, 0.0]))
             corn, align = tyre_load_curves(axle)
@@ -495,8 +491,8 @@ class _Model:
             cam = axle.tyre.camber_stiffness if options.camber_thrust else 0.0
             o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(name=f"tyre {c}",
                                                                      markerNumbers=[m_wheel, m_ground]))
-            self._symbolic(o, _tyre_law(corner, radius0, corn, align, cam, options.friction_coefficient),
-                           "springForceTorqueUserFunction")
+            self.set_symbolic(o, _tyre_law(corner, radius0, corn, align, cam, options.friction_coefficient),
+                              "springForceTorqueUserFunction")
         for left, right, axle_name in ((0, 1, "front"), (2, 3, "rear")):
             lv = geo[left].lever
             k = rv.corners[left].anti_roll_rate * lv * lv / 2.0
@@ -509,40 +505,19 @@ class _Model:
         total = rv.sprung_mass + sum(c.unsprung_mass for c in rv.corners)
         o = mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(name="speed control",
                                                                  markerNumbers=[m_body, m_ground]))
-        self._symbolic(o, _speed_law(options.speed_gain * total, speed, ramp, total), "springForceTorqueUserFunction")
+        self.set_symbolic(o, _speed_law(options.speed_gain * total, speed, ramp, total),
+                          "springForceTorqueUserFunction")
 
-        kw = dict(storeInternal=True, writeToFile=False)
         ovt = exu.OutputVariableType
-        self.sensors = {name: mbs.AddSensor(eii.SensorNode(nodeNumber=node, outputVariableType=v, **kw))
-                        for name, v in (("q", ovt.Coordinates), ("qd", ovt.Coordinates_t),
-                                        ("qdd", ovt.Coordinates_tt))}
+        for name, v in (("q", ovt.Coordinates), ("qd", ovt.Coordinates_t), ("qdd", ovt.Coordinates_tt)):
+            self.node_sensor(name, node, v)
         mbs.Assemble()
-
-    def _symbolic(self, item, law, name):
-        fn = CreateSymbolicUserFunction(self.mbs, law, name, item)
-        self._keep.append(fn)
-        self.mbs.SetObjectParameter(item, name, fn)
-
-    def sensor(self, name: str) -> np.ndarray:
-        return np.array(self.mbs.GetSensorStoredData(self.sensors[name]))
-
-    def close(self) -> None:
-        self.mbs.SetPreStepUserFunction(0)
-        self.SC.Reset()
-        self._keep.clear()
 
 
 def _settings(solver: HandlingSolver, steps: int):
-    s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = steps
-    s.timeIntegration.endTime = solver.time_step * steps
-    s.timeIntegration.verboseMode = 0
-    s.timeIntegration.newton.relativeTolerance = solver.newton_relative_tolerance
+    s = simulation_settings(solver.time_step, steps, solver.newton_relative_tolerance, solver.spectral_radius)
     s.timeIntegration.newton.absoluteTolerance = solver.newton_absolute_tolerance
-    s.timeIntegration.generalizedAlpha.spectralRadius = solver.spectral_radius
     s.timeIntegration.adaptiveStep = False  # a failing step is an error, not a slow crawl
-    s.solution.file.write = False
-    s.solution.sensors.writePeriod = solver.time_step
     return s
 
 
@@ -627,7 +602,7 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
     set_delta(rows[0])
     model.mbs.SetPreStepUserFunction(pre_step)
     try:
-        ok, console = _solve(model, solver, steps, test, interrupted)
+        ok, console = model.solve(_settings(solver, steps), test, interrupted)
         if spun:
             cause = (f"it is unstable at {speed * 3.6:.0f} km/h, above its critical speed "
                      f"{critical_speed * 3.6:.0f} km/h" if critical_speed is not None
@@ -638,7 +613,7 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
                                   f"sideslip at t = {spun[0]:.1f} s): "
                                   f"{cause}", test)
         if ok is False:
-            raise SimulationError(f"the solver did not converge{_console_reason(console)}", test)
+            raise SimulationError(f"the solver did not converge{console_reason(console)}", test)
         q, qd, qdd = model.sensor("q"), model.sensor("qd"), model.sensor("qdd")
     finally:
         model.close()
@@ -646,32 +621,14 @@ def simulate_handling(vehicle: Vehicle, rv: ResolvedVehicle, steering_wheel_angl
     return histories(t, delta, q, qd, qdd)
 
 
-def _solve(model, solver: HandlingSolver, steps: int, test: str, interrupted: list) -> tuple[bool, str]:
-    """Run the solver with SIGINT routed to ``interrupted`` (see :func:`_sigint_stops`);
-    an interrupt propagates as :class:`KeyboardInterrupt`.  Returns ``(ok, console)``
-    of :func:`rh_exudyn.sim.ride_model._solve_dynamic`."""
-    with _sigint_stops(interrupted):
-        ok, console = _solve_dynamic(model.mbs, _settings(solver, steps), test, interrupted)
-    if interrupted:
-        raise KeyboardInterrupt
-    return ok, console
-
-
 def _checked_outputs(q, qd, qdd, steps: int, test: str):
     """Split the sensor arrays (time in column 0) into ``t, q, qd, qdd`` after checking
     that the solver wrote ``steps + 1`` rows, all finite; else :class:`SimulationError`."""
-    if q.shape[0] != steps + 1:
-        raise SimulationError(f"expected {steps + 1} output rows, the solver produced {q.shape[0]}", test)
+    check_rows(q.shape[0], steps + 1, test)
     t = q[:, 0]
     q, qd, qdd = q[:, 1:], qd[:, 1:], qdd[:, 1:]
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(qdd))):
-        bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, qdd])), axis=1)))
-        raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", test)
+    check_finite(t, (q, qd, qdd), test)
     return t, q, qd, qdd
-
-
-#: SIGINT / SIGTERM routed to the flag while the solver runs (any Python handler, a batch's too)
-_sigint_stops = signals_stop
 
 
 #: radial path error (fraction of the radius) at which a constant-radius run is stopped
@@ -785,7 +742,7 @@ def simulate_constant_radius(vehicle: Vehicle, rv: ResolvedVehicle, radius: floa
     set_delta(delta[0])
     model.mbs.SetPreStepUserFunction(pre_step)
     try:
-        ok, console = _solve(model, solver, steps, test, interrupted)
+        ok, console = model.solve(_settings(solver, steps), test, interrupted)
         if lost:
             t_l, e_l, b_l = lost[0]
             v_l = float(speed) + ramp.acceleration * min(ramp.duration, max(0.0, t_l - ramp.start))
@@ -836,12 +793,6 @@ def linearized_system(vehicle: Vehicle, rv: ResolvedVehicle, speed: float,
     model = _Model(vehicle, rv, float(speed), options)
     try:
         model.delta.SetValue(float(steering_angle))
-        M, K, D = model.mbs.ComputeLinearizedSystem(exu.SimulationSettings())
-        return np.array(M), np.array(K), np.array(D)
+        return model.linearized_matrices()
     finally:
         model.close()
-
-
-def exudyn_version() -> str:
-    """Version of the Exudyn in use."""
-    return getattr(exu, "__version__", None) or exu.GetVersionString()

@@ -1,4 +1,4 @@
-"""The Exudyn 7-DOF ride model: the only module of the package that imports exudyn.
+"""The Exudyn 7-DOF ride model (on the scaffold of :mod:`rh_exudyn.sim.exudyn_model`).
 
 The sprung body is an Exudyn rigid body (``NodeRigidBodyRxyz`` + ``ObjectRigidBody``)
 with x, y and yaw locked by coordinate constraints, so it is free in heave, roll and
@@ -27,26 +27,22 @@ sensed states.
 
 from __future__ import annotations
 
-import contextlib
-import io
-import itertools
 import math
-import signal
-import threading
 from dataclasses import dataclass, field
 
 import numpy as np
 
 import exudyn as exu
 import exudyn.itemInterface as eii
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from rh_exudyn.errors import SimulationError
 from rh_exudyn.mechanics.resolve import ResolvedVehicle, corner_forces, static_equilibrium
 from rh_exudyn.files.spec import CORNERS, Curve
+from rh_exudyn.sim.exudyn_model import (ExudynModel, check_finite, check_rows, console_reason, points_expr,
+                                        real as _r, simulation_settings)
+from rh_exudyn.sim.exudyn_model import exudyn_version, signals_stop  # noqa: F401 - this module's API too
 
 _esym = exu.symbolic
-_ids = itertools.count()
 
 #: per-corner output columns, in the order of the CSV contract
 CORNER_COLUMNS = ("road_z", "travel", "spring_force", "damper_force", "bumper_force", "rebound_force",
@@ -119,29 +115,10 @@ class TimeHistory:
 # --------------------------------------------------------------------------------------
 # symbolic force laws
 # --------------------------------------------------------------------------------------
-def _r(v: float):
-    return _esym.Real(float(v))
-
-
 def _curve_expr(x, curve: Curve):
     """Symbolic ``curve(x)`` (piecewise linear, linear extension beyond both ends).  Equal
     to :meth:`Curve.__call__` to rounding."""
-    return _points_expr(x, curve.x, curve.y)
-
-
-def _points_expr(x, xs, ys):
-    """Symbolic piecewise-linear ``y(x)`` through (xs, ys), linear extension beyond both
-    ends, as a balanced ``IfThenElse`` tree over its segments: only the branch taken is
-    evaluated, log2(segments) comparisons per call."""
-
-    def tree(lo: int, hi: int):
-        if hi - lo == 1:
-            slope = (ys[hi] - ys[lo]) / (xs[hi] - xs[lo])
-            return _r(ys[lo]) + _r(slope) * (x - _r(xs[lo]))
-        mid = (lo + hi) // 2
-        return _esym.IfThenElse(x < _r(xs[mid]), tree(lo, mid), tree(mid, hi))
-
-    return tree(0, len(xs) - 1)
+    return points_expr(x, curve.x, curve.y)
 
 
 def _suspension_law(corner):
@@ -175,20 +152,18 @@ def _tyre_law(corner, zr, vr):
 # --------------------------------------------------------------------------------------
 # model assembly
 # --------------------------------------------------------------------------------------
-class _Model:
+class _Model(ExudynModel):
     """One Exudyn system holding the 7-DOF vehicle (built fresh for every run)."""
 
     def __init__(self, rv: ResolvedVehicle, with_sensors: bool = True, q0=None):
+        super().__init__()
         self.rv = rv
-        self.SC = exu.SystemContainer()
-        mbs = self.mbs = self.SC.AddSystem()
-        self._keep = []  # symbolic functions must outlive the simulation
-        uid = next(_ids)
+        mbs = self.mbs
+        uid = self.uid
         g = rv.gravity
         q0 = rv.q_static if q0 is None else q0
 
-        ground_node = mbs.AddNode(eii.NodePointGround(name="ground"))
-        m_ground = mbs.AddMarker(eii.MarkerNodeCoordinate(name="ground z", nodeNumber=ground_node, coordinate=0))
+        m_ground = self.ground_coordinate()
 
         J = rv.inertia_tensor
         body_node = mbs.AddNode(eii.NodeRigidBodyRxyz(
@@ -224,14 +199,14 @@ class _Model:
                 localPosition1=[x, y, 0.0],
                 axis0=[1.0, 0.0, 0.0]))
             o_susp = mbs.AddObject(eii.CoordinateSpringDamper(name=f"suspension {c}", markerNumbers=[m_ground, m_ext]))
-            self._symbolic(o_susp, _suspension_law(corner))
+            self.set_symbolic(o_susp, _suspension_law(corner))
 
             zr = _esym.Real(f"road_z_{CORNERS[i]}_{uid}", 0.0)
             vr = _esym.Real(f"road_v_{CORNERS[i]}_{uid}", 0.0)
             self.road_z.append(zr)
             self.road_v.append(vr)
             o_tyre = mbs.AddObject(eii.CoordinateSpringDamper(name=f"tyre {c}", markerNumbers=[m_ground, m_wheel]))
-            self._symbolic(o_tyre, _tyre_law(corner, zr, vr))
+            self.set_symbolic(o_tyre, _tyre_law(corner, zr, vr))
             self.wheel_nodes.append(wheel_node)
             self.ext_markers.append(m_ext)
 
@@ -243,59 +218,28 @@ class _Model:
                     stiffness=k))
 
         self.body_node, self.body = body_node, body
-        self.sensors = {}
         if with_sensors:
             self._add_sensors()
         mbs.Assemble()
 
-    def _symbolic(self, item, law):
-        fn = CreateSymbolicUserFunction(self.mbs, law, "springForceUserFunction", item)
-        self._keep.append(fn)
-        self.mbs.SetObjectParameter(item, "springForceUserFunction", fn)
-
     def _add_sensors(self):
-        mbs, ovt = self.mbs, exu.OutputVariableType
-        kw = dict(storeInternal=True, writeToFile=False)
-        s = self.sensors
-        s["body_q"] = mbs.AddSensor(eii.SensorNode(nodeNumber=self.body_node, outputVariableType=ovt.Coordinates, **kw))
-        s["body_qd"] = mbs.AddSensor(eii.SensorNode(nodeNumber=self.body_node, outputVariableType=ovt.Coordinates_t, **kw))
-        s["body_qdd"] = mbs.AddSensor(eii.SensorNode(nodeNumber=self.body_node, outputVariableType=ovt.Coordinates_tt, **kw))
+        ovt = exu.OutputVariableType
+        self.node_sensor("body_q", self.body_node, ovt.Coordinates)
+        self.node_sensor("body_qd", self.body_node, ovt.Coordinates_t)
+        self.node_sensor("body_qdd", self.body_node, ovt.Coordinates_tt)
         sx, sy = self.rv.seat
-        s["seat"] = mbs.AddSensor(eii.SensorBody(bodyNumber=self.body, localPosition=[sx, sy, 0.0],
-                                                 outputVariableType=ovt.Acceleration, **kw))
+        self.body_sensor("seat", self.body, [sx, sy, 0.0], ovt.Acceleration)
         # the seat surface, seat_height above the CG: its acceleration (global frame) and
         # the body's orientation, for the body-frame accelerometer reading
-        s["seat_surface"] = mbs.AddSensor(eii.SensorBody(
-            bodyNumber=self.body, localPosition=[sx, sy, self.rv.seat_height],
-            outputVariableType=ovt.Acceleration, **kw))
-        s["body_R"] = mbs.AddSensor(eii.SensorNode(nodeNumber=self.body_node, outputVariableType=ovt.RotationMatrix,
-                                                   **kw))
+        self.body_sensor("seat_surface", self.body, [sx, sy, self.rv.seat_height], ovt.Acceleration)
+        self.node_sensor("body_R", self.body_node, ovt.RotationMatrix)
         for i, node in enumerate(self.wheel_nodes):
-            s[f"w{i}"] = mbs.AddSensor(eii.SensorNode(nodeNumber=node, outputVariableType=ovt.Coordinates, **kw))
-            s[f"wd{i}"] = mbs.AddSensor(eii.SensorNode(nodeNumber=node, outputVariableType=ovt.Coordinates_t, **kw))
-
-    def sensor(self, name: str) -> np.ndarray:
-        return np.array(self.mbs.GetSensorStoredData(self.sensors[name]))
-
-    def close(self) -> None:
-        """Free the Exudyn system.  The system holds Python callables that refer back to
-        it (pre-step function, symbolic functions), a cycle Python's collector cannot
-        see through: without this every run would leak its sensor data (~0.7 kB/step)."""
-        self.mbs.SetPreStepUserFunction(0)
-        self.SC.Reset()
-        self._keep.clear()
+            self.node_sensor(f"w{i}", node, ovt.Coordinates)
+            self.node_sensor(f"wd{i}", node, ovt.Coordinates_t)
 
 
 def _settings(time_step: float, steps: int, solver: SolverSettings):
-    s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = steps
-    s.timeIntegration.endTime = time_step * steps
-    s.timeIntegration.verboseMode = 0
-    s.timeIntegration.newton.relativeTolerance = solver.newton_relative_tolerance
-    s.timeIntegration.generalizedAlpha.spectralRadius = solver.spectral_radius
-    s.solution.file.write = False
-    s.solution.sensors.writePeriod = time_step
-    return s
+    return simulation_settings(time_step, steps, solver.newton_relative_tolerance, solver.spectral_radius)
 
 
 def simulate(rv: ResolvedVehicle, road_z: np.ndarray, road_v: np.ndarray, time_step: float,
@@ -356,10 +300,9 @@ def simulate(rv: ResolvedVehicle, road_z: np.ndarray, road_v: np.ndarray, time_s
     settings = _settings(time_step, steps, solver)
     try:
         try:
-            with signals_stop(interrupted):
-                ok, console = _solve_dynamic(model.mbs, settings, scenario, interrupted)
+            ok, console = model.solve(settings, scenario, interrupted)
             if ok is False:
-                raise SimulationError(f"the solver did not converge{_console_reason(console)}", scenario)
+                raise SimulationError(f"the solver did not converge{console_reason(console)}", scenario)
         except SimulationError as exc:
             exc.partial_history = _partial(model, road_z, road_v, time_step, scenario)
             raise
@@ -379,74 +322,6 @@ def _partial(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory 
         return _collect(model, road_z[:m], road_v[:m], time_step, scenario)
     except Exception:  # noqa: BLE001 - a diagnosis only: the solver's own error stands
         return None
-
-
-def _solve_dynamic(mbs, settings, where: str, interrupted: list | None = None) -> tuple[bool, str]:
-    """Run Exudyn's dynamic solver with its console banners captured (it prints them
-    through Python's stdout).
-
-    Returns
-    -------
-    ok, console : tuple
-        The solver's return value and the text it printed.
-
-    Raises
-    ------
-    SimulationError
-        When the solver raises (the message names its last line and the console's reason).
-    KeyboardInterrupt
-        Instead, when the solver raised after ``interrupted`` was appended to.
-    """
-    console = io.StringIO()
-    try:
-        with contextlib.redirect_stdout(console):
-            ok = mbs.SolveDynamic(settings)
-    except Exception as exc:  # exudyn raises its own error types (RuntimeError subclasses)
-        if interrupted:
-            raise KeyboardInterrupt from None
-        text = str(exc).strip()
-        raise SimulationError(f"the solver stopped: {text.splitlines()[-1] if text else type(exc).__name__}"
-                              f"{_console_reason(console.getvalue())}", where) from None
-    return ok, console.getvalue()
-
-
-@contextlib.contextmanager
-def signals_stop(flag: list):
-    """While an Exudyn solver runs Python user functions, SIGINT and SIGTERM append to
-    ``flag`` (the pre-step function then stops the solver) instead of raising inside
-    Exudyn's callback, where Exudyn reports the exception as a solver failure ("check your
-    Python code!") and a batch records an interrupted run as a failed one.
-
-    Only signals whose handler is a Python function (the default Ctrl-C handler, a batch's
-    own) are routed; on leaving, the handlers are restored and the first signal received is
-    handed to its handler (which raises :class:`KeyboardInterrupt` for the default and the
-    batch's handlers; if it returns, KeyboardInterrupt is raised anyway: the run was
-    stopped).  Outside the main thread the handlers cannot be set: unchanged."""
-    previous = {}
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            handler = signal.getsignal(sig)
-            if callable(handler):
-                previous[sig] = handler
-                signal.signal(sig, lambda signum, frame: flag.append((signum, frame)))
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        if flag and previous:
-            signum, frame = flag[0]
-            previous[signum](signum, frame)
-            raise KeyboardInterrupt(signal.Signals(signum).name)
-
-
-def _console_reason(text: str) -> str:
-    """The first informative line Exudyn printed (not its banner), for an error message."""
-    for line in text.splitlines():
-        line = line.strip(" *\t")
-        if line and not line.upper().startswith(("DYNAMIC SOLVER FAILED", "USE SHOWHINTS")):
-            return f" ({line[:200]})"
-    return ""
 
 
 def seat_accelerations(acc: np.ndarray, rotation: np.ndarray, gravity: float) -> np.ndarray:
@@ -487,8 +362,7 @@ def _collect(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory:
     rv = model.rv
     bq, bqd, bqdd = model.sensor("body_q"), model.sensor("body_qd"), model.sensor("body_qdd")
     n = road_z.shape[0]
-    if bq.shape[0] != n:
-        raise SimulationError(f"expected {n} output rows, the solver produced {bq.shape[0]}", scenario)
+    check_rows(bq.shape[0], n, scenario)
     t = bq[:, 0]
     q = np.empty((n, 7))
     qd = np.empty((n, 7))
@@ -499,10 +373,7 @@ def _collect(model: _Model, road_z, road_v, time_step, scenario) -> TimeHistory:
         qd[:, 3 + i] = model.sensor(f"wd{i}")[:, 1]
     seat = model.sensor("seat")[:, 3]
     seat_xy = seat_accelerations(model.sensor("seat_surface")[:, 1:4], model.sensor("body_R")[:, 1:10], rv.gravity)
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)) and np.all(np.isfinite(seat))
-            and np.all(np.isfinite(bqdd)) and np.all(np.isfinite(seat_xy))):
-        bad = int(np.argmax(~np.all(np.isfinite(np.column_stack([q, qd, seat, seat_xy])), axis=1)))
-        raise SimulationError(f"non-finite state at t = {t[bad]:.4g} s", scenario)
+    check_finite(t, (q, qd, seat, bqdd, seat_xy), scenario)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverged run is caught by the physical bounds
         f = corner_forces(rv, q, qd, road_z, road_v)
     cols = {"t": t, "seat_az": seat, "body_z": q[:, 0], "body_roll": q[:, 1], "body_pitch": q[:, 2],
@@ -547,12 +418,6 @@ def linearized_matrices(rv: ResolvedVehicle) -> tuple[np.ndarray, np.ndarray, np
     included) linearised by Exudyn at the static equilibrium; for tests."""
     model = _Model(rv, with_sensors=False)
     try:
-        M, K, D = model.mbs.ComputeLinearizedSystem(exu.SimulationSettings())
-        return np.array(M), np.array(K), np.array(D)
+        return model.linearized_matrices()
     finally:
         model.close()
-
-
-def exudyn_version() -> str:
-    """Version of the Exudyn in use (e.g. ``1.13.6``)."""
-    return getattr(exu, "__version__", None) or exu.GetVersionString()
