@@ -3,6 +3,7 @@ would record it as a failed run and go on)."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import signal
 import threading
@@ -25,8 +26,14 @@ def _interrupt_once_running(monkeypatch, sig=signal.SIGINT):
     monkeypatch.setattr(ride_model, "_settings", settings_then_signal)
 
 
+def _long_run():
+    """The bundled car on the cats' eyes run for 40 s (80000 steps, a few seconds of solve), so that a
+    signal sent 0.2 s after the solver starts always lands inside it."""
+    return load_vehicle("compact_hatchback"), dataclasses.replace(load_scenario("cats_eyes"), duration=40.0)
+
+
 def test_sigint_during_a_ride_run_is_an_interrupt(monkeypatch):
-    vehicle, scenario = load_vehicle("compact_hatchback"), load_scenario("cats_eyes")  # 8000 steps
+    vehicle, scenario = _long_run()
     _interrupt_once_running(monkeypatch)
     with pytest.raises(KeyboardInterrupt):
         simulation.run(vehicle, scenario, "kerb_2front")
@@ -36,7 +43,7 @@ def test_sigint_during_a_ride_run_is_an_interrupt(monkeypatch):
 def test_a_batch_handler_gets_the_signal_after_the_solver(monkeypatch):
     """The batch's own handler (SIGINT and SIGTERM raise KeyboardInterrupt): before, it raised
     inside Exudyn's callback and the run came back as SimulationError ("check your Python code")."""
-    vehicle, scenario = load_vehicle("compact_hatchback"), load_scenario("cats_eyes")
+    vehicle, scenario = _long_run()
     seen = []
 
     def batch_handler(signum, frame):
