@@ -21,6 +21,9 @@ import rh_exudyn.cli as cli
 
 SRC = str(Path(cli.__file__).resolve().parents[2])
 HEAVY = ("statsmodels", "pandas", "scipy.signal", "scipy", "exudyn", "matplotlib")
+#: the light commands describe or list files: they need not even numpy (the file layer imports it
+#: on first use, rh_exudyn.lazy)
+LIGHT_FREE = HEAVY + ("numpy",)
 
 
 def _subparsers(parser: argparse.ArgumentParser) -> argparse._SubParsersAction:  # noqa: SLF001
@@ -96,7 +99,7 @@ def test_help_lists_every_command_without_importing_the_heavy_libraries():
 def test_light_commands_import_neither_scipy_pandas_statsmodels_nor_exudyn(argv):
     loaded, out = _loaded_after(argv)
     assert out.strip(), "the command printed nothing"
-    assert not [m for m in HEAVY if m in loaded], sorted(m for m in HEAVY if m in loaded)
+    assert not [m for m in LIGHT_FREE if m in loaded], sorted(m for m in LIGHT_FREE if m in loaded)
     others = {f"rh_exudyn.cli.{m}" for m, _ in cli.COMMANDS.values()} - {f"rh_exudyn.cli.{argv[0]}"}
     assert not others & loaded
 
@@ -107,3 +110,16 @@ def test_a_commands_own_help_shows_its_full_options(capsys):
     assert exc.value.code == 0
     out = capsys.readouterr().out
     assert "--response" in out and "RESULTS.csv" in out
+
+
+def test_the_lazy_module_is_the_module_once_used():
+    from rh_exudyn.lazy import LazyModule
+
+    lazy = LazyModule("json")
+    assert "not" not in repr(lazy) and "imported" not in repr(lazy)
+    assert lazy.dumps([1]) == json.dumps([1]) and lazy.JSONDecodeError is json.JSONDecodeError
+    assert "(imported)" in repr(lazy)
+    with pytest.raises(AttributeError):
+        lazy.no_such_name  # noqa: B018
+    with pytest.raises(ModuleNotFoundError):
+        LazyModule("rh_exudyn_no_such_module").anything  # noqa: B018

@@ -14,7 +14,9 @@ import numbers
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-import numpy as np
+from rh_exudyn.lazy import LazyModule
+
+np = LazyModule("numpy")
 
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files import schema

@@ -33,7 +33,9 @@ import re
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping
 
-import numpy as np
+from rh_exudyn.lazy import LazyModule
+
+np = LazyModule("numpy")
 
 from rh_exudyn import units
 from rh_exudyn.errors import SpecError, quote

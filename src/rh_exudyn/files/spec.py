@@ -14,7 +14,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
-import numpy as np
+from rh_exudyn.lazy import LazyModule
+
+np = LazyModule("numpy")
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.units import G, PSI
