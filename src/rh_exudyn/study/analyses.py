@@ -60,6 +60,9 @@ class RunOptions:
 
 # ------------------------------------------------------------------------ simulation
 
+#: a process-pool batch of at most this many runs runs in this process instead (a pool's start costs more)
+SERIAL_UP_TO = 1
+
 
 def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, first_id: int = 1,
              purpose: str = "", stage: str | None = None, ledger: dict | None = None,
@@ -87,7 +90,7 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
                               coded_noise=-1.0 if j == 0 else 1.0))
     layout = results.Layout(factors=factors, noise_name=study.noise_name,
                             response_names=tuple(response_names(sctx.targets, sctx.grading)))
-    executor = "serial" if len(tasks) <= 2 and opts.executor == "process" else opts.executor
+    executor = "serial" if len(tasks) <= SERIAL_UP_TO and opts.executor == "process" else opts.executor
     # a stage folder is resumed only when it holds runs (a resumed study reaches new stages too)
     resume = opts.resume and (Path(folder) / results.RESULTS_FILE).is_file()
     with results.FolderLock(folder):

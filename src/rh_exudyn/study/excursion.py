@@ -34,8 +34,8 @@ and Torczon, SIAM Review 45, 2003) from the best simulated point.  The surfaces'
 fit on the bundled car (s of about 0.2 from the bumper contacts and the clipped scores)
 is larger than the gains left near the optimum, so a quadratic cannot resolve them and a
 direct search on the simulation can: each factor in turn is moved by ``polish_step``
-coded units up and down (ordered by the last surface's gradient, the direction that
-just paid first), clipped to the limits, simulated at every noise level and kept at the
+coded units up and down (first in the order of the last surface's slopes; a direction
+that paid is polled first again, one that did not goes to the back), clipped to the limits, simulated at every noise level and kept at the
 first improvement; when no move improves, the step halves, down to ``polish_min_step``
 (``converged``: a local optimum of the simulation at that resolution) or until the next
 poll would exceed the budget (``budget``).  It runs only after the ascent simulated
@@ -364,16 +364,14 @@ def _compass(run, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: 
     responses, the polls, the stop and the last step size polled."""
     polls: list[Point] = []
     spent = 0
-    last = None  # (factor, sign) of the last improving poll: polled first at the next point
+    # the polling order: the surface's steepest directions first; a direction that improves moves to
+    # the front (polled first again at the new point), one that does not moves to the back
+    g = model.gradient(x)
+    by_slope = sorted(range(len(x)), key=lambda i: -abs(g[i]))
+    dirs = [(i, 1.0 if g[i] >= 0 else -1.0) for i in by_slope] + [(i, -1.0 if g[i] >= 0 else 1.0) for i in by_slope]
     while True:
-        g = model.gradient(x)
-        order = sorted(range(len(x)), key=lambda i: -abs(g[i]))
-        dirs = [(i, 1.0 if g[i] >= 0 else -1.0) for i in order] + [(i, -1.0 if g[i] >= 0 else 1.0) for i in order]
-        if last in dirs:
-            dirs.remove(last)
-            dirs.insert(0, last)
         improved = False
-        for i, sign in dirs:
+        for i, sign in list(dirs):
             p = x.copy()
             p[i] = np.clip(x[i] + sign * step, lo[i], hi[i])
             p = _snap(p)
@@ -383,6 +381,8 @@ def _compass(run, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: 
             if key in known:
                 v, yk = known[key]
                 if not v > val:
+                    dirs.remove((i, sign))
+                    dirs.append((i, sign))
                     continue  # simulated already, and no better than the best
                 y = np.asarray(yk)
             else:
@@ -393,12 +393,14 @@ def _compass(run, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: 
                 v = crit(y)
                 known[key] = (v, tuple(y.tolist()))
             polls.append(Point("poll", 0, key, tuple(y.tolist()), v, model.value(p), accepted=v > val))
+            dirs.remove((i, sign))
             if v > val:
                 x, val, best_per = p, v, tuple(y.tolist())
-                last, improved = (i, sign), True
+                dirs.insert(0, (i, sign))
+                improved = True
                 break
+            dirs.append((i, sign))
         if not improved:
             if step / 2.0 < min_step - 1e-12:
                 return x, val, best_per, polls, "converged", step
             step /= 2.0
-            last = None
