@@ -206,11 +206,11 @@ def test_the_exudyn_importers_are_the_ones_the_docs_name():
 
 
 def test_the_scipy_optimize_importers_are_the_ones_the_docs_name():
-    # docs/doe_rsm.md: the optimiser, the static solver, the bandwidths, the frequency-response
-    # searches, the robust optimum
+    # docs/doe_rsm.md: the optimiser, the static solver, the frequency-response searches,
+    # the robust optimum
     assert _importers("scipy.optimize") == {
-        "rh_exudyn.study.optimise", "rh_exudyn.mechanics.resolve", "rh_exudyn.metrics.handling",
-        "rh_exudyn.metrics.frequency_response", "rh_exudyn.study.robustness"}
+        "rh_exudyn.study.optimise", "rh_exudyn.mechanics.resolve", "rh_exudyn.metrics.frequency_response",
+        "rh_exudyn.study.robustness"}
 
 
 PY_PATH = re.compile(r"(?<![\w/.-])((?:[a-z_]+/)*[a-z_]+\.py)\b")

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rh_exudyn.metrics.handling import BUDGET_TERMS, HandlingMetrics
+from rh_exudyn.metrics.handling import HandlingMetrics
+from rh_exudyn.metrics.understeer import BUDGET_TERMS
 from rh_exudyn.units import DEG, G
 from rh_exudyn.files.inputfile import child_path
 
@@ -243,7 +244,7 @@ def write_plots(results: dict[str, HandlingMetrics], out_dir, vehicle_name: str)
         written.append(path)
 
         if m.step_history is not None:
-            from rh_exudyn.metrics.handling import ANALYTIC_STEP
+            from rh_exudyn.metrics.linear_response import ANALYTIC_STEP
 
             fig = Figure(figsize=(10.0, 4.0))
             FigureCanvasAgg(fig)
@@ -438,7 +439,7 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         written.append(path)
 
         if sim.step is not None:
-            from rh_exudyn.metrics.handling import ANALYTIC_STEP
+            from rh_exudyn.metrics.linear_response import ANALYTIC_STEP
 
             fig = Figure(figsize=(10.0, 4.0))
             FigureCanvasAgg(fig)

@@ -17,7 +17,7 @@ import numpy as np
 from rh_exudyn.errors import SimulationError, SpecError
 from rh_exudyn.mechanics.resolve import ResolvedVehicle, resolve
 from rh_exudyn.files.spec import Vehicle
-from rh_exudyn.metrics import handling, plausibility, virtual_tests as vt
+from rh_exudyn.metrics import handling, linear_response, plausibility, virtual_tests as vt
 from rh_exudyn.metrics.scoring import correlation_level
 from rh_exudyn.sim import handling_model as hm
 from rh_exudyn.units import DEG, G
@@ -31,7 +31,7 @@ METRICS = (
     "lateral_accel_bandwidth_hz",
     "null_gain_frequency_hz",
     "roll_peak_ratio",
-) + handling.TRANSIENT_METRICS  # ISO 7401: step steer, the sweep's yaw rate and phases
+) + linear_response.TRANSIENT_METRICS  # ISO 7401: step steer, the sweep's yaw rate and phases
 
 #: analytic alternatives recorded beside the defaults (``variants`` of HandlingMetrics)
 ALTERNATIVES = {
@@ -167,8 +167,8 @@ def yaw_time_constant(an: handling.HandlingMetrics) -> float:
     """Time constant (s) of the slowest mode of the linear bicycle model with the
     effective cornering stiffnesses at the test speed: ``1 / min |Re(pole)|``."""
     i, b = an.inputs, an.budget
-    _, den = handling.bicycle_polynomials(i.total_mass, i.yaw_inertia, i.cg_to_front_axle, i.wheelbase,
-                                          b.effective_cornering_front, b.effective_cornering_rear, i.test_speed)
+    _, den = linear_response.bicycle_polynomials(i.total_mass, i.yaw_inertia, i.cg_to_front_axle, i.wheelbase,
+                                                 b.effective_cornering_front, b.effective_cornering_rear, i.test_speed)
     slowest = float(np.min(np.abs(np.roots(den).real)))
     return 1.0 / slowest if slowest > 0 else math.inf
 
