@@ -240,3 +240,25 @@ def test_the_analytic_and_the_sampled_side_share_the_rule():
     assert m.bandwidth_hz() == pytest.approx(r.bandwidth_hz(), abs=1e-8)
     assert m.phase_deg_at(1.0) == pytest.approx(r.phase_deg_at(1.0), abs=1e-5)
     assert m.normalised_gain_at(1.0) == pytest.approx(r.normalised_gain_at(1.0), rel=1e-8)
+
+
+def test_the_sweep_record_hands_its_curves_over_as_the_shared_type():
+    # a sweep of the second-order a_y/delta above and a first-order yaw rate, on FFT bins:
+    # frequency_metrics' figures are the shared searches on SweepResponse's curves
+    from rh_exudyn.metrics import virtual_tests as vt
+
+    f = np.arange(0.12, 3.6, 0.03)
+    ay = sampled(second_order(0.9, 0.45), f).response * 6.0
+    yaw = sampled(FrequencyResponse.from_polynomials([1.0], [1.0 / (2 * math.pi * 2.2), 1.0]), f).response * 0.3
+    resp = vt.SweepResponse(f=f, a_y=ay, roll=np.full(f.shape, 0.01 + 0j), coherence=np.ones(f.shape), yaw_rate=yaw)
+    a, y = resp.lateral_accel, resp.yaw_rate_response
+    assert isinstance(a, FrequencyResponse) and a.system is None
+    assert a.steady_state == pytest.approx(np.mean(np.abs(ay[:3])), rel=1e-15)  # the three lowest coherent bins
+    m = vt.frequency_metrics(resp)
+    assert m["lateral_accel_bandwidth_hz"] == a.bandwidth_hz()
+    assert m["yaw_rate_bandwidth_hz"] == y.bandwidth_hz()
+    assert m["yaw_rate_phase_1hz_deg"] == y.phase_deg_at(1.0) and m["lateral_accel_phase_1hz_deg"] == a.phase_deg_at(1.0)
+    # and the measured figures agree with the analytic ones: within the bins' interpolation
+    # error (0.03 Hz bins; 2e-3 Hz) and the low bins' departure from the 0 Hz gain (0.5 %)
+    assert m["yaw_rate_bandwidth_hz"] == pytest.approx(2.2 * math.sqrt(10**0.3 - 1), rel=0.01)
+    assert m["lateral_accel_phase_1hz_deg"] == pytest.approx(second_order(0.9, 0.45).phase_deg_at(1.0), abs=0.05)

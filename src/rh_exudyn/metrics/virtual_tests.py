@@ -15,7 +15,9 @@ steering-wheel history into time histories; ``rh_exudyn.sim.handling_model`` is 
 * ISO 7401 frequency response with a logarithmic sine sweep (:func:`sweep_input`);
   :func:`frequency_response` computes ``a_y / delta_sw`` and ``roll / a_y`` with the
   coherence, :func:`frequency_metrics` the -3 dB bandwidth, the frequency and depth of
-  the gain minimum (null gain) and the roll peak ratio;
+  the gain minimum (null gain) and the roll peak ratio; the curves are
+  :class:`~rh_exudyn.metrics.frequency_response.FrequencyResponse` objects, the analytic
+  models' type, and bandwidth, null gain and the 1 Hz gains and phases are its searches;
 * ISO 7401 step steer (:func:`step_input`, :func:`step_metrics`): yaw-rate response
   time, peak response time and overshoot.
 
@@ -36,6 +38,7 @@ identified oscillator's ``roll / a_y`` over its 0 Hz value,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -43,9 +46,8 @@ import numpy as np
 from scipy import signal
 
 from rh_exudyn.errors import SimulationError, SpecError
+from rh_exudyn.metrics.frequency_response import GAIN_MINIMUM_PROMINENCE, FrequencyResponse
 from rh_exudyn.units import DEG, G
-
-_MINUS_3DB = 10.0 ** (-3.0 / 20.0)
 
 
 # --------------------------------------------------------------------------------------
@@ -525,6 +527,12 @@ class SweepResponse:
     ``f`` (Hz); ``a_y`` = a_y/delta_sw (complex, (m/s^2)/rad); ``roll`` = roll/a_y
     (complex, rad per m/s^2); ``coherence`` of a_y with delta_sw (Welch, 0-1);
     ``yaw_rate`` = r/delta_sw (complex, (rad/s)/rad), None if the run has no yaw rate.
+
+    The curves as the type the analytic models produce
+    (:class:`~rh_exudyn.metrics.frequency_response.FrequencyResponse`, measured: no
+    ``system``) are :attr:`lateral_accel` and :attr:`yaw_rate_response`, each
+    normalised by its own low-frequency gain (:meth:`low_frequency_gain`); the metrics
+    come from that type's searches.
     """
 
     f: np.ndarray
@@ -533,13 +541,34 @@ class SweepResponse:
     coherence: np.ndarray
     yaw_rate: np.ndarray | None = None
 
+    def low_frequency_gain(self, values: np.ndarray | None = None) -> float:
+        """The sweep's own steady-state gain of ``values`` (default ``a_y``): the mean of
+        ``|values|`` over the ``LOW_FREQUENCY_BINS`` lowest bins whose coherence exceeds
+        ``LOW_FREQUENCY_COHERENCE`` (0.15-0.21 Hz for the default sweep); NaN if none does."""
+        ok = np.nonzero(self.coherence > LOW_FREQUENCY_COHERENCE)[0][:LOW_FREQUENCY_BINS]
+        values = self.a_y if values is None else values
+        return float(np.mean(np.abs(values[ok]))) if ok.size else math.nan
+
+    @property
+    def lateral_accel(self) -> FrequencyResponse:
+        """``a_y/delta_sw`` ((m/s^2)/rad), steady state the sweep's low-frequency gain."""
+        return FrequencyResponse(self.f, self.a_y, self.low_frequency_gain(), label="sweep a_y")
+
+    @property
+    def yaw_rate_response(self) -> FrequencyResponse | None:
+        """``r/delta_sw`` ((rad/s)/rad), steady state its gain over the same low bins as
+        :attr:`lateral_accel`'s; None without a yaw rate."""
+        if self.yaw_rate is None:
+            return None
+        return FrequencyResponse(self.f, self.yaw_rate, self.low_frequency_gain(self.yaw_rate), label="sweep yaw rate")
+
     @property
     def gain(self) -> np.ndarray:
         return np.abs(self.a_y)
 
     @property
     def phase_deg(self) -> np.ndarray:
-        return np.degrees(np.unwrap(np.angle(self.a_y)))
+        return self.lateral_accel.phase_deg
 
     @property
     def roll_gain(self) -> np.ndarray:
@@ -547,7 +576,7 @@ class SweepResponse:
 
     @property
     def yaw_rate_phase_deg(self) -> np.ndarray:
-        return np.degrees(np.unwrap(np.angle(self.yaw_rate)))
+        return self.yaw_rate_response.phase_deg
 
 
 def frequency_response(h: dict, test: SweepTest, time_step: float, *, band=(1.25, 0.9)) -> SweepResponse:
@@ -610,51 +639,33 @@ def oscillator_peak_ratio(zeta: float) -> float:
 #: steady-state gain, and how many of the lowest such bins are averaged
 LOW_FREQUENCY_COHERENCE = 0.95
 LOW_FREQUENCY_BINS = 3
-#: depth criterion of the null gain: a local minimum of the gain counts only if the gain
-#: rises by at least this factor on both sides (scipy ``find_peaks`` prominence of
-#: -log gain), and only inside the band (a minimum at the band's edge is not a minimum)
-NULL_GAIN_PROMINENCE = 1.05
+#: depth criterion of the null gain, the shared gain-minimum search's
+#: (:data:`rh_exudyn.metrics.frequency_response.GAIN_MINIMUM_PROMINENCE`): a local minimum
+#: of the gain counts only if the gain rises by at least this factor on both sides, and
+#: only inside the band (a minimum at the band's edge is not a minimum)
+NULL_GAIN_PROMINENCE = GAIN_MINIMUM_PROMINENCE
 
 
 def low_frequency_gain(resp: SweepResponse) -> float:
     """The sweep's own steady-state gain ((m/s^2)/rad): the mean of ``|a_y/delta_sw|``
     over the ``LOW_FREQUENCY_BINS`` lowest bins whose coherence exceeds
     ``LOW_FREQUENCY_COHERENCE`` (0.15-0.21 Hz for the default sweep); NaN if none does."""
-    ok = np.nonzero(resp.coherence > LOW_FREQUENCY_COHERENCE)[0][:LOW_FREQUENCY_BINS]
-    return float(np.mean(resp.gain[ok])) if ok.size else math.nan
+    return resp.low_frequency_gain()
 
 
 def null_gain(f: np.ndarray, gain: np.ndarray, f_low: float) -> tuple[float, int, str]:
     """The null-gain frequency: the first local minimum of ``gain`` above ``f_low`` (Hz)
     whose prominence (the gain rises by ``NULL_GAIN_PROMINENCE`` on both sides) marks
     it as a true minimum, refined by the vertex of a least-squares parabola of log gain
-    over log frequency within +-20 % of its bin.
+    over log frequency within +-20 % of its bin
+    (:meth:`~rh_exudyn.metrics.frequency_response.FrequencyResponse.gain_minimum` of the
+    measured curve).
 
     Returns ``(frequency_hz, bin index, reason)``: NaN, -1 and why when there is no such
     minimum (a gain that falls or rises to the band's edge has none), else reason ``""``.
     """
-    f, gain = np.asarray(f, dtype=float), np.asarray(gain, dtype=float)
-    sel = np.nonzero(f >= f_low)[0]
-    if sel.size < 3:
-        return math.nan, -1, f"fewer than 3 frequency bins above {f_low:.3g} Hz"
-    peaks, _ = signal.find_peaks(-np.log(gain[sel]), prominence=math.log(NULL_GAIN_PROMINENCE))
-    if peaks.size == 0:
-        return math.nan, -1, (f"no local gain minimum with a {100 * (NULL_GAIN_PROMINENCE - 1):.0f} % rise on "
-                              f"both sides between {f[sel[0]]:.3g} and {f[sel[-1]]:.3g} Hz (a minimum at the "
-                              f"band's edge is not a null gain)")
-    j = int(sel[peaks[0]])
-    # the minimum is broad and the bins carry leakage: least-squares parabola of log gain
-    # over log frequency within +-20 % of the bin, its vertex if inside the window
-    win = (f >= 0.8 * f[j]) & (f <= 1.2 * f[j])
-    f_null = float(f[j])
-    if np.count_nonzero(win) >= 5:
-        x = np.log(f[win])
-        c2, c1, _ = np.polyfit(x, np.log(gain[win]), 2)
-        if c2 > 0:
-            xv = -c1 / (2.0 * c2)
-            if x.min() <= xv <= x.max():
-                f_null = float(math.exp(xv))
-    return f_null, j, ""
+    curve = FrequencyResponse(np.asarray(f, dtype=float), np.asarray(gain, dtype=float), 1.0)
+    return curve.gain_minimum(f_low)
 
 
 #: frequency (Hz) at which the sweep's gains and phases are read (ISO 7401 reports 1 Hz)
@@ -662,16 +673,6 @@ PHASE_FREQUENCY_HZ = 1.0
 #: keys of the sweep's yaw-rate and phase figures in :func:`frequency_metrics`
 SWEEP_TRANSIENT_METRICS = ("yaw_rate_gain_1hz", "yaw_rate_phase_1hz_deg", "lateral_accel_phase_1hz_deg",
                            "yaw_rate_bandwidth_hz")
-
-
-def _bandwidth(f: np.ndarray, gn: np.ndarray) -> float:
-    """First -3 dB crossing (Hz) of a normalised gain, linearly interpolated; NaN if none."""
-    below = np.nonzero(gn < _MINUS_3DB)[0]
-    if below.size and below[0] > 0:
-        i = int(below[0])
-        x0, x1, y0, y1 = f[i - 1], f[i], gn[i - 1], gn[i]
-        return float(x0 + (_MINUS_3DB - y0) * (x1 - x0) / (y1 - y0))
-    return math.nan
 
 
 def checked_peak_ratio(value: float, what: str, zeta: float | None = None) -> tuple[float, str]:
@@ -721,12 +722,12 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
         ratio outside its physical range, >= 1).
     """
     notes = {} if notes is None else notes
-    f, g = resp.f, resp.gain
-    g0 = float(steady_gain) if steady_gain else low_frequency_gain(resp)
-    gn = g / g0
-    bw = _bandwidth(f, gn)
-    lo = bw if bw == bw else float(f[0])
-    f_null, j, _ = null_gain(f, g, lo)
+    ay = resp.lateral_accel
+    if steady_gain:
+        ay = dataclasses.replace(ay, steady_state=float(steady_gain))
+    f, g, g0 = ay.frequency_hz, ay.gain, ay.steady_state
+    bw = ay.bandwidth_hz()
+    f_null, j, _ = ay.gain_minimum(bw if bw == bw else None)
     rg = resp.roll_gain
     r0 = abs(roll_gradient) if roll_gradient else float(rg[0])
     under = f < 0.8 * f_null if f_null == f_null else np.ones(f.shape, dtype=bool)
@@ -752,15 +753,12 @@ def frequency_metrics(resp: SweepResponse, steady_gain: float | None = None,
         out["roll_peak_ratio"] = raw
     if why:
         notes["roll_peak_ratio"] = why
-    if resp.yaw_rate is not None:
-        ok = np.nonzero(resp.coherence > LOW_FREQUENCY_COHERENCE)[0][:LOW_FREQUENCY_BINS]
-        yg = np.abs(resp.yaw_rate)
-        y0 = float(np.mean(yg[ok])) if ok.size else math.nan
-        inside = f[0] <= PHASE_FREQUENCY_HZ <= f[-1]
-        at = (lambda v: float(np.interp(PHASE_FREQUENCY_HZ, f, v))) if inside else (lambda v: math.nan)
-        out.update(yaw_rate_gain_1hz=at(yg) / y0, yaw_rate_phase_1hz_deg=at(resp.yaw_rate_phase_deg),
-                   lateral_accel_phase_1hz_deg=at(resp.phase_deg), yaw_rate_bandwidth_hz=_bandwidth(f, yg / y0))
-        if not inside:
+    yaw = resp.yaw_rate_response
+    if yaw is not None:
+        f1 = PHASE_FREQUENCY_HZ
+        out.update(yaw_rate_gain_1hz=yaw.normalised_gain_at(f1), yaw_rate_phase_1hz_deg=yaw.phase_deg_at(f1),
+                   lateral_accel_phase_1hz_deg=ay.phase_deg_at(f1), yaw_rate_bandwidth_hz=yaw.bandwidth_hz())
+        if not f[0] <= f1 <= f[-1]:
             for k in SWEEP_TRANSIENT_METRICS[:3]:
                 notes[k] = f"{PHASE_FREQUENCY_HZ:g} Hz is outside the swept band {f[0]:.3g}-{f[-1]:.3g} Hz"
         if not math.isfinite(out["yaw_rate_bandwidth_hz"]):

@@ -410,11 +410,11 @@ def write_simulated_plots(sim_by_ballast: dict, analytic_by_ballast: dict, out_d
         ag.axhline(10 ** (-3 / 20), color="0.5", lw=0.8, ls=":", label="-3 dB")
         ag.set_ylabel("a_y / delta_sw, normalised (-)")
         ap.set_ylabel("a_y / delta_sw phase (deg)")
-        if r.yaw_rate is not None:
-            ok = np.nonzero(r.coherence > 0.95)[0][:3]
-            y0 = float(np.mean(np.abs(r.yaw_rate)[ok])) if ok.size else float(np.abs(r.yaw_rate)[0])
-            yg.plot(r.f, np.abs(r.yaw_rate) / y0, label="simulated sweep")
-            yp.plot(r.f, r.yaw_rate_phase_deg, label="simulated sweep")
+        yr_sim = r.yaw_rate_response
+        if yr_sim is not None:
+            y0 = yr_sim.steady_state if math.isfinite(yr_sim.steady_state) else float(yr_sim.gain[0])
+            yg.plot(yr_sim.frequency_hz, yr_sim.gain / y0, label="simulated sweep")
+            yp.plot(yr_sim.frequency_hz, yr_sim.phase_deg, label="simulated sweep")
         if an.yaw_rate_response is not None:
             yr = an.yaw_rate_response
             yg.plot(yr.frequency_hz, yr.normalised_gain, "-.", label=f"{an.transient_model} model")

@@ -273,7 +273,7 @@ def simulate_handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVeh
     if not math.isfinite(bw) and "lateral_accel_bandwidth_hz" not in notes:
         notes["lateral_accel_bandwidth_hz"] = "the normalised gain does not fall to -3 dB inside the swept band"
     if not math.isfinite(metrics["null_gain_frequency_hz"]) and not notes.get("null_gain_frequency_hz"):
-        notes["null_gain_frequency_hz"] = vt.null_gain(resp.f, resp.gain, bw if math.isfinite(bw) else resp.f[0])[2]
+        notes["null_gain_frequency_hz"] = resp.lateral_accel.gain_minimum(bw if math.isfinite(bw) else None)[2]
     return SimulatedHandling(ballast=ballast, metrics=metrics, steady=steady, response=resp, ramp=ramp, sweep=sweep,
                              settings=settings, wall_time={"ramp": t1 - t0, "sweep": t2 - t1, "step": t3 - t2},
                              notes=notes, step=step, step_test=step_test)
