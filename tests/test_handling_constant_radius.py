@@ -25,7 +25,7 @@ from rh_exudyn.files.io import load_vehicle
 from rh_exudyn.mechanics.resolve import resolve
 from rh_exudyn.metrics import virtual_tests as vt
 from rh_exudyn.sim import handling_model as hm
-from rh_exudyn.study import correlate as corr
+from rh_exudyn.study import virtual_handling as corr
 from rh_exudyn.units import DEG, G
 
 from test_handling_sim import C_FRONT, C_REAR, _oversteering, _ramp, bicycle, limiting_vehicle
