@@ -95,3 +95,41 @@ def test_evaluate_scenarios_folder_without_an_also_event_says_why_it_is_needed(t
     assert info.value.file == str(tmp_path / "single_sided_waves.yaml")
     assert "grades the event 'single_sided_waves' in ['absorption']" in info.value.detail
     assert len(ev.load_events(tmp_path, ride.load_grading("ride_grading_vertical"))) == 4
+
+
+def test_a_positive_weight_on_a_magnitude_is_a_warning_naming_the_file_and_key(tmp_path):
+    from rh_exudyn.errors import InputWarning
+
+    data = yaml.safe_load((Path(ride.__file__).parents[1] / "data" / "scenarios" / "ride_grading.yaml").read_text())
+    data["metrics"]["absorption"]["weights"]["seat_peak"] = 0.2  # more peak acceleration would read as better
+    data["metrics"]["ride_balance"]["weights"]["front_rear_phase_deg"] = 0.01  # a signed feature: either sign
+    path = tmp_path / "g.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.warns(InputWarning) as caught:
+        grading = ride.load_grading(path)
+    assert grading.metrics["absorption"].weights["seat_peak"] == 0.2  # used as written
+    texts = [str(w.message) for w in caught]
+    assert len(texts) == 1, texts
+    assert texts[0].startswith(f"{path}: metrics.absorption.weights.seat_peak: weight +0.2 raises the grade")
+    assert "expected a weight <= 0" in texts[0]
+
+
+def test_the_bundled_grading_reads_without_a_warning():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ride.load_grading(None)
+
+
+def test_the_command_line_prints_an_input_warning_once_in_its_own_format(capsys):
+    import warnings
+
+    from rh_exudyn.cli import _input_warnings_printed
+    from rh_exudyn.errors import InputWarning
+
+    with _input_warnings_printed("evaluate"):
+        for _ in range(2):
+            warnings.warn(InputWarning("weight +1 raises the grade", "g.yaml", "metrics.x.weights.seat_aw"))
+    err = capsys.readouterr().err
+    assert err == "rh-exudyn evaluate: warning: g.yaml: metrics.x.weights.seat_aw: weight +1 raises the grade\n"

@@ -74,3 +74,14 @@ class SimulationError(RuntimeError):
         self.scenario = scenario
         prefix = f"simulation of scenario '{scenario}' failed: " if scenario else "simulation failed: "
         super().__init__(prefix + message)
+
+
+class InputWarning(UserWarning):
+    """An input the tool can use but whose meaning the user should check (a file, a key
+    and what was expected, like a :class:`SpecError`); the command line prints it as
+    ``rh-exudyn COMMAND: warning: ...``."""
+
+    def __init__(self, message: str, file: str | None = None, key: str | None = None):
+        self.file, self.key = file, key
+        where = ": ".join(shorten(p) for p in (file, key) if p)
+        super().__init__(f"{where}: {message}" if where else message)

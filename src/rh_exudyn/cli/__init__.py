@@ -11,9 +11,11 @@ Exit codes: 0 success, 2 bad input (one line naming file, key, expectation, valu
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import pkgutil
 import sys
+import warnings
 
 from rh_exudyn.errors import MESSAGE_LIMIT, SimulationError, SpecError, shorten
 
@@ -134,6 +136,30 @@ def _as_typed(exc: SpecError, parser: argparse.ArgumentParser, command: str) -> 
     return str(exc)
 
 
+@contextlib.contextmanager
+def _input_warnings_printed(command: str):
+    """Print each :class:`~rh_exudyn.errors.InputWarning` once, as ``rh-exudyn COMMAND:
+    warning: FILE: KEY: message`` on stderr (not Python's source-line format); other
+    warnings go to the handler that was there."""
+    from rh_exudyn.errors import InputWarning
+
+    previous, seen = warnings.showwarning, set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, InputWarning):
+            text = str(message)
+            if text not in seen:
+                seen.add(text)
+                print(f"rh-exudyn {command}: warning: {text}", file=sys.stderr)
+            return
+        previous(message, category, filename, lineno, file, line)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", InputWarning)
+        warnings.showwarning = show
+        yield
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``rh-exudyn`` console script."""
     from rh_exudyn.cli._common import robust_streams
@@ -144,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser(load=[command] if command in COMMANDS else [])
     args = parser.parse_args(argv)
     try:
-        code = args.func(args)
+        with _input_warnings_printed(args.command):
+            code = args.func(args)
     except SpecError as exc:
         print(f"rh-exudyn {args.command}: error: {_as_typed(exc, parser, args.command)}", file=sys.stderr)
         return EXIT_BAD_INPUT

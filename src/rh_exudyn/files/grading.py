@@ -9,9 +9,10 @@ builds the library's :class:`~rh_exudyn.metrics.ride.Grading` from them.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
-from rh_exudyn.errors import SpecError
+from rh_exudyn.errors import InputWarning, SpecError
 from rh_exudyn.files.bundled import DEFAULT_GRADING, locate
 from rh_exudyn.files.schema import At, FileKind, MapOf, Obj, Quantity, Text, header
 from rh_exudyn.files.spec import RIDE_FEATURES, RIDE_METRICS
@@ -40,9 +41,18 @@ class GradingValues:
     source: str = ""
 
 
+#: features whose sign carries meaning (a phase lag): any weight sign may be meant
+SIGNED_FEATURES = ("front_rear_phase_deg",)
+
+
 def _weights(values: dict, at: At) -> dict:
     if not values:
         raise at.error("expected at least one feature weight")
+    for feature, w in values.items():
+        if w > 0 and feature not in SIGNED_FEATURES:  # every other feature is a magnitude where more is worse
+            warnings.warn(InputWarning(
+                f"weight {w:+g} raises the grade as {feature} grows (more vibration, force or time would read as "
+                f"better ride); expected a weight <= 0", at.file, at.child(feature).path), stacklevel=2)
     return values
 
 
