@@ -74,3 +74,21 @@ def test_robust_optimum_matches_the_closed_form():
     assert ro.value == pytest.approx(7 - 1 - np.sqrt(3) * 0.2, rel=0.01)  # Monte Carlo std of 20000 samples
     assert ro.nominal == pytest.approx(6.0, abs=1e-9)
     assert ro.std == pytest.approx(0.2 / np.sqrt(3), rel=0.01)
+
+
+def test_the_tolerance_plot_takes_a_sample_that_failed_at_every_level_without_a_warning(tmp_path):
+    """A tolerance sample outside the tyre tables fails at both ballasts: its mean is NaN
+    (not plotted), never a numpy 'Mean of empty slice' warning on the console."""
+    import warnings
+    from types import SimpleNamespace
+
+    from rh_exudyn.report.analyses import TOLERANCE_PLOT, tolerance_plot
+
+    stage = SimpleNamespace(simulated={"optimum": np.array([[7.0, 7.2], [np.nan, np.nan], [6.9, np.nan]])},
+                            distributions={"optimum": SimpleNamespace(samples=np.linspace(6.8, 7.3, 200))},
+                            record={"reference": 5.8})
+    study = SimpleNamespace(response="f_optimisation", noise_name="ballast", noise_levels=("kerb", "gvm"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert tolerance_plot(tmp_path, study, stage) == TOLERANCE_PLOT
+    assert (tmp_path / TOLERANCE_PLOT).stat().st_size > 1000

@@ -10,6 +10,7 @@ runs nothing.
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -296,7 +297,9 @@ def sensitivity_console(sens: dict) -> str:
 
 
 def tolerance_plot(out: Path, study, stage) -> str:
-    sims = {k: np.nanmean(v, axis=1) for k, v in (stage.simulated or {}).items()}
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a sample failed at every level: NaN, not a warning
+        sims = {k: np.nanmean(v, axis=1) for k, v in (stage.simulated or {}).items()}
     plots.tolerance_histogram(Path(out) / TOLERANCE_PLOT, {k: d.samples for k, d in stage.distributions.items()},
                               stage.record["reference"], study.response, sims, over=over_levels(study))
     return TOLERANCE_PLOT
