@@ -524,7 +524,7 @@ def test_generate_converts_units_and_checks_keys():
         road.generate("potholes", length=10)
     with pytest.raises(SpecError, match="unknown unit 'N'"):
         road.generate("cross_ditch", depth="80 N")
-    with pytest.raises(SpecError, match="side: expected one of 'left', 'right'"):
+    with pytest.raises(SpecError, match=r"side: expected one of \['left', 'right'\], got 'centre'"):
         road.generate("cats_eyes", length=10, side="centre")
     with pytest.raises(SpecError, match="seed: expected an integer"):
         road.generate("potholes", length=10, seed="1")

@@ -10,7 +10,7 @@ file's folder by the scenario reader.
 
 from __future__ import annotations
 
-import numbers
+import os
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -18,9 +18,9 @@ from rh_exudyn.lazy import LazyModule
 
 np = LazyModule("numpy")
 
-from rh_exudyn.errors import SpecError, quote
+from rh_exudyn.errors import SpecError
 from rh_exudyn.files import schema
-from rh_exudyn.units import UNITS, parse_quantity
+from rh_exudyn.units import UNITS
 
 #: Default largest sample spacing of generated roads, m.  1 kHz at 100 km/h advances
 #: 27.8 mm per step; 5 mm keeps every step within a few samples of the truth.
@@ -108,39 +108,37 @@ class ParamSpec:
         unit = {"length": "m"}.get(self.dimension or "", "")
         return schema.range_text(self.lo, self.hi, self.lo_open, self.hi_open, unit)
 
+    def decl(self) -> schema.Decl:
+        """The schema declaration that reads this parameter (from a scenario file or a call)."""
+        default = schema.MISSING if self.default is REQUIRED else self.default
+        if self.kind == "quantity":
+            return schema.Quantity(self.dimension, self.doc, default=default, lo=self.lo, hi=self.hi,
+                                   lo_open=self.lo_open, hi_open=self.hi_open)
+        if self.kind == "int":
+            return schema.Integer(self.doc, default=default, lo=self.lo, hi=self.hi)
+        if self.kind == "bool":
+            return schema.Flag(self.doc, default=default)
+        return schema.Text(self.doc, default=default, choices=self.choices)
+
     def convert(self, value, *, name: str = "", file: str | None = None, key: str | None = None):
-        """Check and convert a raw value (number, unit string, ...) to its SI/Python value.
+        """Check and convert a value (SI number, unit string, ...) as a scenario file's key is read.
+
+        The rule and the message are the file's (:meth:`decl`); besides, a numpy scalar
+        is read as the Python value it holds, a path-like as its path (``relative``
+        parameters), and ``None`` is kept where it is the default.
 
         Raises
         ------
         SpecError
-            Wrong type, unknown unit, value below ``lo`` or not among ``choices``.
+            Wrong type, unknown unit, value out of the declared range or not among ``choices``.
         """
-        key = key or name
-        if self.kind == "quantity":
-            if value is None and self.default is None:
-                return None
-            number = parse_quantity(value, self.dimension, file=file, key=key)
-            if not self.allows(number):
-                raise SpecError(f"expected {self.range_text()}, got {quote(value)}", file, key)
-            return number
-        if self.kind == "int":
-            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-                raise SpecError(f"expected an integer, got {type(value).__name__} {quote(value)}", file, key)
-            if not self.allows(value):
-                raise SpecError(f"expected an integer{self.range_text()[len('a value'):]}, got {quote(value)}",
-                                file, key)
-            return int(value)
-        if self.kind == "bool":
-            if not isinstance(value, (bool, np.bool_)):
-                raise SpecError(f"expected true or false, got {type(value).__name__} {quote(value)}", file, key)
-            return bool(value)
-        if not isinstance(value, str):
-            raise SpecError(f"expected a string, got {type(value).__name__} {quote(value)}", file, key)
-        if self.choices is not None and value not in self.choices:
-            raise SpecError(f"expected one of {', '.join(repr(c) for c in self.choices)}, got {quote(value)}",
-                            file, key)
-        return value
+        if value is None and self.default is None:
+            return None
+        if isinstance(value, np.generic):
+            value = value.item()
+        if self.relative and isinstance(value, os.PathLike):
+            value = os.fspath(value)
+        return self.decl().read(value, schema.At(file, key or name or None))
 
 
 @dataclass(frozen=True)

@@ -15,13 +15,11 @@ from dataclasses import replace
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.bundled import locate
-from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, REQUIRED, ROAD_TYPES, ParamSpec
+from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, ROAD_TYPES
 from rh_exudyn.files.schema import (
-    MISSING,
     At,
     Decl,
     FileKind,
-    Flag,
     Integer,
     Obj,
     Quantity,
@@ -47,19 +45,6 @@ MAX_SPEED = 400.0 / 3.6
 MAX_DURATION = 600.0
 
 
-def param_decl(spec: ParamSpec) -> Decl:
-    """The schema declaration of one road parameter."""
-    default = MISSING if spec.default is REQUIRED else spec.default
-    if spec.kind == "quantity":  # the road declaration's range: the schema and the loader share it
-        return Quantity(spec.dimension, spec.doc, default=default, lo=spec.lo, hi=spec.hi, lo_open=spec.lo_open,
-                        hi_open=spec.hi_open)
-    if spec.kind == "int":
-        return Integer(spec.doc, default=default, lo=spec.lo, hi=spec.hi)
-    if spec.kind == "bool":
-        return Flag(spec.doc, default=default)
-    return Text(spec.doc, default=default, choices=spec.choices)
-
-
 class _MissingForRoad(Obj):
     """A road section: a missing required key names the road type."""
 
@@ -81,9 +66,9 @@ def _road_variant(kind: str) -> Obj:
     fields: dict[str, Decl] = {"type": Text(choices=(kind,))}
     for name, spec in ROAD_TYPES[kind].params.items():
         if name == "seed":
-            fields[name] = Integer(spec.doc, default=None, lo=0)
+            fields[name] = replace(spec, default=None).decl()  # none: the scenario's seed
         else:
-            fields[name] = param_decl(spec)
+            fields[name] = spec.decl()
     return _MissingForRoad(kind, fields, ROAD_TYPES[kind].doc)
 
 
