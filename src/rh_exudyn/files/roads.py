@@ -257,3 +257,28 @@ ROAD_TYPES: dict[str, RoadType] = {
                             lo=1, hi=1000),
     }, "measured road surface from an ASAM OpenCRG file"),
 }
+
+
+def check_road_size(values: Mapping[str, Any]) -> None:
+    """Refuse a generated road of more than :data:`MAX_ROAD_SAMPLES` samples.
+
+    ``values`` are a road type's SI parameters; a road without ``dx`` (measured) passes.
+    The length counted is ``lead_in + section + run_out``, the section being ``length``,
+    ``ditch_length`` or ``waves * wavelength``.
+
+    Raises
+    ------
+    SpecError
+        ``key`` = the section's length parameter (``length``, ``waves`` or ``run_out``).
+    """
+    if values.get("dx") is None:
+        return
+    road_length = sum(values.get(k) or 0.0 for k in ("lead_in", "length", "run_out", "ditch_length"))
+    section, key = "length", "length" if "length" in values else "run_out"
+    if "wavelength" in values:  # single-sided waves: the section is waves x wavelength
+        road_length += values["wavelength"] * values["waves"]
+        section, key = "waves x wavelength", "waves"
+    if road_length / values["dx"] > MAX_ROAD_SAMPLES:
+        raise SpecError(f"expected a road of at most {MAX_ROAD_SAMPLES} samples ((lead_in + {section} + run_out) / dx; "
+                        f"{MAX_ROAD_SAMPLES * values['dx']:g} m at dx = {values['dx']:g} m), got {road_length:g} m",
+                        key=key)

@@ -15,7 +15,7 @@ from dataclasses import replace
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.bundled import locate
-from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, ROAD_TYPES
+from rh_exudyn.files.roads import ROAD_TYPES, check_road_size
 from rh_exudyn.files.schema import (
     At,
     Decl,
@@ -95,15 +95,10 @@ def _scenario(v, at: At) -> Scenario:
         raise at.child("duration" if has_duration else "length").error(
             f"expected a run of at most {MAX_STEPS} time steps ({MAX_STEPS * v['time_step']:g} s at "
             f"{v['time_step']:g} s), got {duration:g} s")
-    road_length = sum(params.get(k) or 0.0 for k in ("lead_in", "length", "run_out", "ditch_length"))
-    section, key = "length", "length" if "length" in params else "run_out"
-    if "wavelength" in params:  # single-sided waves: the section is waves x wavelength
-        road_length += params["wavelength"] * params["waves"]
-        section, key = "waves x wavelength", "waves"
-    if "dx" in params and road_length / params["dx"] > MAX_ROAD_SAMPLES:
-        raise at.child("road").child(key).error(
-            f"expected a road of at most {MAX_ROAD_SAMPLES} samples ((lead_in + {section} + run_out) / dx; "
-            f"{MAX_ROAD_SAMPLES * params['dx']:g} m at dx = {params['dx']:g} m), got {road_length:g} m")
+    try:
+        check_road_size(params)
+    except SpecError as exc:
+        raise at.child("road").child(exc.key).error(exc.detail) from None
     if duration / v["time_step"] < MIN_STEPS:
         raise at.child("duration" if has_duration else "length").error(
             f"the run must last at least {MIN_STEPS} time steps ({MIN_STEPS * v['time_step']:g} s at "
