@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
@@ -101,23 +100,30 @@ def test_correlated_tracks(kind):
 
 
 @pytest.mark.parametrize("kind, kwargs, match", [
-    ("belgian_blocks", dict(length=10, seed=1, height_sigma=-0.001), "height_sigma must be >= 0 m, got -0.001"),
-    ("belgian_blocks", dict(length=0, seed=1), "length must be > 0 m, got 0"),
-    ("belgian_blocks", dict(length=10, seed=-1), "seed must be an integer >= 0"),
-    ("belgian_blocks", dict(length=10, seed=1.5), "seed must be an integer >= 0"),
-    ("belgian_blocks", dict(length=10, seed=1, chamfer=0.2), r"chamfer must be in the range \(0, 0.15\)"),
-    ("cats_eyes", dict(length=10, side="middle"), "side must be one of 'left', 'right', got 'middle'"),
-    ("cats_eyes", dict(length=10, height=-0.05), "height must be >= 0 m"),
-    ("cats_eyes", dict(length=10, spacing=0.1), "spacing must be > stud_length"),
-    ("potholes", dict(length=10, seed=1, depth=-0.06), "depth must be >= 0 m, got -0.06"),
-    ("potholes", dict(length=10, seed=1, mean_spacing=0.6), "do not overlap"),
-    ("potholes", dict(length=10, seed=1, tracks="some"), "tracks must be one of"),
-    ("cross_ditch", dict(depth=-0.08), "depth must be >= 0 m"),
-    ("cross_ditch", dict(ditch_length=0.0), "ditch_length must be > 0 m"),
-    ("cross_ditch", dict(dx=0.5), r"dx must be in the range \[0.0001, 0.05\] m"),
-    ("iso8608", dict(road_class="Z", length=10, seed=1), "road_class must be one of 'A', 'B'"),
-    ("iso8608", dict(road_class="c", length=10, seed=1), "road_class must be one of"),
-    ("iso8608", dict(road_class="C", length=10, seed=1, n_max=0.01), "n_max must be > n_min"),
+    ("belgian_blocks", dict(length=10, seed=1, height_sigma=-0.001),
+     r"height_sigma: expected a value >= 0 and <= 0\.2 m, got -0\.001$"),
+    ("belgian_blocks", dict(length=0, seed=1), r"length: expected a value > 0 and <= 5000 m, got 0$"),
+    ("belgian_blocks", dict(length=10, seed=-1), r"seed: expected an integer >= 0, got -1$"),
+    ("belgian_blocks", dict(length=10, seed=1.5), r"seed: expected an integer, got float 1\.5$"),
+    ("belgian_blocks", dict(length=10, seed=1, chamfer=0.2),
+     r"chamfer: expected a value < block_length \(0\.15 m\), got 0\.2 m$"),
+    ("cats_eyes", dict(length=10, side="middle"), r"side: expected one of \['left', 'right'\], got 'middle'$"),
+    ("cats_eyes", dict(length=10, height=-0.05), r"height: expected a value >= 0 and <= 0\.3 m, got -0\.05$"),
+    ("cats_eyes", dict(length=10, spacing=0.1), r"spacing: expected a value > stud_length \(0\.15 m\), got 0\.1 m$"),
+    ("potholes", dict(length=10, seed=1, depth=-0.06), r"depth: expected a value >= 0 and <= 0\.5 m, got -0\.06$"),
+    ("potholes", dict(length=10, seed=1, mean_spacing=0.6),
+     r"mean_spacing: expected mean_spacing \* \(1 - spacing_jitter\) > pothole_length \(0\.5 m\) so potholes do not "
+     r"overlap, got 0\.6 \* \(1 - 0\.5\) = 0\.3 m$"),
+    ("potholes", dict(length=10, seed=1, tracks="some"),
+     r"tracks: expected one of \['both', 'independent', 'left', 'right'\], got 'some'$"),
+    ("cross_ditch", dict(depth=-0.08), r"depth: expected a value >= 0 and <= 0\.5 m, got -0\.08$"),
+    ("cross_ditch", dict(ditch_length=0.0), r"ditch_length: expected a value > 0 and <= 100 m, got 0\.0$"),
+    ("cross_ditch", dict(dx=0.5), r"dx: expected a value >= 0\.0001 and <= 0\.05 m, got 0\.5 "),
+    ("iso8608", dict(road_class="Z", length=10, seed=1),
+     r"road_class: expected one of \['A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'\], got 'Z'$"),
+    ("iso8608", dict(road_class="c", length=10, seed=1), r"road_class: expected one of \[.*\], got 'c'$"),
+    ("iso8608", dict(road_class="C", length=10, seed=1, n_max=0.01),
+     r"n_max: expected a value > n_min \(0\.011 cycles/m\), got 0\.01 cycles/m$"),
 ])
 def test_parameter_validation(kind, kwargs, match):
     with pytest.raises(SpecError, match=match) as info:
@@ -213,8 +219,10 @@ def test_single_sided_waves_closed_form():
     assert p.x[-1] == pytest.approx(3.0 + 32.0 + 5.0, abs=1e-12) and p.meta["waves"] == 4
     right = road.single_sided_waves(side="right")
     assert np.all(right.z_left == 0.0) and right.z_right.max() == pytest.approx(0.04, abs=1e-15)
-    for bad, match in (({"waves": 0}, "waves must be an integer >= 1"), ({"wavelength": 0.0}, "wavelength"),
-                       ({"height": -0.01}, "height"), ({"side": "both"}, "side")):
+    for bad, match in (({"waves": 0}, r"waves: expected an integer >= 1 and <= 100, got 0$"),
+                       ({"wavelength": 0.0}, r"wavelength: expected a value > 0 and <= 100 m, got 0\.0$"),
+                       ({"height": -0.01}, r"height: expected a value >= 0 and <= 0\.3 m, got -0\.01$"),
+                       ({"side": "both"}, r"side: expected one of \['left', 'right'\], got 'both'$")):
         with pytest.raises(SpecError, match=match):
             road.single_sided_waves(**bad)
 
@@ -490,17 +498,12 @@ def test_csv_missing_file(tmp_path):
 # registry
 # --------------------------------------------------------------------------------------
 
-def test_registry_matches_signatures():
+def test_registry_describes_every_generator():
+    # each function's signature is its declared parameters: tests/test_road_arguments.py
     assert set(road.GENERATORS) == {"belgian_blocks", "cats_eyes", "single_sided_waves", "potholes", "cross_ditch",
                                     "iso8608", "csv", "opencrg"}
     for kind, gen in road.GENERATORS.items():
-        sig = inspect.signature(gen.func).parameters
-        assert set(sig) == set(gen.params), kind
         for name, spec in gen.params.items():
-            if spec.required:
-                assert sig[name].default is inspect.Parameter.empty
-            else:
-                assert sig[name].default == spec.default
             if spec.kind == "quantity":
                 assert spec.dimension in UNITS
             assert spec.doc

@@ -1,11 +1,15 @@
 """Declarations of the road types a scenario file names (``road: {type: ..., ...}``).
 
-Owns, for every road type, its keys with dimension, default and description
-(:class:`ParamSpec`), in :data:`ROAD_TYPES`.  The scenario schema reads road sections
-from these declarations and :mod:`rh_exudyn.sim.road` registers its generator functions
-under the same names with the same parameters (the files layer knows no simulation).
-Values are SI; ``relative`` parameters are file paths, resolved against the scenario
-file's folder by the scenario reader.
+Owns, for every road type, its keys with dimension, default, range and description
+(:class:`ParamSpec`), in :data:`ROAD_TYPES`: the one declaration of each road
+parameter.  The scenario schema reads road sections through these declarations
+(:meth:`ParamSpec.decl`); :mod:`rh_exudyn.sim.road` registers its generator functions
+under the same names with the same parameters and checks their arguments through them
+too (:func:`check_road_arguments`), so a file's key and a library call's argument are
+refused by the same rule with the same message; :func:`check_road_size` is the size
+limit both apply (the files layer knows no simulation).  Values are SI; ``relative``
+parameters are file paths, resolved against the scenario file's folder by the scenario
+reader.
 """
 
 from __future__ import annotations
@@ -192,7 +196,7 @@ ROAD_TYPES: dict[str, RoadType] = {
         "seed": _SEED,
         "block_length": _L(0.15, "block length along the road, m", lo_open=True, hi=10.0),
         "height_sigma": _L(0.005, "standard deviation of block heights, m", hi=0.2),
-        "chamfer": _L(0.005, "ramp length at each block edge, m (< block_length)", hi=5.0),
+        "chamfer": _L(0.005, "ramp length at each block edge, m (< block_length)", lo_open=True, hi=5.0),
         "correlated": ParamSpec(None, False, "bool", None, "identical left and right tracks"),
         "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
     }, "Belgian pave of random-height blocks (harshness)"),
@@ -216,7 +220,7 @@ ROAD_TYPES: dict[str, RoadType] = {
         "seed": _SEED,
         "depth": _L(0.06, "pothole depth, m", hi=0.5),
         "pothole_length": _L(0.5, "pothole length at road level, m", lo_open=True, hi=10.0),
-        "edge_length": _L(0.05, "length of each rounded edge, m (<= pothole_length / 2)", hi=5.0),
+        "edge_length": _L(0.05, "length of each rounded edge, m (<= pothole_length / 2)", lo_open=True, hi=5.0),
         "mean_spacing": _L(6.0, "mean start-to-start spacing, m", lo_open=True, hi=MAX_FLAT_LENGTH),
         "spacing_jitter": _D(0.5, "relative spacing jitter, uniform +-", 0.0, 1.0, hi_open=True),
         "tracks": ParamSpec(None, "both", "str", ("both", "independent", "left", "right"),
@@ -257,6 +261,41 @@ ROAD_TYPES: dict[str, RoadType] = {
                             lo=1, hi=1000),
     }, "measured road surface from an ASAM OpenCRG file"),
 }
+
+
+def check_road_arguments(type_name: str, values: Mapping[str, Any]) -> dict:
+    """The arguments of a road type's generator, each checked and converted by its declaration.
+
+    The same rule and message as the key in a scenario file (:meth:`ParamSpec.convert`):
+    a plain number is SI, a string may carry a unit (``"50 mm"``).
+
+    Parameters
+    ----------
+    type_name : str
+        A key of :data:`ROAD_TYPES`.
+    values : mapping of str to object
+        Argument values by parameter name; defaults are not filled in.
+
+    Returns
+    -------
+    dict
+        The SI/Python values by parameter name, in the order of ``values``.
+
+    Raises
+    ------
+    SpecError
+        ``key`` = the argument: not a parameter of the road type, a required one missing,
+        or its value refused by its declaration.
+    """
+    params = ROAD_TYPES[type_name].params
+    for name in values:
+        if name not in params:
+            raise SpecError(f"unknown parameter {name!r} for road kind {type_name!r}; expected one of "
+                            f"{', '.join(params)}", key=name)
+    missing = [n for n, p in params.items() if p.required and n not in values]
+    if missing:
+        raise SpecError(f"missing parameter(s) {', '.join(missing)} for road kind {type_name!r}", key=missing[0])
+    return {name: params[name].convert(value, key=name) for name, value in values.items()}
 
 
 def check_road_size(values: Mapping[str, Any]) -> None:

@@ -17,6 +17,14 @@ patch as a function of time":
   :func:`corner_input_function`, the same as a callable of time for solver user
   functions).
 
+Every generator's keyword arguments are its road type's parameters, declared once in
+:data:`rh_exudyn.files.roads.ROAD_TYPES`: they are checked and converted by those
+declarations (:func:`~rh_exudyn.files.roads.check_road_arguments`, the rule and the
+message of the scenario file's key; a plain number is SI) and the road's size by
+:func:`~rh_exudyn.files.roads.check_road_size`; a generator itself checks only the
+relations between its arguments (``chamfer < block_length``, ``n_min < n_max``, ...).
+The ranges in the docstrings below are those declarations.
+
 Conventions: SI only (m, s, m/s); x is the distance along the road (forward), z is up.
 Every generated road starts at x = 0 with a flat lead-in at z = 0 and ends with a flat
 run-out; beyond both ends a road is flat at the end rows' heights.  Randomness comes
@@ -27,6 +35,8 @@ same arrays bit for bit.  No YAML, no Exudyn, no global state.
 from __future__ import annotations
 
 import csv
+import functools
+import inspect
 import io
 import math
 import os
@@ -38,11 +48,10 @@ import numpy as np
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.inputfile import read_text
-from rh_exudyn.files.roads import DEFAULT_DX, REQUIRED, ROAD_TYPES, ParamSpec
+from rh_exudyn.files.roads import DEFAULT_DX, REQUIRED, ROAD_TYPES, ParamSpec, check_road_arguments, check_road_size
 from rh_exudyn.sim.crg import CrgRoad
 from rh_exudyn.sim.enveloping import ENVELOPING_METHODS, envelop, envelop_profile
 from rh_exudyn.sim.profile import RoadProfile, RoadSource
-from rh_exudyn.sim.road_checks import _bool, _choice, _dx, _in_range, _nonneg, _number, _positive, _seed
 from rh_exudyn.sim.wheel_inputs import (CORNERS, POINT_CONTACT_MISS, SECTION_RUN_OUT_TIME, CornerInputs, RoadWarning,
                                         check_section_covers_run,
                                         corner_input_function, corner_inputs, point_contact_warnings)
@@ -106,10 +115,38 @@ def _profile(x, zl, zr, name: str, meta: dict) -> RoadProfile:
     return RoadProfile(x=x, z_left=zl, z_right=zr, name=name, meta=meta)
 
 
+def _declared(type_name: str):
+    """Decorate the generator of road type ``type_name``: its arguments (defaults
+    included) are checked and converted by their declarations in
+    :data:`~rh_exudyn.files.roads.ROAD_TYPES` (:func:`~rh_exudyn.files.roads.check_road_arguments`,
+    the scenario file's rule and message) and the road's size by
+    :func:`~rh_exudyn.files.roads.check_road_size` before the generator runs; the
+    generator checks only the relations between its arguments."""
+    def decorate(func):
+        signature = inspect.signature(func)
+
+        @functools.wraps(func)
+        def checked(*args, **kwargs):
+            bound = signature.bind(*args, **kwargs)
+            bound.apply_defaults()
+            values = check_road_arguments(type_name, bound.arguments)
+            check_road_size(values)
+            return func(**values)
+        return checked
+    return decorate
+
+
+def _relation(ok: bool, key: str, expected: str, value: float, unit: str = "m") -> None:
+    """Raise :class:`SpecError` (``key``) ``expected <expected>, got <value> <unit>`` unless ``ok``."""
+    if not ok:
+        raise SpecError(f"expected {expected}, got {value!r}{(' ' + unit) if unit else ''}", key=key)
+
+
 # --------------------------------------------------------------------------------------
 # generators
 # --------------------------------------------------------------------------------------
 
+@_declared("belgian_blocks")
 def belgian_blocks(*, length: float, seed: int, block_length: float = 0.15,
                    height_sigma: float = 0.005, chamfer: float = 0.005, correlated: bool = False,
                    lead_in: float = 2.0, run_out: float = 2.0, dx: float = DEFAULT_DX) -> RoadProfile:
@@ -118,25 +155,25 @@ def belgian_blocks(*, length: float, seed: int, block_length: float = 0.15,
     Parameters
     ----------
     length : float
-        Length of the paved section, m (> 0).  Rounded down to whole blocks (at least
+        Length of the paved section, m (> 0, <= 5000).  Rounded down to whole blocks (at least
         one block).
     seed : int
         Seed of ``numpy.random.default_rng`` (>= 0).
     block_length : float, default 0.15
-        Length of one block along the road, m (> 0).
+        Length of one block along the road, m (> 0, <= 10).
     height_sigma : float, default 0.005
-        Standard deviation of the block heights, m (>= 0).  Heights are drawn from
+        Standard deviation of the block heights, m (0 .. 0.2).  Heights are drawn from
         N(0, height_sigma^2), one per block and track.
     chamfer : float, default 0.005
         Length of the linear ramp centred on every block edge, m (0 < chamfer <
-        block_length).  Edges are thus near-steps; the tyre enveloping filter smooths
+        block_length, <= 5).  Edges are thus near-steps; the tyre enveloping filter smooths
         them.
     correlated : bool, default False
         False: left and right tracks have independent block heights.  True: identical
         tracks (the left track is the same as with ``correlated=False``).
     lead_in, run_out : float, default 2.0
         Flat road at z = 0 before the first edge ramp begins and after the last one
-        ends, m (>= 0).  The first block edge is at ``lead_in + chamfer / 2``.
+        ends, m (0 .. 1000).  The first block edge is at ``lead_in + chamfer / 2``.
     dx : float, default 0.005
         Largest sample spacing, m (1e-4 .. 0.05).  Block corners are exact samples.
 
@@ -145,17 +182,7 @@ def belgian_blocks(*, length: float, seed: int, block_length: float = 0.15,
     RoadProfile
         ``x`` from 0 to ``lead_in + n_blocks * block_length + run_out``.
     """
-    length = _positive("length", length)
-    seed = _seed(seed)
-    block_length = _positive("block_length", block_length)
-    height_sigma = _nonneg("height_sigma", height_sigma)
-    chamfer = _in_range("chamfer", chamfer, 0.0, block_length, "m (and < block_length)",
-                        lo_open=True, hi_open=True)
-    correlated = _bool("correlated", correlated)
-    lead_in = _nonneg("lead_in", lead_in)
-    run_out = _nonneg("run_out", run_out)
-    dx = _dx(dx)
-
+    _relation(chamfer < block_length, "chamfer", f"a value < block_length ({block_length:g} m)", chamfer)
     n = max(1, int(math.floor(length / block_length + 1e-9)))
     rng = np.random.default_rng(seed)
     h_left = rng.normal(0.0, 1.0, n) * height_sigma
@@ -183,6 +210,7 @@ def belgian_blocks(*, length: float, seed: int, block_length: float = 0.15,
     return _profile(x, zl, zr, "belgian_blocks", meta)
 
 
+@_declared("cats_eyes")
 def cats_eyes(*, length: float, height: float = 0.05, stud_length: float = 0.15,
               spacing: float = 5.0, side: str = "left", lead_in: float = 2.0, run_out: float = 2.0,
               dx: float = DEFAULT_DX) -> RoadProfile:
@@ -195,18 +223,18 @@ def cats_eyes(*, length: float, height: float = 0.05, stud_length: float = 0.15,
     Parameters
     ----------
     length : float
-        Length of the studded section, m (>= stud_length).  The first stud starts at
+        Length of the studded section, m (stud_length .. 5000).  The first stud starts at
         ``lead_in``; further studs follow every ``spacing`` while they fit.
     height : float, default 0.05
-        Stud height, m (>= 0).
+        Stud height, m (0 .. 0.3).
     stud_length : float, default 0.15
-        Stud length along the road, m (> 0).
+        Stud length along the road, m (> 0, <= 5).
     spacing : float, default 5.0
-        Centre-to-centre distance of consecutive studs, m (> stud_length).
+        Centre-to-centre distance of consecutive studs, m (> stud_length, <= 1000).
     side : {"left", "right"}, default "left"
         Track carrying the studs.
     lead_in, run_out : float, default 2.0
-        Flat road before the first stud's start and after the section, m (>= 0).
+        Flat road before the first stud's start and after the section, m (0 .. 1000).
     dx : float, default 0.005
         Largest sample spacing, m (1e-4 .. 0.05).  Stud edges and peaks are exact samples.
 
@@ -214,19 +242,8 @@ def cats_eyes(*, length: float, height: float = 0.05, stud_length: float = 0.15,
     -------
     RoadProfile
     """
-    length = _positive("length", length)
-    height = _nonneg("height", height)
-    stud_length = _positive("stud_length", stud_length)
-    if length < stud_length:
-        raise SpecError(f"length must be >= stud_length ({stud_length:g} m), got {length!r}", key="length")
-    spacing = _number("spacing", spacing, "m")
-    if spacing <= stud_length:
-        raise SpecError(f"spacing must be > stud_length ({stud_length:g} m), got {spacing!r}", key="spacing")
-    side = _choice("side", side, ("left", "right"))
-    lead_in = _nonneg("lead_in", lead_in)
-    run_out = _nonneg("run_out", run_out)
-    dx = _dx(dx)
-
+    _relation(length >= stud_length, "length", f"a value >= stud_length ({stud_length:g} m)", length)
+    _relation(spacing > stud_length, "spacing", f"a value > stud_length ({stud_length:g} m)", spacing)
     n = int(math.floor((length - stud_length) / spacing + 1e-9)) + 1
     starts = lead_in + spacing * np.arange(n)
     end = lead_in + length + run_out
@@ -241,6 +258,7 @@ def cats_eyes(*, length: float, height: float = 0.05, stud_length: float = 0.15,
     return _profile(x, zl, zr, "cats_eyes", meta)
 
 
+@_declared("single_sided_waves")
 def single_sided_waves(*, wavelength: float = 8.0, height: float = 0.04, waves: int = 4, side: str = "left",
                        lead_in: float = 2.0, run_out: float = 2.0, dx: float = DEFAULT_DX) -> RoadProfile:
     """Consecutive 1-cos waves on one track, the other track flat (head-toss event).
@@ -254,15 +272,15 @@ def single_sided_waves(*, wavelength: float = 8.0, height: float = 0.04, waves: 
     Parameters
     ----------
     wavelength : float, default 8.0
-        Length of one wave, m (> 0).
+        Length of one wave, m (> 0, <= 100).
     height : float, default 0.04
-        Crest height, m (>= 0).
+        Crest height, m (0 .. 0.3).
     waves : int, default 4
-        Number of waves (>= 1).
+        Number of waves (1 .. 100).
     side : {"left", "right"}, default "left"
         Track carrying the waves.
     lead_in, run_out : float, default 2.0
-        Flat road before the first wave and after the last, m (>= 0).
+        Flat road before the first wave and after the last, m (0 .. 1000).
     dx : float, default 0.005
         Largest sample spacing, m (1e-4 .. 0.05).  Wave starts and crests are exact samples.
 
@@ -270,14 +288,6 @@ def single_sided_waves(*, wavelength: float = 8.0, height: float = 0.04, waves: 
     -------
     RoadProfile
     """
-    wavelength = _positive("wavelength", wavelength)
-    height = _nonneg("height", height)
-    if isinstance(waves, bool) or not isinstance(waves, (int, np.integer)) or waves < 1:
-        raise SpecError(f"waves must be an integer >= 1, got {waves!r}", key="waves")
-    side = _choice("side", side, ("left", "right"))
-    lead_in = _nonneg("lead_in", lead_in)
-    run_out = _nonneg("run_out", run_out)
-    dx = _dx(dx)
     starts = lead_in + wavelength * np.arange(int(waves))
     end = lead_in + wavelength * int(waves) + run_out
     x = _sample(np.concatenate([[0.0, end], starts, starts + 0.5 * wavelength, [starts[-1] + wavelength]]), dx)
@@ -290,6 +300,7 @@ def single_sided_waves(*, wavelength: float = 8.0, height: float = 0.04, waves: 
     return _profile(x, zl, zr, "single_sided_waves", meta)
 
 
+@_declared("potholes")
 def potholes(*, length: float, seed: int, depth: float = 0.06, pothole_length: float = 0.5,
              edge_length: float = 0.05, mean_spacing: float = 6.0, spacing_jitter: float = 0.5,
              tracks: str = "both", lead_in: float = 2.0, run_out: float = 2.0,
@@ -303,17 +314,17 @@ def potholes(*, length: float, seed: int, depth: float = 0.06, pothole_length: f
     Parameters
     ----------
     length : float
-        Length of the section holding potholes, m (>= pothole_length).
+        Length of the section holding potholes, m (pothole_length .. 5000).
     seed : int
         Seed of ``numpy.random.default_rng`` (>= 0).
     depth : float, default 0.06
-        Pothole depth, m (>= 0).
+        Pothole depth, m (0 .. 0.5).
     pothole_length : float, default 0.5
-        Length of a pothole at road level, edges included, m (> 0).
+        Length of a pothole at road level, edges included, m (> 0, <= 10).
     edge_length : float, default 0.05
         Length of each rounded edge, m (0 < edge_length <= pothole_length / 2).
     mean_spacing : float, default 6.0
-        Mean start-to-start distance of consecutive potholes on a track, m.
+        Mean start-to-start distance of consecutive potholes on a track, m (> 0, <= 1000).
     spacing_jitter : float, default 0.5
         Each distance is ``mean_spacing * (1 + spacing_jitter * U(-1, 1))``,
         dimensionless, in [0, 1); ``mean_spacing * (1 - spacing_jitter)`` must exceed
@@ -323,7 +334,7 @@ def potholes(*, length: float, seed: int, depth: float = 0.06, pothole_length: f
         "independent": each track has its own seeded sequence (the right one starting at
         a random offset in [0, mean_spacing)); "left"/"right": one track only.
     lead_in, run_out : float, default 2.0
-        Flat road before the first pothole and after the section, m (>= 0).
+        Flat road before the first pothole and after the section, m (0 .. 1000).
     dx : float, default 0.005
         Largest sample spacing, m (1e-4 .. 0.05).  Edge ends are exact samples.
 
@@ -331,26 +342,13 @@ def potholes(*, length: float, seed: int, depth: float = 0.06, pothole_length: f
     -------
     RoadProfile
     """
-    length = _positive("length", length)
-    seed = _seed(seed)
-    depth = _nonneg("depth", depth)
-    pothole_length = _positive("pothole_length", pothole_length)
-    if length < pothole_length:
-        raise SpecError(f"length must be >= pothole_length ({pothole_length:g} m), got {length!r}",
-                        key="length")
-    edge_length = _in_range("edge_length", edge_length, 0.0, 0.5 * pothole_length,
-                            "m (and <= pothole_length / 2)", lo_open=True)
-    mean_spacing = _positive("mean_spacing", mean_spacing)
-    spacing_jitter = _in_range("spacing_jitter", spacing_jitter, 0.0, 1.0, "(dimensionless)", hi_open=True)
+    _relation(length >= pothole_length, "length", f"a value >= pothole_length ({pothole_length:g} m)", length)
+    _relation(edge_length <= 0.5 * pothole_length, "edge_length",
+              f"a value <= pothole_length / 2 ({0.5 * pothole_length:g} m)", edge_length)
     if mean_spacing * (1.0 - spacing_jitter) <= pothole_length:
-        raise SpecError(f"mean_spacing * (1 - spacing_jitter) must be > pothole_length "
-                        f"({pothole_length:g} m) so potholes do not overlap, got "
-                        f"{mean_spacing:g} * (1 - {spacing_jitter:g}) = "
+        raise SpecError(f"expected mean_spacing * (1 - spacing_jitter) > pothole_length ({pothole_length:g} m) "
+                        f"so potholes do not overlap, got {mean_spacing:g} * (1 - {spacing_jitter:g}) = "
                         f"{mean_spacing * (1.0 - spacing_jitter):g} m", key="mean_spacing")
-    tracks = _choice("tracks", tracks, ("both", "independent", "left", "right"))
-    lead_in = _nonneg("lead_in", lead_in)
-    run_out = _nonneg("run_out", run_out)
-    dx = _dx(dx)
 
     rng = np.random.default_rng(seed)
     last_start = lead_in + length - pothole_length
@@ -387,6 +385,7 @@ def potholes(*, length: float, seed: int, depth: float = 0.06, pothole_length: f
     return _profile(x, zl, zr, "potholes", meta)
 
 
+@_declared("cross_ditch")
 def cross_ditch(*, depth: float = 0.08, ditch_length: float = 2.5, lead_in: float = 2.0,
                 run_out: float = 35.0, dx: float = DEFAULT_DX) -> RoadProfile:
     """A 1-cos dip across both tracks, then a long flat road (ride-balance event).
@@ -397,13 +396,13 @@ def cross_ditch(*, depth: float = 0.08, ditch_length: float = 2.5, lead_in: floa
     Parameters
     ----------
     depth : float, default 0.08
-        Depth at the ditch centre, m (>= 0).
+        Depth at the ditch centre, m (0 .. 0.5).
     ditch_length : float, default 2.5
-        Length of the dip, m (> 0).
+        Length of the dip, m (> 0, <= 100).
     lead_in : float, default 2.0
-        Flat road before the dip, m (>= 0).
+        Flat road before the dip, m (0 .. 1000).
     run_out : float, default 35.0
-        Flat road after the dip, m (>= 0); 35 m is 3.15 s at 40 km/h for the front axle
+        Flat road after the dip, m (0 .. 1000); 35 m is 3.15 s at 40 km/h for the front axle
         (the road is flat beyond its end anyway, so longer simulations are fine).
     dx : float, default 0.005
         Largest sample spacing, m (1e-4 .. 0.05).  Ditch start, centre and end are
@@ -413,11 +412,6 @@ def cross_ditch(*, depth: float = 0.08, ditch_length: float = 2.5, lead_in: floa
     -------
     RoadProfile
     """
-    depth = _nonneg("depth", depth)
-    ditch_length = _positive("ditch_length", ditch_length)
-    lead_in = _nonneg("lead_in", lead_in)
-    run_out = _nonneg("run_out", run_out)
-    dx = _dx(dx)
     s = lead_in
     end = s + ditch_length + run_out
     x = _sample([0.0, s, s + 0.5 * ditch_length, s + ditch_length, end], dx)
@@ -427,6 +421,7 @@ def cross_ditch(*, depth: float = 0.08, ditch_length: float = 2.5, lead_in: floa
     return _profile(x, z, z.copy(), "cross_ditch", meta)
 
 
+@_declared("iso8608")
 def iso8608(*, road_class: str, length: float, seed: int, correlated: bool = False,
             waviness: float = 2.0, n_min: float = 0.011, n_max: float = 2.83,
             lead_in: float = 2.0, run_out: float = 2.0, dx: float = DEFAULT_DX) -> RoadProfile:
@@ -451,7 +446,7 @@ def iso8608(*, road_class: str, length: float, seed: int, correlated: bool = Fal
     road_class : {"A", "B", "C", "D", "E", "F", "G", "H"}
         ISO 8608 class.
     length : float
-        Length of the rough section, m (> 0).  Harmonics below ``1 / length`` cannot be
+        Length of the rough section, m (> 0, <= 5000).  Harmonics below ``1 / length`` cannot be
         represented: use ``length >= 1 / n_min`` (91 m) for the full band.
     seed : int
         Seed of ``numpy.random.default_rng`` (>= 0).
@@ -462,9 +457,9 @@ def iso8608(*, road_class: str, length: float, seed: int, correlated: bool = Fal
         PSD exponent w (dimensionless, 0.5 .. 4).
     n_min, n_max : float, default 0.011 and 2.83
         Spatial-frequency band, cycles/m (ISO 8608's band for class tables);
-        ``0 < n_min < n_max < 1 / (2 h)``.
+        ``0 < n_min < n_max < 1 / (2 h)``, ``n_min <= 100``, ``n_max <= 5000``.
     lead_in, run_out : float, default 2.0
-        Flat road before and after the rough section, m (>= 0).
+        Flat road before and after the rough section, m (0 .. 1000).
     dx : float, default 0.005
         Largest sample spacing, m (1e-4 .. 0.05).
 
@@ -473,26 +468,13 @@ def iso8608(*, road_class: str, length: float, seed: int, correlated: bool = Fal
     RoadProfile
         Uniformly sampled inside the rough section.
     """
-    road_class = _choice("road_class", road_class, tuple(ISO8608_GD_N0))
-    length = _positive("length", length)
-    seed = _seed(seed)
-    correlated = _bool("correlated", correlated)
-    waviness = _in_range("waviness", waviness, 0.5, 4.0, "(dimensionless)")
-    n_min = _positive("n_min", n_min, "cycles/m")
-    n_max = _positive("n_max", n_max, "cycles/m")
-    if n_max <= n_min:
-        raise SpecError(f"n_max must be > n_min ({n_min:g} cycles/m), got {n_max!r}", key="n_max")
-    lead_in = _nonneg("lead_in", lead_in)
-    run_out = _nonneg("run_out", run_out)
-    dx = _dx(dx)
-
+    _relation(n_max > n_min, "n_max", f"a value > n_min ({n_min:g} cycles/m)", n_max, "cycles/m")
     m = max(2, int(math.ceil(length / dx - 1e-9)))
     if m % 2:
         m += 1                                    # even FFT length
     h = length / m
-    if n_max >= 0.5 / h:
-        raise SpecError(f"n_max must be < the Nyquist frequency 1/(2 dx) = {0.5 / h:g} cycles/m, "
-                        f"got {n_max!r}", key="n_max")
+    _relation(n_max < 0.5 / h, "n_max", f"a value < the Nyquist frequency 1/(2 dx) = {0.5 / h:g} cycles/m",
+              n_max, "cycles/m")
     dn = 1.0 / length
     k = np.arange(int(math.ceil(n_min / dn - 1e-9)), int(math.floor(n_max / dn + 1e-9)) + 1)
     k = k[(k >= 1) & (k < m // 2)]
@@ -530,6 +512,7 @@ def iso8608(*, road_class: str, length: float, seed: int, correlated: bool = Fal
 _CSV_COLUMNS = ("x", "z_left", "z_right")
 
 
+@_declared("csv")
 def from_csv(path) -> RoadProfile:
     """Read a measured two-track profile from CSV.
 
@@ -686,13 +669,4 @@ def generate(kind: str, **kwargs) -> RoadSource:
     if kind not in GENERATORS:
         raise SpecError(f"unknown road kind {kind!r}; expected one of {', '.join(sorted(GENERATORS))}",
                         key="kind")
-    gen = GENERATORS[kind]
-    for name in kwargs:
-        if name not in gen.params:
-            raise SpecError(f"unknown parameter {name!r} for road kind {kind!r}; expected one of "
-                            f"{', '.join(gen.params)}", key=name)
-    missing = [n for n, p in gen.params.items() if p.required and n not in kwargs]
-    if missing:
-        raise SpecError(f"missing parameter(s) {', '.join(missing)} for road kind {kind!r}", key=missing[0])
-    converted = {n: gen.params[n].convert(v, name=n) for n, v in kwargs.items()}
-    return gen.func(**converted)
+    return GENERATORS[kind].func(**check_road_arguments(kind, kwargs))

@@ -1,7 +1,10 @@
-"""Argument checks of the road functions (generators, enveloping, wheel inputs): SI numbers
-in their ranges, choices, seeds, sample spacings; each failure a :class:`SpecError` naming
-the argument.  The scenario files' keys are checked before, by their declarations
-(:mod:`rh_exudyn.files.roads`); these guard the library calls.
+"""Argument checks of the tyre enveloping filter and the wheel inputs: SI numbers in their
+ranges and choices, each failure a :class:`SpecError` naming the argument.
+
+These are the arguments no road type declares (contact length, cam sizes, speed,
+wheelbase, ...).  A road generator's arguments are its road type's parameters and are
+checked by their declarations (:func:`rh_exudyn.files.roads.check_road_arguments`), the
+scenario file's rule.
 """
 
 from __future__ import annotations
@@ -40,13 +43,6 @@ def _positive(name: str, value, unit: str = "m") -> float:
     return v
 
 
-def _nonneg(name: str, value, unit: str = "m") -> float:
-    v = _number(name, value, unit)
-    if v < 0.0:
-        raise SpecError(f"{name} must be >= 0 {unit}, got {_show(value)}", key=name)
-    return v
-
-
 def _in_range(name: str, value, lo: float, hi: float, unit: str, *, lo_open=False, hi_open=False) -> float:
     v = _number(name, value, unit)
     ok_lo = v > lo if lo_open else v >= lo
@@ -62,20 +58,3 @@ def _choice(name: str, value, choices) -> str:
         raise SpecError(f"{name} must be one of {', '.join(repr(c) for c in choices)}, got {value!r}", key=name)
     return value
 
-
-def _bool(name: str, value) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise SpecError(f"{name} must be true or false, got {type(value).__name__} {value!r}", key=name)
-    return bool(value)
-
-
-def _seed(value) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise SpecError(f"seed must be an integer >= 0, got {type(value).__name__} {value!r}", key="seed")
-    if value < 0:
-        raise SpecError(f"seed must be an integer >= 0, got {value!r}", key="seed")
-    return int(value)
-
-
-def _dx(value) -> float:
-    return _in_range("dx", value, 1e-4, 0.05, "m")
