@@ -4,6 +4,7 @@ by the same rule with the same message."""
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 
 import numpy as np
@@ -13,7 +14,7 @@ import yaml
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, REQUIRED, ROAD_TYPES
 from rh_exudyn.files.scenario import load_scenario
-from rh_exudyn.sim import road
+from rh_exudyn.sim import crg, road
 
 #: the fewest valid arguments of each road type (SI)
 BASE = {
@@ -24,6 +25,7 @@ BASE = {
     "cross_ditch": dict(),
     "iso8608": dict(road_class="C", length=10.0, seed=1),
     "csv": dict(path="road.csv"),
+    "opencrg": dict(file="road.crg"),
 }
 
 
@@ -46,7 +48,7 @@ def _outside(spec):
 
 
 CASES = [pytest.param(kind, name, value, id=f"{kind}-{name}-{label}")
-         for kind, declared in ROAD_TYPES.items() if kind in BASE for name, spec in declared.params.items()
+         for kind, declared in ROAD_TYPES.items() for name, spec in declared.params.items()
          for label, value in _outside(spec)]
 
 
@@ -71,7 +73,7 @@ def test_every_bounded_parameter_has_a_case():
     assert {(kind, name) for kind, name, _ in (c.values for c in CASES)} >= {
         ("belgian_blocks", "length"), ("belgian_blocks", "height_sigma"), ("cats_eyes", "spacing"),
         ("single_sided_waves", "waves"), ("potholes", "edge_length"), ("cross_ditch", "run_out"),
-        ("iso8608", "n_max")}
+        ("iso8608", "n_max"), ("opencrg", "repeat"), ("opencrg", "v_offset")}
 
 
 @pytest.mark.parametrize("kind, name, value", CASES)
@@ -95,7 +97,8 @@ def test_a_value_the_file_refuses_the_library_refuses_with_the_same_message(tmp_
     ("belgian_blocks", dict(length=10.0, seed=1, chamfer=0.0), "chamfer: expected a value > 0 and <= 5 m, got 0.0"),
     ("single_sided_waves", dict(waves=101), "waves: expected an integer >= 1 and <= 100, got 101"),
     ("cats_eyes", dict(length=10.0, side="centre"), "side: expected one of ['left', 'right'], got 'centre'"),
-], ids=["length", "height_sigma", "chamfer", "waves", "side"])
+    ("opencrg", dict(file="road.crg", repeat=1001), "repeat: expected an integer >= 1 and <= 1000, got 1001"),
+], ids=["length", "height_sigma", "chamfer", "waves", "side", "repeat"])
 def test_the_shared_message_names_the_argument_the_range_with_its_unit_and_the_value(tmp_path, kind, args, message):
     assert str(_library_error(kind, args)) == message
     assert _file_error(tmp_path, kind, args).detail == message.split(": ", 1)[1]
@@ -120,6 +123,11 @@ def test_every_generator_takes_exactly_its_declared_parameters():
         for name, spec in declared.items():
             default = signature[name].default
             assert default == (inspect.Parameter.empty if spec.default is REQUIRED else spec.default), (kind, name)
+    crg_fields = dataclasses.fields(crg.CrgRoad)
+    assert [f.name for f in crg_fields] == list(ROAD_TYPES["opencrg"].params)
+    assert [f.default for f in crg_fields] == [dataclasses.MISSING if p.default is REQUIRED else p.default
+                                               for p in ROAD_TYPES["opencrg"].params.values()]
+    assert crg.MAX_REPEAT == ROAD_TYPES["opencrg"].params["repeat"].hi
 
 
 def test_numpy_scalars_and_unit_strings_are_read_as_the_numbers_they_hold():

@@ -32,18 +32,20 @@ import math
 import numbers
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.inputfile import check_input_file
+from rh_exudyn.files.roads import ROAD_TYPES, check_road_arguments
 from rh_exudyn.sim.profile import RoadProfile
 
 __all__ = ["CrgRoad", "SurfaceInfo", "surface_info", "MAX_REPEAT", "LAP_BLEND_LENGTH", "MAX_LAP_STEP"]
 
-#: most laps of a section accepted with ``repeat`` (beyond it a run is a typing mistake)
-MAX_REPEAT = 10_000
+#: most laps of a section accepted with ``repeat`` (beyond it a run is a typing mistake);
+#: the scenario file's bound (:data:`rh_exudyn.files.roads.ROAD_TYPES`)
+MAX_REPEAT = int(ROAD_TYPES["opencrg"].params["repeat"].hi)
 
 
 @dataclass(frozen=True)
@@ -427,22 +429,23 @@ class CrgRoad:
 
     Parameters
     ----------
-    file : str
+    file : str or path-like
         The ``.crg`` file.
     v_offset : float, default 0
         Lateral position of the vehicle's centre line on the surface, m (v, positive
-        to the left of the reference line).
+        to the left of the reference line; -100 .. 100).
     u_start, u_end : float, optional
-        Section driven, m along the reference line; default the file's first and last
-        cross section.  The front axle stands at ``u_start`` at t = 0.
+        Section driven, m along the reference line (-1e6 .. 1e6); default the file's
+        first and last cross section.  The front axle stands at ``u_start`` at t = 0.
     repeat : int, default 1
         Number of times the section is driven end to end (1 .. :data:`MAX_REPEAT`).
 
     Raises
     ------
     SpecError
-        A parameter is not a finite number, ``u_end <= u_start`` or ``repeat`` is not
-        an integer in range (``key`` = the parameter).
+        (``key`` = the parameter) a value its declaration in
+        :data:`rh_exudyn.files.roads.ROAD_TYPES` refuses (the scenario file's rule and
+        message), an empty path, or ``u_end <= u_start``.
     """
 
     file: str
@@ -452,20 +455,13 @@ class CrgRoad:
     repeat: int = 1
 
     def __post_init__(self):
-        if not isinstance(self.file, (str, os.PathLike)) or not os.fspath(self.file):
+        values = check_road_arguments("opencrg", {f.name: getattr(self, f.name) for f in fields(self)})
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
+        if not self.file:
             raise SpecError(f"expected the path of a .crg file, got {self.file!r}", key="file")
-        object.__setattr__(self, "file", os.fspath(self.file))
-        object.__setattr__(self, "v_offset", _finite("v_offset", self.v_offset))
-        for name in ("u_start", "u_end"):
-            value = getattr(self, name)
-            if value is not None:
-                object.__setattr__(self, name, _finite(name, value))
         if self.u_start is not None and self.u_end is not None and not self.u_end > self.u_start:
             raise SpecError(f"expected u_end > u_start ({self.u_start:g} m), got {self.u_end:g} m", key="u_end")
-        rep = self.repeat
-        if isinstance(rep, bool) or not isinstance(rep, numbers.Integral) or not 1 <= rep <= MAX_REPEAT:
-            raise SpecError(f"expected an integer from 1 to {MAX_REPEAT}, got {rep!r}", key="repeat")
-        object.__setattr__(self, "repeat", int(rep))
 
     def section(self, info: SurfaceInfo | None = None) -> tuple[float, float]:
         """The driven section ``(u_start, u_end)``, m, checked against the file's u range.
