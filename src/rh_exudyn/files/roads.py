@@ -1,16 +1,20 @@
 """Declarations of the road types a scenario file names (``road: {type: ..., ...}``).
 
-Owns, for every road type, its keys with dimension, default and description
-(:class:`ParamSpec`), in :data:`ROAD_TYPES`.  The scenario schema reads road sections
-from these declarations and :mod:`rh_exudyn.sim.road` registers its generator functions
-under the same names with the same parameters (the files layer knows no simulation).
-Values are SI; ``relative`` parameters are file paths, resolved against the scenario
-file's folder by the scenario reader.
+Owns, for every road type, its keys with dimension, default, range and description
+(:class:`ParamSpec`), in :data:`ROAD_TYPES`: the one declaration of each road
+parameter.  The scenario schema reads road sections through these declarations
+(:meth:`ParamSpec.decl`); :mod:`rh_exudyn.sim.road` registers its generator functions
+under the same names with the same parameters and checks their arguments through them
+too (:func:`check_road_arguments`), so a file's key and a library call's argument are
+refused by the same rule with the same message; :func:`check_road_size` is the size
+limit both apply (the files layer knows no simulation).  Values are SI; ``relative``
+parameters are file paths, resolved against the scenario file's folder by the scenario
+reader.
 """
 
 from __future__ import annotations
 
-import numbers
+import os
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -18,9 +22,9 @@ from rh_exudyn.lazy import LazyModule
 
 np = LazyModule("numpy")
 
-from rh_exudyn.errors import SpecError, quote
+from rh_exudyn.errors import SpecError
 from rh_exudyn.files import schema
-from rh_exudyn.units import UNITS, parse_quantity
+from rh_exudyn.units import UNITS
 
 #: Default largest sample spacing of generated roads, m.  1 kHz at 100 km/h advances
 #: 27.8 mm per step; 5 mm keeps every step within a few samples of the truth.
@@ -108,39 +112,37 @@ class ParamSpec:
         unit = {"length": "m"}.get(self.dimension or "", "")
         return schema.range_text(self.lo, self.hi, self.lo_open, self.hi_open, unit)
 
+    def decl(self) -> schema.Decl:
+        """The schema declaration that reads this parameter (from a scenario file or a call)."""
+        default = schema.MISSING if self.default is REQUIRED else self.default
+        if self.kind == "quantity":
+            return schema.Quantity(self.dimension, self.doc, default=default, lo=self.lo, hi=self.hi,
+                                   lo_open=self.lo_open, hi_open=self.hi_open)
+        if self.kind == "int":
+            return schema.Integer(self.doc, default=default, lo=self.lo, hi=self.hi)
+        if self.kind == "bool":
+            return schema.Flag(self.doc, default=default)
+        return schema.Text(self.doc, default=default, choices=self.choices)
+
     def convert(self, value, *, name: str = "", file: str | None = None, key: str | None = None):
-        """Check and convert a raw value (number, unit string, ...) to its SI/Python value.
+        """Check and convert a value (SI number, unit string, ...) as a scenario file's key is read.
+
+        The rule and the message are the file's (:meth:`decl`); besides, a numpy scalar
+        is read as the Python value it holds, a path-like as its path (``relative``
+        parameters), and ``None`` is kept where it is the default.
 
         Raises
         ------
         SpecError
-            Wrong type, unknown unit, value below ``lo`` or not among ``choices``.
+            Wrong type, unknown unit, value out of the declared range or not among ``choices``.
         """
-        key = key or name
-        if self.kind == "quantity":
-            if value is None and self.default is None:
-                return None
-            number = parse_quantity(value, self.dimension, file=file, key=key)
-            if not self.allows(number):
-                raise SpecError(f"expected {self.range_text()}, got {quote(value)}", file, key)
-            return number
-        if self.kind == "int":
-            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-                raise SpecError(f"expected an integer, got {type(value).__name__} {quote(value)}", file, key)
-            if not self.allows(value):
-                raise SpecError(f"expected an integer{self.range_text()[len('a value'):]}, got {quote(value)}",
-                                file, key)
-            return int(value)
-        if self.kind == "bool":
-            if not isinstance(value, (bool, np.bool_)):
-                raise SpecError(f"expected true or false, got {type(value).__name__} {quote(value)}", file, key)
-            return bool(value)
-        if not isinstance(value, str):
-            raise SpecError(f"expected a string, got {type(value).__name__} {quote(value)}", file, key)
-        if self.choices is not None and value not in self.choices:
-            raise SpecError(f"expected one of {', '.join(repr(c) for c in self.choices)}, got {quote(value)}",
-                            file, key)
-        return value
+        if value is None and self.default is None:
+            return None
+        if isinstance(value, np.generic):
+            value = value.item()
+        if self.relative and isinstance(value, os.PathLike):
+            value = os.fspath(value)
+        return self.decl().read(value, schema.At(file, key or name or None))
 
 
 @dataclass(frozen=True)
@@ -194,7 +196,7 @@ ROAD_TYPES: dict[str, RoadType] = {
         "seed": _SEED,
         "block_length": _L(0.15, "block length along the road, m", lo_open=True, hi=10.0),
         "height_sigma": _L(0.005, "standard deviation of block heights, m", hi=0.2),
-        "chamfer": _L(0.005, "ramp length at each block edge, m (< block_length)", hi=5.0),
+        "chamfer": _L(0.005, "ramp length at each block edge, m (< block_length)", lo_open=True, hi=5.0),
         "correlated": ParamSpec(None, False, "bool", None, "identical left and right tracks"),
         "lead_in": _LEAD, "run_out": _RUN, "dx": _DX,
     }, "Belgian pave of random-height blocks (harshness)"),
@@ -218,7 +220,7 @@ ROAD_TYPES: dict[str, RoadType] = {
         "seed": _SEED,
         "depth": _L(0.06, "pothole depth, m", hi=0.5),
         "pothole_length": _L(0.5, "pothole length at road level, m", lo_open=True, hi=10.0),
-        "edge_length": _L(0.05, "length of each rounded edge, m (<= pothole_length / 2)", hi=5.0),
+        "edge_length": _L(0.05, "length of each rounded edge, m (<= pothole_length / 2)", lo_open=True, hi=5.0),
         "mean_spacing": _L(6.0, "mean start-to-start spacing, m", lo_open=True, hi=MAX_FLAT_LENGTH),
         "spacing_jitter": _D(0.5, "relative spacing jitter, uniform +-", 0.0, 1.0, hi_open=True),
         "tracks": ParamSpec(None, "both", "str", ("both", "independent", "left", "right"),
@@ -259,3 +261,63 @@ ROAD_TYPES: dict[str, RoadType] = {
                             lo=1, hi=1000),
     }, "measured road surface from an ASAM OpenCRG file"),
 }
+
+
+def check_road_arguments(type_name: str, values: Mapping[str, Any]) -> dict:
+    """The arguments of a road type's generator, each checked and converted by its declaration.
+
+    The same rule and message as the key in a scenario file (:meth:`ParamSpec.convert`):
+    a plain number is SI, a string may carry a unit (``"50 mm"``).
+
+    Parameters
+    ----------
+    type_name : str
+        A key of :data:`ROAD_TYPES`.
+    values : mapping of str to object
+        Argument values by parameter name; defaults are not filled in.
+
+    Returns
+    -------
+    dict
+        The SI/Python values by parameter name, in the order of ``values``.
+
+    Raises
+    ------
+    SpecError
+        ``key`` = the argument: not a parameter of the road type, a required one missing,
+        or its value refused by its declaration.
+    """
+    params = ROAD_TYPES[type_name].params
+    for name in values:
+        if name not in params:
+            raise SpecError(f"unknown parameter {name!r} for road kind {type_name!r}; expected one of "
+                            f"{', '.join(params)}", key=name)
+    missing = [n for n, p in params.items() if p.required and n not in values]
+    if missing:
+        raise SpecError(f"missing parameter(s) {', '.join(missing)} for road kind {type_name!r}", key=missing[0])
+    return {name: params[name].convert(value, key=name) for name, value in values.items()}
+
+
+def check_road_size(values: Mapping[str, Any]) -> None:
+    """Refuse a generated road of more than :data:`MAX_ROAD_SAMPLES` samples.
+
+    ``values`` are a road type's SI parameters; a road without ``dx`` (measured) passes.
+    The length counted is ``lead_in + section + run_out``, the section being ``length``,
+    ``ditch_length`` or ``waves * wavelength``.
+
+    Raises
+    ------
+    SpecError
+        ``key`` = the section's length parameter (``length``, ``waves`` or ``run_out``).
+    """
+    if values.get("dx") is None:
+        return
+    road_length = sum(values.get(k) or 0.0 for k in ("lead_in", "length", "run_out", "ditch_length"))
+    section, key = "length", "length" if "length" in values else "run_out"
+    if "wavelength" in values:  # single-sided waves: the section is waves x wavelength
+        road_length += values["wavelength"] * values["waves"]
+        section, key = "waves x wavelength", "waves"
+    if road_length / values["dx"] > MAX_ROAD_SAMPLES:
+        raise SpecError(f"expected a road of at most {MAX_ROAD_SAMPLES} samples ((lead_in + {section} + run_out) / dx; "
+                        f"{MAX_ROAD_SAMPLES * values['dx']:g} m at dx = {values['dx']:g} m), got {road_length:g} m",
+                        key=key)

@@ -15,13 +15,11 @@ from dataclasses import replace
 
 from rh_exudyn.errors import SpecError
 from rh_exudyn.files.bundled import locate
-from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, REQUIRED, ROAD_TYPES, ParamSpec
+from rh_exudyn.files.roads import ROAD_TYPES, check_road_size
 from rh_exudyn.files.schema import (
-    MISSING,
     At,
     Decl,
     FileKind,
-    Flag,
     Integer,
     Obj,
     Quantity,
@@ -47,19 +45,6 @@ MAX_SPEED = 400.0 / 3.6
 MAX_DURATION = 600.0
 
 
-def param_decl(spec: ParamSpec) -> Decl:
-    """The schema declaration of one road parameter."""
-    default = MISSING if spec.default is REQUIRED else spec.default
-    if spec.kind == "quantity":  # the road declaration's range: the schema and the loader share it
-        return Quantity(spec.dimension, spec.doc, default=default, lo=spec.lo, hi=spec.hi, lo_open=spec.lo_open,
-                        hi_open=spec.hi_open)
-    if spec.kind == "int":
-        return Integer(spec.doc, default=default, lo=spec.lo, hi=spec.hi)
-    if spec.kind == "bool":
-        return Flag(spec.doc, default=default)
-    return Text(spec.doc, default=default, choices=spec.choices)
-
-
 class _MissingForRoad(Obj):
     """A road section: a missing required key names the road type."""
 
@@ -81,9 +66,9 @@ def _road_variant(kind: str) -> Obj:
     fields: dict[str, Decl] = {"type": Text(choices=(kind,))}
     for name, spec in ROAD_TYPES[kind].params.items():
         if name == "seed":
-            fields[name] = Integer(spec.doc, default=None, lo=0)
+            fields[name] = replace(spec, default=None).decl()  # none: the scenario's seed
         else:
-            fields[name] = param_decl(spec)
+            fields[name] = spec.decl()
     return _MissingForRoad(kind, fields, ROAD_TYPES[kind].doc)
 
 
@@ -110,15 +95,10 @@ def _scenario(v, at: At) -> Scenario:
         raise at.child("duration" if has_duration else "length").error(
             f"expected a run of at most {MAX_STEPS} time steps ({MAX_STEPS * v['time_step']:g} s at "
             f"{v['time_step']:g} s), got {duration:g} s")
-    road_length = sum(params.get(k) or 0.0 for k in ("lead_in", "length", "run_out", "ditch_length"))
-    section, key = "length", "length" if "length" in params else "run_out"
-    if "wavelength" in params:  # single-sided waves: the section is waves x wavelength
-        road_length += params["wavelength"] * params["waves"]
-        section, key = "waves x wavelength", "waves"
-    if "dx" in params and road_length / params["dx"] > MAX_ROAD_SAMPLES:
-        raise at.child("road").child(key).error(
-            f"expected a road of at most {MAX_ROAD_SAMPLES} samples ((lead_in + {section} + run_out) / dx; "
-            f"{MAX_ROAD_SAMPLES * params['dx']:g} m at dx = {params['dx']:g} m), got {road_length:g} m")
+    try:
+        check_road_size(params)
+    except SpecError as exc:
+        raise at.child("road").child(exc.key).error(exc.detail) from None
     if duration / v["time_step"] < MIN_STEPS:
         raise at.child("duration" if has_duration else "length").error(
             f"the run must last at least {MIN_STEPS} time steps ({MIN_STEPS * v['time_step']:g} s at "
