@@ -73,12 +73,12 @@ def _with_alarm(seconds, fn):
 
 
 def test_the_budget_a_local_design_cannot_use_goes_to_the_polish():
-    # budget 25: three path steps (6 runs), then the local design (9 points + the confirmation, 20 runs)
-    # does not fit; 19 runs are left, 9 polls' worth, yet the polish is "skipped" and the record says
-    # "nothing was left to polish (the ascent simulated nothing or spent the budget)"
+    # budget 16: three path steps (6 runs), then the local design (9 points, the path's two among them, so 14
+    # runs, + the confirmation's 2) does not fit; 10 runs are left, 5 polls' worth: they go to the polish
+    # (before, it was "skipped": "nothing was left to polish (the ascent simulated nothing or spent the budget)")
     surf, x0, y0 = _quartic_start()
-    ex = excursion(QuarticSim(), ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=25)
-    assert ex.stop == "budget" and ex.runs == 6
+    ex = excursion(QuarticSim(), ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=16)
+    assert ex.stop == "budget" and ex.runs - ex.polish_runs == 6
     left = ex.budget - ex.runs
     assert ex.polish_stop != "skipped", f"{left} runs of {ex.budget} left unspent; the polish was skipped"
     assert ex.polish_runs > 0 and ex.runs <= ex.budget
@@ -88,11 +88,18 @@ def test_the_budget_a_local_design_cannot_use_goes_to_the_polish():
 
 
 def test_a_polish_min_step_below_1e_12_ends():
-    # accepted by the check (0 < min <= step) but `step / 2 < min_step - 1e-12` is never true: the step
-    # halves to 0.0 and the loop polls nothing, forever
+    # was accepted by the check (0 < min <= step) but `step / 2 < min_step - 1e-12` was never true: the step
+    # halved to 0.0 and the loop polled nothing, forever. A step below the excursion's resolution
+    # (ON_BOUND, 1e-6 coded) is now refused, and one just above it ends.
     surf, x0, y0 = _quartic_start()
-    ex = _with_alarm(5, lambda: excursion(QuarticSim(), ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0],
-                                           hi=[3.0, 1.0], budget=200, polish_min_step=1e-13))
+
+    def run(min_step):
+        return excursion(QuarticSim(), ["x1", "x2"], x0, y0, surf, lo=[-1.0, -1.0], hi=[3.0, 1.0], budget=200,
+                         polish_min_step=min_step)
+
+    with pytest.raises(SpecError, match="polish_min_step"):
+        _with_alarm(5, lambda: run(1e-13))
+    ex = _with_alarm(5, lambda: run(2e-6))
     assert ex.polish_stop in ("converged", "budget")
 
 

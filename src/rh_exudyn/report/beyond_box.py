@@ -35,7 +35,7 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
     moved = _moved(rec)
     pts = [rec["start"]] + rec["points"]
     steps = list(range(len(pts)))
-    fig, axes = plt.subplots(1 + len(moved), 1, figsize=(7.5, 2.2 + 1.6 * len(moved)), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(1 + len(moved), 1, figsize=(9.5, 2.2 + 1.6 * len(moved)), sharex=True, squeeze=False)
     ax = axes[0, 0]
     vals = [p["value"] if math.isfinite(p["value"]) else float("nan") for p in pts]
     ax.plot(steps, vals, "o-", color="C0", ms=4, lw=0.8, label="simulated point")
@@ -52,7 +52,7 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
     ax.axhline(rec["start"]["value"], color="0.5", lw=0.8, ls="--", label="start (in the box)")
     ax.set_ylabel(f"{study.response}\n(simulated, {study.robust})")
     ax.set_title("Beyond the box: simulated points (path of steepest ascent, local optima, polls)")
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     for j, n in enumerate(moved, start=1):
         f = by[n]
         a = axes[j, 0]
@@ -63,15 +63,22 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
         a.axhline(hi, color="C3", lw=0.8, ls=":", label="engineering limit")
         a.set_ylabel(f"{f.label or n}\n[{f.unit}]" if f.unit else (f.label or n), fontsize=8)
         if j == 1:
-            a.legend(fontsize=7, loc="best")
+            a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     from matplotlib.ticker import MaxNLocator
 
     axes[-1, 0].xaxis.set_major_locator(MaxNLocator(integer=True))
-    axes[-1, 0].set_xlabel("simulated point (0: the start)")
+    axes[-1, 0].set_xlabel("simulated point (0: the start; path steps, local-design bests, local optima, polls; "
+                           "the local designs' other runs not shown)", fontsize=8)
     fig.tight_layout()
-    fig.savefig(Path(out) / PATH_PLOT, dpi=110)
+    fig.savefig(Path(out) / PATH_PLOT, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return PATH_PLOT
+
+
+def _steps(last: float | None) -> str:
+    if last is None or last >= 0.5 - 1e-12:
+        return "steps of 0.5 coded units, a quarter of the box"
+    return f"steps of 0.5 coded units, halved down to {last:g}"
 
 
 def section(study, rec: dict, plot: str | None) -> list[str]:
@@ -86,8 +93,8 @@ def section(study, rec: dict, plot: str | None) -> list[str]:
     pol = rec.get("polish") or {}
     if pol.get("polls"):
         lines[-1] += (f" With the budget left, a compass search on the simulation moved one factor at a time from "
-                      f"the best point (steps of 0.5 coded units halving to {pol['step']:g}, each poll simulated "
-                      f"at every noise level): {pol['improved']} of its {pol['polls']} polls improved, a gain of "
+                      f"the best point ({_steps(pol['step'])}, each poll simulated at every noise level): "
+                      f"{pol['improved']} of its {pol['polls']} polls improved, a gain of "
                       f"{pol['gain']:+.3f}; it stopped because {pol['stop_reason']}.")
     lines[-1] += f" In all {rec['runs']} simulations ({rec['failed']} failed)."
     lines.append("")
@@ -127,5 +134,8 @@ def console(rec: dict) -> str:
     pol = rec.get("polish") or {}
     polish = (f", polish {pol['gain']:+.3f} in {pol['polls']} polls (stop: {pol['stop']})"
               if pol.get("polls") else "")
+    start = rec["start"]["value"]
+    versus = (f"{rec['gain']:+.3f} beyond the box's best" if math.isfinite(start)
+              else "the box's best did not simulate, so no gain is given")
     return (f"beyond the box: {rec['runs']} of {rec['budget']} simulations, stop: {rec['stop']}{polish}; best "
-            f"simulated {rec['best']['value']:.3f} ({rec['gain']:+.3f} beyond the box's best)")
+            f"simulated {rec['best']['value']:.3f} ({versus})")

@@ -66,7 +66,7 @@ SERIAL_UP_TO = 1
 
 def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, first_id: int = 1,
              purpose: str = "", stage: str | None = None, ledger: dict | None = None,
-             as_given: bool = False) -> dict[str, np.ndarray]:
+             as_given: bool = False, all_failed_ok: bool = False) -> dict[str, np.ndarray]:
     """Simulate coded control ``points`` (m, k) at every noise level into ``folder``.
 
     Runs are numbered ``first_id + i L + j`` (point i, level j of L); ``folder`` gets a
@@ -76,7 +76,8 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
     (stage name -> {"runs", "failed"}) the stage's run count and failures are added to
     ``ledger[stage]``.  With ``as_given`` the vehicle file itself is simulated, unchanged
     (one point; no factor is applied, so the runs are the car exactly as ``rh-exudyn
-    evaluate`` sees it, and the stage's results.csv has no factor columns).
+    evaluate`` sees it, and the stage's results.csv has no factor columns).  With
+    ``all_failed_ok`` a batch whose every run failed gives NaN instead of raising.
     """
     study = sctx.study
     pts = np.zeros((1, 0)) if as_given else np.atleast_2d(np.asarray(points, dtype=float))
@@ -99,7 +100,7 @@ def simulate(sctx, points, folder: Path, opts: RunOptions = RunOptions(), *, fir
                   executor=executor,
                   workers=opts.workers, scheduler=opts.scheduler, resume=resume,
                   quiet=opts.quiet, inputs=study.inputs(), design_record={"purpose": purpose, "runs": pts.tolist()},
-                  seeds={"design": study.seed})
+                  seeds={"design": study.seed}, all_failed_ok=all_failed_ok)
     rows = _rows(Path(folder) / results.RESULTS_FILE)
     wanted = list(dict.fromkeys([study.response, *RESPONSES, *layout.response_names]))
     out = {r: np.full((len(pts), L), np.nan) for r in wanted}

@@ -349,12 +349,14 @@ def capped_workers(workers: int | None, n_tasks: int) -> int:
 def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, executor: str = "process",
               workers: int | None = None, scheduler: str | None = None, resume: bool = False,
               quiet: bool = False, inputs: dict[str, str] | None = None, design_record: dict | None = None,
-              seeds: dict | None = None, label: str | None = None) -> dict:
+              seeds: dict | None = None, label: str | None = None, all_failed_ok: bool = False) -> dict:
     """Run ``tasks`` and write ``out/results.csv`` and ``out/manifest.json``.
 
     The caller holds ``out``'s :class:`~rh_exudyn.study.results.FolderLock`.  Progress goes
     to stderr (:class:`Progress`) under ``label``, by default :func:`stage_label` of
-    ``design_record``; ``quiet`` silences it.
+    ``design_record``; ``quiet`` silences it.  With ``all_failed_ok`` a batch whose every
+    run failed returns (its rows say why) instead of raising: a caller that takes a failed
+    run as a result (a search stepping past a point that cannot run).
     Returns a summary: runs, run now, skipped (resumed), failures, workers, wall time.
 
     Raises
@@ -395,7 +397,7 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
         client, cluster = _dask_client(scheduler, n_workers)
     try:
         return _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client,
-                      label or stage_label(design_record))
+                      label or stage_label(design_record), all_failed_ok)
     finally:
         if client is not None:
             client.close()
@@ -403,7 +405,8 @@ def run_batch(ctx: Context, tasks: list[Task], out, *, layout: rf.Layout, execut
             cluster.close()
 
 
-def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client, label) -> dict:
+def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_workers, quiet, client, label,
+           all_failed_ok=False) -> dict:
     done = fin.rows if fin is not None else {}
     if fin is not None and fin.torn:
         os.truncate(results, fin.good_bytes)
@@ -454,7 +457,7 @@ def _batch(ctx, tasks, results, man_path, layout, record, fin, executor, n_worke
         signals.__exit__()
         bar.close()
     n_failed = failures + new["failures"]
-    if tasks and n_failed == len(tasks):
+    if tasks and n_failed == len(tasks) and not all_failed_ok:
         raise SimulationError(f"every run of the batch failed ({n_failed} of {len(tasks)}; rows in {results}); "
                               f"the first: {first_error[:300]}")
     return {"runs": len(tasks), "run_now": len(todo), "skipped": len(done), "failures": n_failed,

@@ -54,7 +54,8 @@ def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
     def sim(points, purpose):
         i = next(counter)
         res = an.simulate(sctx, points, folder / f"{i:02d}_{purpose}", opts,
-                          purpose=f"beyond the box, {purpose} {i}", stage="beyond the box", ledger=ledger)
+                          purpose=f"beyond the box, {purpose} {i}", stage="beyond the box", ledger=ledger,
+                          all_failed_ok=True)  # a point that cannot run is a NaN the search steps past
         for j, p in enumerate(np.atleast_2d(points)):
             simulated.append((np.asarray(p, float), an.per_level(res, j, study.noise_levels)))
         return res[study.response]

@@ -29,14 +29,19 @@ One move (all coordinates are coded units of the study's box; the box is
 
 Stop also when the next simulation would exceed the run ``budget`` (``budget``).
 
-Then, with the budget left, a *polish on the simulation*: a compass search (Kolda, Lewis
-and Torczon, SIAM Review 45, 2003) from the best simulated point.  The surfaces' lack of
+Then, with the budget left, a *polish on the simulation*: a pattern search (Hooke and
+Jeeves, J. ACM 8, 1961; Kolda, Lewis and Torczon, SIAM Review 45, 2003) from the best
+simulated point.  The surfaces' lack of
 fit on the bundled car (s of about 0.2 from the bumper contacts and the clipped scores)
 is larger than the gains left near the optimum, so a quadratic cannot resolve them and a
-direct search on the simulation can: each factor in turn is moved by ``polish_step``
-coded units up and down (first in the order of the last surface's slopes; a direction
-that paid is polled first again, one that did not goes to the back), clipped to the limits, simulated at every noise level and kept at the
-first improvement; when no move improves, the step halves, down to ``polish_min_step``
+direct search on the simulation can.  An exploratory sweep moves each factor in turn by
+``polish_step`` coded units up or down (the factors in the order of the last surface's
+slopes, the side that last paid first), clipped to the limits, simulated at every noise
+level and kept where it improves; after a sweep that improved, a pattern move repeats the
+sweep's whole displacement and explores around the point it reaches, for as long as that
+pays (this follows a ridge across several factors, such as the balance between the front
+and rear anti-roll bars, which single-factor steps cannot); when a sweep improves
+nothing, the step halves, down to ``polish_min_step``
 (``converged``: a local optimum of the simulation at that resolution) or until the next
 poll would exceed the budget (``budget``).  It runs only after the ascent simulated
 something (an interior box optimum is the refinement's business, not this stage's).
@@ -86,7 +91,7 @@ POLISH_STOPS = {
 class Point:
     """A simulated point of the excursion (coded, study units)."""
 
-    kind: str  # "path" | "confirm" | "poll"
+    kind: str  # "path" | "design" (a local design's run) | "confirm" | "poll"
     move: int
     coded: tuple[float, ...]
     per_noise: tuple[float, ...]
@@ -109,6 +114,12 @@ class Move:
     design_failed: int = 0
     confirm: Point | None = None
     surface: Surface | None = field(default=None, repr=False)
+    #: a run of the local design that beat both its surface's optimum and the best before (it becomes the best)
+    design_best: Point | None = None
+
+    def points(self) -> tuple[Point, ...]:
+        """Its points in the order they were simulated: the path, the design's best run, the confirmation."""
+        return (*self.path, *([self.design_best] if self.design_best else []), *([self.confirm] if self.confirm else []))
 
 
 @dataclass(frozen=True)
@@ -160,12 +171,12 @@ class Excursion:
                            "region": None if m.low is None else {"low": dict(zip(self.factors, m.low)),
                                                                  "high": dict(zip(self.factors, m.high))},
                            "design_runs": m.design_runs, "design_failed": m.design_failed,
+                           "design_best": None if m.design_best is None else pt(m.design_best),
                            "confirm": None if m.confirm is None else pt(m.confirm)} for m in self.moves],
                 "polish": {"stop": self.polish_stop, "stop_reason": POLISH_STOPS[self.polish_stop],
                            "runs": self.polish_runs, "gain": self.polish_gain, "step": self.polish_step,
                            "polls": len(self.polish), "improved": sum(1 for p in self.polish if p.accepted)},
-                "points": [pt(p) for m in self.moves for p in (*m.path, *([m.confirm] if m.confirm else []))]
-                + [pt(p) for p in self.polish]}
+                "points": [pt(p) for m in self.moves for p in m.points()] + [pt(p) for p in self.polish]}
 
 
 def _snap(x: np.ndarray) -> np.ndarray:
@@ -251,9 +262,9 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         raise SpecError(f"expected a run budget >= 0, got {budget!r}", key="budget")
     if not (step > 0 and radius > 0 and max_path >= 1):
         raise SpecError(f"expected step > 0, radius > 0, max_path >= 1, got {step}, {radius}, {max_path}", key="step")
-    if polish and not (0 < polish_min_step <= polish_step):
-        raise SpecError(f"expected 0 < polish_min_step <= polish_step, got {polish_min_step}, {polish_step}",
-                        key="polish_step")
+    if polish and not (ON_BOUND < polish_min_step <= polish_step < math.inf):
+        raise SpecError(f"expected {ON_BOUND:g} < polish_min_step <= polish_step < inf, got {polish_min_step}, "
+                        f"{polish_step}", key="polish_step")
     lv = tuple(float(v) for v in levels) if noise else (0.0,)
     L = len(lv)
     names = list(factors) + ([noise] if noise else [])
@@ -263,20 +274,17 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
     start_val, best_per = val, tuple(y0.tolist())
     model = _Model(surface, factors, noise, lv, robust, k)
     reg_lo, reg_hi = -np.ones(n), np.ones(n)
-    runs = failed = 0
     moves: list[Move] = []
-    designed: dict[tuple, tuple] = {}  # the local designs' points -> (criterion, per noise): not simulated again
     stop = "interior"
-
-    def run(points: np.ndarray, purpose: str) -> np.ndarray:
-        nonlocal runs, failed
-        y = np.asarray(simulate(np.atleast_2d(points), purpose), dtype=float).reshape(len(np.atleast_2d(points)), L)
-        runs += y.size
-        failed += int(np.sum(~np.isfinite(y)))
-        return y
 
     def crit(y: np.ndarray) -> float:
         return float(combine(y, robust, k)) if np.all(np.isfinite(y)) else -math.inf
+
+    known = _Known(simulate, L, crit)
+    known.add(x, y0)  # the start: simulated by the study before
+
+    def outward(room) -> tuple[str, ...]:
+        return tuple(f for f, r in zip(factors, room) if r)
 
     for index in range(1, 10_000):
         g = model.gradient(x)
@@ -292,115 +300,193 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         best_path = None
         p_prev = x
         for j in range(1, max_path + 1):
-            p = _snap(np.clip(x + j * step * d, lo, hi))
+            p = _on_grid(x + j * step * d, lo, hi)
             if np.allclose(p, p_prev, atol=ON_BOUND, rtol=0.0):
                 break  # the path has reached the limits
-            if runs + L > budget:
+            if known.runs + known.cost(p[None, :]) > budget:
                 stop = "budget"
                 break
-            y = run(p[None, :], "path")[0]
+            y = known.run(p[None, :], "path")[0]
             v = crit(y)
             path.append(Point("path", index, tuple(p.tolist()), tuple(y.tolist()), v, model.value(p)))
             p_prev = p
-            if v > (best_path[2] if best_path else val):
+            if v > (best_path[2] if best_path else val) + GAIN_TOL:
                 best_path = (p, y, v)
             else:
                 break  # the simulated objective stopped improving
         if best_path is None:
-            moves.append(Move(index, tuple(f for f, r in zip(factors, room) if r), tuple(d.tolist()), tuple(path)))
+            moves.append(Move(index, outward(room), tuple(d.tolist()), tuple(path)))
             if stop != "budget":
                 stop = "no_gain"
             break
         x, val, best_per = best_path[0], best_path[2], tuple(best_path[1].tolist())
         local = local_design(factors)
         low, high = region(x, radius, lo, hi)
-        if runs + (len(local) + 1) * L > budget:
-            moves.append(Move(index, tuple(f for f, r in zip(factors, room) if r), tuple(d.tolist()), tuple(path)))
+        mid, half = 0.5 * (low + high), 0.5 * (high - low)
+        design = np.clip(mid + local * half, lo, hi)
+        if known.runs + known.cost(design) + L > budget:
+            moves.append(Move(index, outward(room), tuple(d.tolist()), tuple(path)))
             stop = "budget"
             break
-        mid, half = 0.5 * (low + high), 0.5 * (high - low)
-        yd = run(mid + local * half, "design")
-        designed.update((tuple(_snap(q).tolist()), (crit(yq), tuple(yq.tolist())))
-                        for q, yq in zip(mid + local * half, yd))
+        before = (known.runs, known.failed)
+        yd = known.run(design, "design")
+        design_runs, design_failed = known.runs - before[0], known.failed - before[1]
         X = np.vstack([np.column_stack([local, np.full(len(local), v)]) if noise else local for v in lv])
         Y = np.concatenate([yd[:, j] for j in range(L)])
         ok = np.isfinite(Y)
         surf = fit_surface((X[ok], Y[ok]), "local", names, alpha=alpha)
         opt = maximise(surf, noise, lv if noise else (-1.0, 1.0), robust=robust, k=k, seed=seed)
-        p = _snap(np.clip(mid + np.array([opt.coded[f] for f in factors]) * half, lo, hi))
-        yc = run(p[None, :], "confirm")[0]
+        p = _on_grid(mid + np.array([opt.coded[f] for f in factors]) * half, lo, hi)
+        yc = known.run(p[None, :], "confirm")[0]
+        p = known.point_of(p)  # the coordinates it was simulated at (a design point already run: that one)
         conf = Point("confirm", index, tuple(p.tolist()), tuple(yc.tolist()), crit(yc), float(opt.objective))
-        moves.append(Move(index, tuple(f for f, r in zip(factors, room) if r), tuple(d.tolist()), tuple(path),
-                          tuple(low.tolist()), tuple(high.tolist()), int(yd.size), int(np.sum(~np.isfinite(yd))),
-                          conf, surf))
-        if conf.value > val:
-            x, val, best_per = p, conf.value, conf.per_noise
+        dv = np.array([crit(r) for r in yd])
+        jb = int(np.argmax(dv))
+        design_best = None
+        if dv[jb] > max(val, conf.value) + GAIN_TOL:  # a run of the design beat its surface's optimum
+            design_best = Point("design", index, tuple(design[jb].tolist()), tuple(yd[jb].tolist()), float(dv[jb]),
+                                model.value(design[jb]))
+        moves.append(Move(index, outward(room), tuple(d.tolist()), tuple(path), tuple(low.tolist()),
+                          tuple(high.tolist()), design_runs, design_failed, conf, surf, design_best))
+        for cand in (conf, design_best):
+            if cand is not None and cand.value > val + GAIN_TOL:
+                x, val, best_per = np.asarray(cand.coded), cand.value, cand.per_noise
         model = _Model(surf, factors, noise, lv, robust, k, mid=mid, half=half)
         reg_lo, reg_hi = low, high
     polls: list[Point] = []
-    polish_stop, last_step, ascent_runs, ascent_val = "skipped", None, runs, val
-    if polish and runs > 0 and stop != "budget":
-        known = {**designed, tuple(_snap(x).tolist()): (val, tuple(best_per))}
-        known.update((p.coded, (p.value, p.per_noise)) for m in moves
-                     for p in (*m.path, *([m.confirm] if m.confirm else [])))
+    polish_stop, last_step, ascent_runs, ascent_val = "skipped", None, known.runs, val
+    if polish and known.runs > 0:  # the ascent simulated something (a local design that did not fit leaves budget)
         x, val, best_per, polls, polish_stop, last_step = _compass(
-            run, crit, model, x, val, best_per, lo, hi, known, budget - runs, L, polish_step, polish_min_step)
+            known, crit, model, x, val, best_per, lo, hi, budget, polish_step, polish_min_step)
     at_limit = tuple(f for f, xi, a, b in zip(factors, x, lo, hi) if xi <= a + ON_BOUND or xi >= b - ON_BOUND)
     return Excursion(factors=factors, start_point=tuple(np.asarray(start, float).tolist()), start_value=start_val,
-                     best_point=tuple(x.tolist()), best_value=val, best_per_noise=tuple(best_per),
-                     moves=tuple(moves), stop=stop, runs=runs, budget=int(budget), failed=failed, at_limit=at_limit,
-                     polish=tuple(polls), polish_stop=polish_stop, polish_step=last_step,
-                     polish_runs=runs - ascent_runs, polish_gain=val - ascent_val if polls else 0.0)
+                     best_point=tuple(np.asarray(x, float).tolist()), best_value=val, best_per_noise=tuple(best_per),
+                     moves=tuple(moves), stop=stop, runs=known.runs, budget=int(budget), failed=known.failed,
+                     at_limit=at_limit, polish=tuple(polls), polish_stop=polish_stop, polish_step=last_step,
+                     polish_runs=known.runs - ascent_runs, polish_gain=val - ascent_val if polls else 0.0)
 
 
-def _compass(run, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: np.ndarray, hi: np.ndarray,
-             known: dict, budget: int, L: int, step: float, min_step: float):
-    """Compass search on the simulation from ``x`` within [lo, hi] (see the module docstring).
+#: a simulated improvement smaller than this (criterion units) is no improvement (round-off)
+GAIN_TOL = 1e-9
+#: two coded points closer than this (max norm) are the same point (simulated once)
+SAME_POINT = 1e-9
 
-    ``run(points, "poll")`` simulates, ``crit`` combines the noise levels, ``known`` maps the
-    coded points already simulated to their criterion and per-noise responses (they are not
-    simulated again; a local design's point better than the best is taken as it stands) and
-    ``budget`` is the runs left.  Returns the best point, its criterion and per-noise
-    responses, the polls, the stop and the last step size polled."""
+
+def _on_grid(x: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """A computed point rounded to 1e-9 coded units, then clipped: the limits themselves are exact."""
+    return np.clip(_snap(np.asarray(x, float)), lo, hi)
+
+
+class _Known:
+    """Every point the excursion simulated (coded) with its per-noise responses: a point within
+    :data:`SAME_POINT` of one of them is never simulated again.  Counts the runs and failures."""
+
+    def __init__(self, simulate: Simulator, L: int, crit):
+        self.simulate, self.L, self.crit = simulate, L, crit
+        self.points: list[np.ndarray] = []
+        self.ys: list[np.ndarray] = []
+        self.runs = self.failed = 0
+
+    def find(self, p) -> int | None:
+        if not self.points:
+            return None
+        dist = np.max(np.abs(np.asarray(self.points) - np.asarray(p, float)), axis=1)
+        i = int(np.argmin(dist))
+        return i if dist[i] <= SAME_POINT else None
+
+    def add(self, p, y) -> None:
+        self.points.append(np.asarray(p, float).copy())
+        self.ys.append(np.asarray(y, float).copy())
+
+    def point_of(self, p) -> np.ndarray:
+        i = self.find(p)
+        return np.asarray(p, float) if i is None else self.points[i]
+
+    def cost(self, points) -> int:
+        """Runs that simulating ``points`` would take (the new ones, once each)."""
+        fresh: list[np.ndarray] = []
+        for p in np.atleast_2d(points):
+            if self.find(p) is None and not any(np.max(np.abs(q - p)) <= SAME_POINT for q in fresh):
+                fresh.append(p)
+        return len(fresh) * self.L
+
+    def run(self, points, purpose: str) -> np.ndarray:
+        """(m, L) responses at ``points``: the new ones simulated (one batch), the others as they were."""
+        pts = np.atleast_2d(np.asarray(points, float))
+        new = []
+        for j, p in enumerate(pts):
+            if self.find(p) is None and not any(np.max(np.abs(pts[i] - p)) <= SAME_POINT for i in new):
+                new.append(j)
+        if new:
+            y = np.asarray(self.simulate(pts[new], purpose), dtype=float).reshape(len(new), self.L)
+            self.runs += y.size
+            self.failed += int(np.sum(~np.isfinite(y)))
+            for j, row in zip(new, y):
+                self.add(pts[j], row)
+        return np.array([self.ys[self.find(p)] for p in pts]).reshape(len(pts), self.L)
+
+
+def _compass(known: _Known, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: np.ndarray,
+             hi: np.ndarray, budget: int, step: float, min_step: float):
+    """Pattern search on the simulation from ``x`` within [lo, hi] (Hooke and Jeeves; see the
+    module docstring).
+
+    ``known`` holds every point simulated so far (each no better than ``x``: they are not
+    polled again) and simulates the polls; ``budget`` is the excursion's whole run budget.
+    Returns the best point simulated, its criterion and per-noise responses, the polls, the
+    stop and the last step size polled."""
     polls: list[Point] = []
-    spent = 0
-    # the polling order: the surface's steepest directions first; a direction that improves moves to
-    # the front (polled first again at the new point), one that does not moves to the back
+    best = [np.array(x, float), float(val), tuple(best_per)]
     g = model.gradient(x)
-    by_slope = sorted(range(len(x)), key=lambda i: -abs(g[i]))
-    dirs = [(i, 1.0 if g[i] >= 0 else -1.0) for i in by_slope] + [(i, -1.0 if g[i] >= 0 else 1.0) for i in by_slope]
-    while True:
-        improved = False
-        for i, sign in list(dirs):
-            p = x.copy()
-            p[i] = np.clip(x[i] + sign * step, lo[i], hi[i])
-            p = _snap(p)
-            if abs(p[i] - x[i]) <= ON_BOUND:
-                continue  # at the limit on that side
-            key = tuple(p.tolist())
-            if key in known:
-                v, yk = known[key]
-                if not v > val:
-                    dirs.remove((i, sign))
-                    dirs.append((i, sign))
-                    continue  # simulated already, and no better than the best
-                y = np.asarray(yk)
-            else:
-                if spent + L > budget:
-                    return x, val, best_per, polls, "budget", step
-                y = run(p[None, :], "poll")[0]
-                spent += L
-                v = crit(y)
-                known[key] = (v, tuple(y.tolist()))
-            polls.append(Point("poll", 0, key, tuple(y.tolist()), v, model.value(p), accepted=v > val))
-            dirs.remove((i, sign))
-            if v > val:
-                x, val, best_per = p, v, tuple(y.tolist())
-                dirs.insert(0, (i, sign))
-                improved = True
-                break
-            dirs.append((i, sign))
-        if not improved:
-            if step / 2.0 < min_step - 1e-12:
-                return x, val, best_per, polls, "converged", step
+    order = sorted(range(len(x)), key=lambda i: -abs(g[i]))  # the surface's steepest factors first
+    sign = np.where(g >= 0, 1.0, -1.0)  # the side polled first; the side that last paid, from then on
+
+    class _Spent(Exception):
+        pass
+
+    def value_at(p: np.ndarray) -> float:
+        i = known.find(p)
+        if i is not None:
+            return known.crit(known.ys[i])
+        if known.runs + known.L > budget:
+            raise _Spent
+        y = known.run(p[None, :], "poll")[0]
+        v = crit(y)
+        better = v > best[1] + GAIN_TOL
+        polls.append(Point("poll", 0, tuple(p.tolist()), tuple(y.tolist()), v, model.value(p), accepted=better))
+        if better:
+            best[:] = [p.copy(), v, tuple(y.tolist())]
+        return v
+
+    def explore(centre: np.ndarray, v_centre: float, h: float) -> tuple[np.ndarray, float]:
+        """Each factor in turn one step up or down from the point reached so far, kept where it pays."""
+        e, ve = centre.copy(), v_centre
+        for i in order:
+            for s in (sign[i], -sign[i]):
+                p = e.copy()
+                p[i] = _on_grid(e[i] + s * h, lo[i], hi[i])
+                if abs(p[i] - e[i]) <= ON_BOUND:
+                    continue  # at the limit on that side
+                vp = value_at(p)
+                if vp > ve + GAIN_TOL:
+                    e, ve, sign[i] = p, vp, s
+                    break
+        return e, ve
+
+    base, v_base = np.array(x, float), float(val)
+    try:
+        while True:
+            e, ve = explore(base, v_base, step)
+            if ve > v_base + GAIN_TOL:
+                while True:  # pattern moves: repeat the last move's whole displacement while it pays
+                    previous, base, v_base = base, e, ve
+                    p = _on_grid(e + (e - previous), lo, hi)
+                    e, ve = explore(p, value_at(p), step)
+                    if not ve > v_base + GAIN_TOL:
+                        break  # back to the base; explore there again at the same step
+                continue
+            if step / 2.0 < min_step * (1.0 - 1e-9):
+                return (*best, polls, "converged", step)
             step /= 2.0
+    except _Spent:
+        return (*best, polls, "budget", step)
