@@ -143,6 +143,8 @@ def main_effects_figure(surface, factors, noise: str | None, noise_levels=(), *,
     ``factors`` are the controlled factors' specs (label, unit, range); ``surface.factors``
     gives the column order of ``X`` (the simulated runs, coded) and ``y``.
     """
+    from rh_exudyn.study.rsm import predict_at_levels
+
     plt = _plt()
     names = list(surface.factors)
     at = dict(at or {})
@@ -156,13 +158,12 @@ def main_effects_figure(surface, factors, noise: str | None, noise_levels=(), *,
         j = names.index(f.name)
         c = np.linspace(-1.0, 1.0, n_points)
         x_disp = np.array([f.display(f.natural(v)) for v in c])
+        controls = [n for n in names if not (has_noise and n == noise)]
+        pts = np.array([[at.get(n, 0.0) for n in controls]] * n_points, dtype=float)
+        pts[:, controls.index(f.name)] = c
         for (code, lname), col in zip(levels, colors):
-            pts = np.array([[at.get(n, 0.0) for n in names]] * n_points, dtype=float)
-            pts[:, j] = c
-            if has_noise:
-                pts[:, names.index(noise)] = code
-            ax.plot(x_disp, np.asarray(surface.predict(pts), float), "-", color=col,
-                    label=f"surface, {lname}" if lname else "surface")
+            line = predict_at_levels(surface, pts, noise if has_noise else None, [code])[:, 0]
+            ax.plot(x_disp, line, "-", color=col, label=f"surface, {lname}" if lname else "surface")
             if X is not None and y is not None:
                 rows = np.ones(len(y), bool) if code is None else np.isclose(X[:, names.index(noise)], code)
                 mx, my = [], []

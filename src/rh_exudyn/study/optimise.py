@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from rh_exudyn.errors import SpecError
-from rh_exudyn.study.rsm import Surface, parse_term
+from rh_exudyn.study.rsm import Surface, noise_settings, parse_term, points_at_levels, predict_at_levels
 
 ROBUST_MODES = ("mean", "worst", "mean-kstd")
 
@@ -153,32 +153,29 @@ class _Problem:
         for f in self.inactive:
             fixed[f] = 0.0
         self.controls = [f for f in factors if f not in noise and f not in fixed]
-        self.settings = list(itertools.product(levels.tolist(), repeat=len(noise))) \
-            if noise else [()]
+        self.levels = levels
+        self.settings = noise_settings(noise, levels)
         idx = {f: i for i, f in enumerate(factors)}
         self.ci = [idx[f] for f in self.controls]
-        L = len(self.settings)
-        base = np.zeros((L, len(factors)))
-        for f, v in fixed.items():
-            base[:, idx[f]] = v
-        for s, setting in enumerate(self.settings):
-            for n, v in zip(noise, setting):
-                base[s, idx[n]] = v
-        self.base = base
+        every_control = [f for f in factors if f not in noise]
+        self._free = [every_control.index(f) for f in self.controls]
+        self._held = np.array([float(fixed.get(f, 0.0)) for f in every_control])
         self.labels = [", ".join(f"{n}={_num(v)}" for n, v in zip(noise, s)) or "nominal"
                        for s in self.settings]
 
+    def _every_control(self, X: np.ndarray) -> np.ndarray:
+        """(m, d) free controls -> (m, c) every control (the fixed and inactive ones at their values)."""
+        X = np.atleast_2d(X)
+        out = np.repeat(self._held[None, :], X.shape[0], axis=0)
+        out[:, self._free] = X
+        return out
+
     def full(self, X: np.ndarray) -> np.ndarray:
         """(m, d) controlled points -> (m, L, k) surface points."""
-        X = np.atleast_2d(X)
-        pts = np.repeat(self.base[None, :, :], X.shape[0], axis=0)
-        pts[:, :, self.ci] = X[:, None, :]
-        return pts
+        return points_at_levels(self.surface, self._every_control(X), self.noise, self.levels)
 
     def per_level(self, X: np.ndarray) -> np.ndarray:
-        pts = self.full(X)
-        m, L, k = pts.shape
-        return np.asarray(self.surface.predict(pts.reshape(m * L, k))).reshape(m, L)
+        return predict_at_levels(self.surface, self._every_control(X), self.noise, self.levels)
 
     def combine(self, P: np.ndarray) -> np.ndarray:
         return combine(P, self.robust, self.k)

@@ -35,7 +35,7 @@ from rh_exudyn.errors import SpecError
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study.optimise import maximise
 from rh_exudyn.study.optimise import predict as surface_at
-from rh_exudyn.study.rsm import Surface
+from rh_exudyn.study.rsm import Surface, predict_at_levels
 
 
 @dataclass(frozen=True)
@@ -135,18 +135,6 @@ def front(ride: Surface, handling: Surface, noise: str | None = "ballast", level
     return Front(points=tuple(points), weights=tuple(weights.tolist()), samples=int(samples), gap=gap)
 
 
-def _mean_over(surface: Surface, X: np.ndarray, noise, levels) -> np.ndarray:
-    factors = list(surface.factors)
-    if not noise:
-        return np.asarray(surface.predict(X))
-    j = factors.index(noise)
-    out = []
-    for lv in levels:
-        P = np.insert(X, j, lv, axis=1)
-        out.append(np.asarray(surface.predict(P)))
-    return np.mean(out, axis=0)
-
-
 def _gap(ride, handling, noise, levels, points, samples, seed) -> float:
     """Largest distance of a uniformly sampled design beyond the front's polyline (outside:
     above f_handling interpolated along f_ride; distance: Euclidean, to the nearest
@@ -162,8 +150,8 @@ def _gap(ride, handling, noise, levels, points, samples, seed) -> float:
     near = np.array([[p.coded.get(f, 0.0) for f in controls] for p in points])
     local = np.repeat(near, max(1, int(samples) // (4 * len(points))), axis=0)
     X = np.vstack([X, np.clip(local + rng.normal(0.0, 0.1, size=local.shape), -1.0, 1.0)])
-    r = _mean_over(ride, X, noise, levels)
-    h = _mean_over(handling, X, noise, levels)
+    r = predict_at_levels(ride, X, noise, levels).mean(axis=1)
+    h = predict_at_levels(handling, X, noise, levels).mean(axis=1)
     pr = np.array([p.f_ride for p in points])
     ph = np.array([p.f_handling for p in points])
     outside = h - np.interp(r, pr, ph) > 0

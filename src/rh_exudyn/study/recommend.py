@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rh_exudyn.study.optimise import combine
+from rh_exudyn.study.rsm import model_matrix, points_at_levels
 
 #: |coded| at least 1 - this is on the bound of the factor box
 BOUND_TOL = 1e-6
@@ -344,14 +345,6 @@ def level_weights(per_level: Sequence[float], robust: str, k: float) -> np.ndarr
     return w
 
 
-def _at_levels(surface, coded: Mapping[str, float], noise: str | None, levels: Sequence[float]) -> np.ndarray:
-    """(L, n_factors) points of the surface: the controls at ``coded`` (missing: 0), the noise at each level."""
-    rows = []
-    for lv in (levels if noise else (0.0,)):
-        rows.append([float(lv) if f == noise else float(coded.get(f, 0.0)) for f in surface.factors])
-    return np.array(rows)
-
-
 def bound_side(c: float) -> str | None:
     """The box bound a coded value sits on; None inside the box and beyond it (a value past a
     bound, reached within the factor's engineering limits, sits on no bound of the box)."""
@@ -366,7 +359,7 @@ def bound_slopes(surface, coded: Mapping[str, float], noise: str | None, levels:
                  robust: str = "mean", k: float = 1.0) -> dict[str, dict]:
     """For each control on a bound of the box: which bound and what the surface promises per
     10 % of range outward (d criterion / d coded x times 0.2, outward positive = a gain)."""
-    pts = _at_levels(surface, coded, noise, levels)
+    pts = points_at_levels(surface, coded, noise, levels)[0]
     pred = np.atleast_1d(surface.predict(pts))
     w = level_weights(pred, robust, k)
     grad = np.atleast_2d(surface.gradient(pts))
@@ -397,11 +390,9 @@ def gain_interval(surface, X: np.ndarray, rec: Mapping[str, float], base: Mappin
     was fitted on (columns in ``surface.factors`` order)."""
     from scipy import stats as st
 
-    from rh_exudyn.study.rsm import model_matrix
-
     terms = list(surface.terms)
     coef = np.array(list(surface.terms.values()))
-    pr, pb = _at_levels(surface, rec, noise, levels), _at_levels(surface, base, noise, levels)
+    pr, pb = points_at_levels(surface, rec, noise, levels)[0], points_at_levels(surface, base, noise, levels)[0]
     Mr, Mb = model_matrix(pr, surface.factors, terms), model_matrix(pb, surface.factors, terms)
     wr, wb = level_weights(Mr @ coef, robust, k), level_weights(Mb @ coef, robust, k)
     a = wr @ Mr - wb @ Mb

@@ -36,6 +36,7 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.files.spec import Tolerance
+from rh_exudyn.study.rsm import predict_at_levels
 
 
 def tolerance_record(tol, factor) -> dict:
@@ -62,14 +63,6 @@ def scattered(x: Sequence[float], controls: Sequence[str], factors, tolerances: 
         i = list(controls).index(tol.factor)
         pts[:, i] = x[i] + z[:, j] * tol.value / by_name[tol.factor].half_range
     return pts
-
-
-def _predict_levels(surface, pts: np.ndarray, noise, levels) -> np.ndarray:
-    """(n, L) surface predictions of control points ``pts`` at each noise level."""
-    if not noise:
-        return np.asarray(surface.predict(pts))[:, None]
-    j = list(surface.factors).index(noise)
-    return np.column_stack([np.asarray(surface.predict(np.insert(pts, j, lv, axis=1))) for lv in levels])
 
 
 def stats(values: np.ndarray, reference: float) -> dict[str, float]:
@@ -108,8 +101,8 @@ def distribution(surface, x: Mapping[str, float], factors, tolerances: Sequence[
     x_arr = np.array([float(x.get(f, 0.0)) for f in controls])
     z = standard_sample(tolerances, n, seed)
     pts = scattered(x_arr, controls, factors, tolerances, z)
-    P = _predict_levels(surface, pts, noise, levels)
-    nominal = _predict_levels(surface, x_arr[None, :], noise, levels)[0]
+    P = predict_at_levels(surface, pts, noise, levels)
+    nominal = predict_at_levels(surface, x_arr[None, :], noise, levels)[0]
     names = list(level_names or ([f"{noise}={v:g}" for v in levels] if noise else ["nominal"]))
     refs = np.broadcast_to(np.asarray(reference, dtype=float), (P.shape[1],))
     ref = float(refs.mean())
@@ -135,7 +128,7 @@ class RobustOptimum:
 
 def robust_value(surface, x: np.ndarray, controls, factors, tolerances, z, noise, levels, k: float):
     """(mean - k std, mean, std) of the pooled predictions at the design ``x`` under the scatter ``z``."""
-    P = _predict_levels(surface, scattered(x, controls, factors, tolerances, z), noise, levels)
+    P = predict_at_levels(surface, scattered(x, controls, factors, tolerances, z), noise, levels)
     m, s = float(P.mean()), float(P.std())
     return m - k * s, m, s
 
@@ -173,6 +166,6 @@ def robust_optimum(surface, factors, tolerances: Sequence[Tolerance], *, noise="
             best = (val, x)
     val, x = best
     v, m, s = robust_value(surface, x, controls, factors, tolerances, z, noise, levels, k)
-    nominal = float(_predict_levels(surface, x[None, :], noise, levels)[0].mean())
+    nominal = float(predict_at_levels(surface, x[None, :], noise, levels)[0].mean())
     return RobustOptimum(coded=dict(zip(controls, x.tolist())), value=v, mean=m, std=s, k=float(k),
                          nominal=nominal)

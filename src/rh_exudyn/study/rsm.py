@@ -218,6 +218,87 @@ class Surface:
         return g[0] if (not isinstance(x, Mapping) and np.ndim(x) == 1) else g
 
 
+# ---------------------------------------------------------------- at the noise levels
+
+
+def _noise_names(noise) -> tuple[str, ...]:
+    return (noise,) if isinstance(noise, str) and noise else tuple(noise or ())
+
+
+def noise_settings(noise: str | Sequence[str] | None, levels: Sequence[float] = (-1.0, 1.0)
+                   ) -> list[tuple[float, ...]]:
+    """The noise settings a surface is predicted at: every combination of ``levels`` over the
+    noise factors (the last factor changing fastest), ``[()]`` without noise."""
+    names = _noise_names(noise)
+    if not names:
+        return [()]
+    return list(itertools.product([float(v) for v in np.asarray(levels, dtype=float).ravel()],
+                                  repeat=len(names)))
+
+
+def points_at_levels(surface, x, noise: str | Sequence[str] | None = None,
+                     levels: Sequence[float] = (-1.0, 1.0)) -> np.ndarray:
+    """The surface points of control points ``x`` at every noise setting: ``(n, L, k)``.
+
+    Parameters
+    ----------
+    surface : Surface or any object with ``factors``
+        Gives the factor order ``k`` of the points.
+    x : array_like or dict
+        ``(n, d)`` or ``(d,)`` coded control values, the columns in the order of
+        ``surface.factors`` without the noise factors; or a dict control -> coded value
+        (one point; a control left out is at the centre, 0).
+    noise : str, sequence of str or None
+        Noise factors.  None (or empty): one setting, ``L = 1``, every factor a control.  A
+        noise factor the surface does not have is not a column: the surface does not
+        depend on it and its prediction is the same at each of its levels.
+    levels : sequence of float
+        Coded noise levels; the settings are those of :func:`noise_settings`, so
+        ``L = len(levels) ** len(noise)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n, L, k)`` coded points, the noise columns set to each setting.
+    """
+    names = _noise_names(noise)
+    factors = list(surface.factors)
+    controls = [f for f in factors if f not in names]
+    if isinstance(x, Mapping):
+        unknown = [c for c in x if c not in controls]
+        if unknown:
+            raise SpecError(f"expected controls of the surface {controls}, got {unknown}", key="x")
+        X = np.array([[float(x.get(c, 0.0)) for c in controls]])
+    else:
+        X = np.asarray(x, dtype=float)
+        X = X[None, :] if X.ndim == 1 else X
+        if X.ndim != 2 or X.shape[1] != len(controls):
+            raise SpecError(f"expected control points of shape (n, {len(controls)}) (controls {controls}), got "
+                            f"shape {np.shape(x)}", key="x")
+    settings = noise_settings(names, levels)
+    pts = np.zeros((X.shape[0], len(settings), len(factors)))
+    pts[:, :, [factors.index(c) for c in controls]] = X[:, None, :]
+    for j, name in enumerate(names):
+        if name in factors:
+            pts[:, :, factors.index(name)] = np.array([s[j] for s in settings])[None, :]
+    return pts
+
+
+def predict_at_levels(surface, x, noise: str | Sequence[str] | None = None,
+                      levels: Sequence[float] = (-1.0, 1.0)) -> np.ndarray:
+    """The surface at control points ``x`` at every noise setting: ``(n, L)`` predictions.
+
+    The one place a surface is evaluated "at each noise level": the optimiser, the
+    trade-off front, the tolerance Monte Carlo, the Sobol indices and the recommendation
+    all call it.  Arguments as :func:`points_at_levels`; ``surface`` needs only
+    ``factors`` and ``predict`` (``(m, k)`` points -> ``(m,)`` values).  Without noise
+    the one column is ``surface.predict(x)``.
+    """
+    pts = points_at_levels(surface, x, noise, levels)
+    n, L, k = pts.shape
+    return np.asarray(surface.predict(pts.reshape(n * L, k)), dtype=float).reshape(n, L)
+
+
 @dataclass(frozen=True)
 class LenthResult:
     """Lenth's test on a vector of effects (or coefficients).

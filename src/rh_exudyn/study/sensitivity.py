@@ -19,6 +19,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from rh_exudyn.errors import SpecError
+from rh_exudyn.study.rsm import predict_at_levels
 
 #: Base sample size of Saltelli's scheme: N (k + 2) evaluations (power of 2)
 DEFAULT_N = 1024
@@ -90,14 +91,13 @@ def surface_sobol(surface, noise: str | None = "ballast", levels: Sequence[float
     controls = [f for f in factors if f != noise]
     if not noise or noise not in factors:
         return {"mean": sobol_indices(lambda X: surface.predict(X), controls, **kwargs), "per_noise": {}}
-    j = factors.index(noise)
     level_names = list(level_names or [f"{noise}={v:g}" for v in levels])
 
     def at(level):
-        return lambda X: np.asarray(surface.predict(np.insert(X, j, level, axis=1)))
+        return lambda X: predict_at_levels(surface, X, noise, [level])[:, 0]
 
     per = {name: sobol_indices(at(lv), controls, **kwargs) for name, lv in zip(level_names, levels)}
-    mean = sobol_indices(lambda X: np.mean([at(lv)(X) for lv in levels], axis=0), controls, **kwargs)
+    mean = sobol_indices(lambda X: predict_at_levels(surface, X, noise, levels).mean(axis=1), controls, **kwargs)
     return {"mean": mean, "per_noise": per}
 
 
