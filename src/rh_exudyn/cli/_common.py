@@ -295,3 +295,14 @@ def robust_streams() -> None:
         if reconfigure is not None and getattr(stream, "errors", None) in ("strict", None):
             with contextlib.suppress(Exception):  # a stream that cannot be reconfigured keeps its settings
                 reconfigure(errors="backslashreplace")
+
+
+def renamed_option(args, old: str, new: str, default):
+    """The value of the option ``--new``, or of its deprecated name ``--old`` (a warning; both
+    given: a SpecError on ``--old``), or ``default``; both options default to None."""
+    from rh_exudyn.deprecation import take_renamed
+
+    given = {name: getattr(args, name) for name in (old, new) if getattr(args, name) is not None}
+    given = take_renamed(given, old, new, old_name=f"--{old.replace('_', '-')}",
+                         new_name=f"--{new.replace('_', '-')}", stacklevel=2)
+    return given.get(new, default)

@@ -38,6 +38,7 @@ from rh_exudyn.lazy import LazyModule
 np = LazyModule("numpy")
 
 from rh_exudyn import units
+from rh_exudyn.deprecation import take_renamed
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files.yamlfile import RawKey, describe, load_yaml
 
@@ -434,28 +435,38 @@ class Obj(Decl):
     """
 
     def __init__(self, fields: Mapping[str, Decl], description: str = "", *, build: Builder | None = None,
-                 default=MISSING, flatten=(), atomic=False, title: str | None = None):
+                 default=MISSING, flatten=(), atomic=False, title: str | None = None,
+                 renamed: Mapping[str, str] | None = None):
         self.fields = dict(fields)
         self.description, self.build, self.default = description, build, default
         self.flatten, self.atomic, self.title = frozenset(flatten), atomic, title
+        #: old key -> its new name: read as the new one for one release, with a warning that names
+        #: the file and both keys (:func:`rh_exudyn.deprecation.take_renamed`); both given: an error
+        self.renamed = dict(renamed or {})
 
     def read(self, raw, at: At):
         if not isinstance(raw, dict):
             raise SpecError(f"expected a mapping, got {describe(raw)}", at.file, at.path or "<top>")
         for key in raw:
             _key_name(key, at, "a key")
+        written = {}  # new key -> the old name the file gave it under (its errors name that key)
+        for old, new in self.renamed.items():
+            if old in raw:
+                raw = take_renamed(raw, old, new, file=at.file, old_name=at.child(old).path,
+                                   new_name=at.child(new).path, stacklevel=2)
+                written[new] = old
         values = {}
         for name, decl in self.fields.items():
             value = raw.get(name, None)
+            where = at.child(written.get(name, name))
             if name not in raw:
                 if decl.required:
-                    raise at.child(name).error(_missing(decl))
+                    raise where.error(_missing(decl))
                 values[name] = decl.default
             elif value is None and not decl.required and not getattr(decl, "nullable", False):
-                raise at.child(name).error(f"expected {_what(decl)} (leave the key out for its default), "
-                                           f"got null")
+                raise where.error(f"expected {_what(decl)} (leave the key out for its default), got null")
             else:
-                values[name] = decl.read(value, at.child(name))
+                values[name] = decl.read(value, where)
         unknown = [k for k in raw if k not in self.fields]
         if unknown:
             raise at.child(unknown[0]).error(f"unknown key; expected one of {sorted(self.fields)}")
@@ -467,6 +478,11 @@ class Obj(Decl):
         required = [k for k, d in self.fields.items() if d.required]
         if required:
             out["required"] = required
+        for old, new in self.renamed.items():
+            alias = {k: v for k, v in self.fields[new].json().items() if k != "default"}
+            out["properties"][old] = dict(alias, deprecated=True,
+                                          description=f"deprecated name of {new} (goes in the next release)")
+            out.setdefault("allOf", []).append({"not": {"required": [old, new]}})
         if self.title:
             out["title"] = self.title
         return self._doc(out)
