@@ -223,7 +223,7 @@ def test_the_flag_and_the_report_say_where_the_study_went_and_why_it_stopped(tmp
     # x1 at coded 1.8: 20 + 1.8 x 2 = 23.6 N/mm (the planted optimum, in natural units)
     assert "x1 to 23.6 N/mm" in f["sentence"] and "outside the DOE box" in f["sentence"]
     assert f"{rec['gain']:+.3f}" in f["sentence"]
-    study = SimpleNamespace(factors=factors, response="f", robust="mean")
+    study = SimpleNamespace(factors=factors, response="f", criterion="mean")
     lines = "\n".join(text.section(study, rec, text.path_plot(tmp_path, study, rec)))
     assert "23.6" in lines and "inside the explored region" in lines
     assert (tmp_path / text.PATH_PLOT).stat().st_size > 1000

@@ -74,10 +74,10 @@ def test_concave_quadratic_fitted_from_a_composite_design():
 def test_robust_modes_on_a_control_by_noise_interaction():
     # y = 1 + 0.2 C - 0.5 N - 0.3 C N: at N=-1 y = 1.5 + 0.5 C, at N=+1 y = 0.5 - 0.1 C
     s = surface({"Intercept": 1.0, "C": 0.2, "N": -0.5, "C:N": -0.3}, ["C", "N"])
-    mean = optimise.maximise(s, "N", robust="mean")
-    worst = optimise.maximise(s, "N", robust="worst")
-    kstd = optimise.maximise(s, "N", robust="mean-kstd", k=1.0)
-    half = optimise.maximise(s, "N", robust="mean-kstd", k=0.5)
+    mean = optimise.maximise(s, "N", criterion="mean")
+    worst = optimise.maximise(s, "N", criterion="worst")
+    kstd = optimise.maximise(s, "N", criterion="mean-kstd", k=1.0)
+    half = optimise.maximise(s, "N", criterion="mean-kstd", k=0.5)
     # by hand: mean 1 + 0.2 C -> C = +1 (1.2); worst = 0.5 - 0.1 C -> C = -1 (0.6);
     # std = (1 + 0.6 C)/2, so k = 1: 0.5 - 0.1 C -> C = -1; k = 0.5: 0.75 + 0.05 C -> +1
     assert mean.coded["C"] == pytest.approx(1.0, abs=1e-9)
@@ -93,7 +93,7 @@ def test_worst_case_interior_crossing():
     # N=-1: 1.5 - 0.6 C, N=+1: 0.5 + 0.6 C; the worst case peaks where they cross,
     # C = 1 / 1.2 = 0.8333..., value 1.0 (hand computation)
     s = surface({"Intercept": 1.0, "N": -0.5, "C:N": 0.6, "C": 0.0}, ["C", "N"])
-    opt = optimise.maximise(s, "N", robust="worst")
+    opt = optimise.maximise(s, "N", criterion="worst")
     assert opt.objective == pytest.approx(1.0, abs=1e-6)
     assert opt.coded["C"] == pytest.approx(1 / 1.2, abs=1e-5)
 
@@ -117,8 +117,8 @@ def test_conversions_inactive_factors_and_table6():
     assert rows[1]["per_noise"] == pytest.approx({"ballast=-1": 7.55, "ballast=1": 6.65})
     assert rows[1]["mean"] == pytest.approx(7.1) and rows[1]["worst"] == pytest.approx(6.65)
     assert "Table 6" in optimise.format_table6(rows)
-    with pytest.raises(SpecError, match="'robust'"):
-        optimise.maximise(s, "ballast", robust="best")
+    with pytest.raises(SpecError, match="'criterion'"):
+        optimise.maximise(s, "ballast", criterion="best")
     with pytest.raises(SpecError, match="not a factor"):
         optimise.maximise(s, "load")
 
@@ -177,7 +177,7 @@ def test_cli_optimise(tmp_path, capsys):
     write_results(path)
     assert main(["optimise", str(path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["noise"] == ["ballast"] and out["robust"] == "mean"
+    assert out["noise"] == ["ballast"] and out["criterion"] == out["robust"] == "mean"
     assert out["coded"]["x1"] == 1.0 and out["coded"]["x2"] == -1.0  # planted signs
     # display values planted as x1 = 5 + 5 c, x2 = 20 + 2 c (N/mm): at the optimum +1, -1
     assert out["display"]["x1"] == pytest.approx(10.0) and out["display"]["x2"] == pytest.approx(18.0)
@@ -192,7 +192,7 @@ def test_cli_optimise(tmp_path, capsys):
     assert set(out["per_noise"]) == {"ballast=-1", "ballast=1"}
     assert out["gain"] == pytest.approx(out["objective"] - out["baseline"]["objective"])
     assert out["baseline"]["objective"] == pytest.approx(7.0, abs=0.02)
-    assert main(["optimise", str(path), "--robust", "worst", "--factors",
+    assert main(["optimise", str(path), "--criterion", "worst", "--factors",
                  "x1,x2,x3,coded_ballast"]) == 0
     assert "Table 6" in capsys.readouterr().out
 
@@ -256,5 +256,5 @@ def test_one_robust_combination_everywhere():
     v = [4.0, 6.0]
     assert [float(optimise.combine(v, r, 1.0)) for r in ("mean", "worst", "mean-kstd")] == [5.0, 4.0, 4.0]
     assert explore.combine(v, "mean-kstd", 2.0) == 3.0
-    with pytest.raises(SpecError, match=r"expected robust in"):
+    with pytest.raises(SpecError, match=r"expected criterion in"):
         optimise.combine(v, "median")

@@ -93,7 +93,7 @@ def test_predict_json_is_the_explorer(folder, ex, cli):
         for r in planted.RESPONSES:
             assert got["per_noise"][lv][r] == pytest.approx(want.per_noise[lv][r], rel=1e-15, abs=1e-15)
     assert got["combined"]["f_ride"] == pytest.approx(want.combined["f_ride"], rel=1e-15)
-    assert got["robust"] == {"mode": "mean", "k": 1.0}
+    assert got["criterion"] == got["robust"] == {"mode": "mean", "k": 1.0}
     # the car's x2 is clamped only when x2 is not set
     assert got["clamped"] == {}
 

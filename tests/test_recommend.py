@@ -76,7 +76,7 @@ def test_a_candidate_whose_run_failed_is_not_eligible():
 
 def test_build_keeps_the_car_in_plain_words():
     base = cand("baseline", 7.0, 6.0)
-    out = rec.build(factors=[_factor("x1")], levels=LEVELS, response="f_optimisation", robust="mean", k=1.0,
+    out = rec.build(factors=[_factor("x1")], levels=LEVELS, response="f_optimisation", criterion="mean", k=1.0,
                     baseline=base, candidates=[cand("surface optimum", 6.0, 5.0, {"x1": 1.0})], specs=[])
     assert out["stage"] == "baseline" and out["objective"]["gain"] == 0.0
     assert out["objective"]["sentence"].startswith("keep the car")
@@ -253,7 +253,7 @@ def test_keep_the_car_is_the_headline_in_words():
     from rh_exudyn.report.recommendation import headline_line
 
     base = cand("baseline", 7.0, 6.0)
-    out = rec.build(factors=[_factor("x1")], levels=LEVELS, response="f_optimisation", robust="worst", k=1.0,
+    out = rec.build(factors=[_factor("x1")], levels=LEVELS, response="f_optimisation", criterion="worst", k=1.0,
                     baseline=base, candidates=[cand("refined", 8.0, 5.5, {"x1": 1.0})], specs=[])
     # worst: the refined point's 5.5 is below the car's 6.0, though its mean is higher
     assert out["stage"] == "baseline"

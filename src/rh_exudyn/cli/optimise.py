@@ -1,8 +1,8 @@
 """``rh-exudyn optimise``: fit a response surface to a results CSV and maximise it.
 
-The surface is fitted exactly as ``rh-exudyn rsm`` does; the robust objective over the
-noise factor (default ``ballast`` when it is a factor) is maximised in the coded box
-[-1, 1]^k (paper eq. 14).  Reported: the coded optimum (and its display values, in the
+The surface is fitted exactly as ``rh-exudyn rsm`` does; its criterion over the levels of
+the noise factor (default ``ballast`` when it is a factor; ``--criterion``, formerly
+``--robust``) is maximised in the coded box [-1, 1]^k (paper eq. 14).  Reported: the coded optimum (and its display values, in the
 unit of each ``<factor>_<unit>`` column, converted by the factor the table rebuilt from
 that column), the prediction at each noise level, the baseline (all controlled factors
 at coded 0) and the gain.  ``--confirm`` simulates the study the manifest beside the
@@ -19,11 +19,11 @@ import numpy as np
 
 from rh_exudyn.study.doe import NOISE_FACTOR
 from rh_exudyn.errors import SpecError
-from rh_exudyn.cli._common import dumps
+from rh_exudyn.cli._common import dumps, renamed_option
 from rh_exudyn.cli.rsm import add_fit_arguments, fit, format_surface, rows_line, surface_json
 from rh_exudyn.study import results
 
-ROBUST = ("mean", "worst", "mean-kstd")
+CRITERIA = ("mean", "worst", "mean-kstd")
 
 
 def register(subparsers) -> None:
@@ -38,8 +38,10 @@ def register(subparsers) -> None:
         ),
     )
     add_fit_arguments(parser)
-    parser.add_argument("--robust", choices=ROBUST, default="mean",
-                        help="combination over the noise levels (default: mean)")
+    parser.add_argument("--criterion", choices=CRITERIA, default=None,
+                        help="how the predictions at the noise levels are combined (default: mean)")
+    parser.add_argument("--robust", choices=CRITERIA, default=None,
+                        help="deprecated name of --criterion (goes in the next release)")
     parser.add_argument("--k", type=float, default=1.0,
                         help="k of mean-kstd (default: 1.0)")
     parser.add_argument("--noise", metavar="NAME",
@@ -114,10 +116,11 @@ def run(args) -> int:
             if n not in table.factors:
                 raise SpecError(f"noise factor {n!r} is not one of the factors "
                                 f"{list(table.factors)}", file=table.file, key="--noise")
-    if args.robust == "mean-kstd" and not args.k >= 0:
+    criterion = renamed_option(args, "robust", "criterion", "mean")
+    if criterion == "mean-kstd" and not args.k >= 0:
         raise SpecError(f"--k must be a number >= 0. Got {args.k} instead.", key="--k")
-    opt = maximise(surface, noise, robust=args.robust, k=args.k, seed=args.seed)
-    base = predict(surface, {}, noise, robust=args.robust, k=args.k)
+    opt = maximise(surface, noise, criterion=criterion, k=args.k, seed=args.seed)
+    base = predict(surface, {}, noise, criterion=criterion, k=args.k)
     controlled = [f for f in surface.factors if f not in noise]
     ranges = {f: r for f, r in table.ranges.items() if f in controlled}
     factors = {f: table.display[f] for f in controlled if f in table.display}
@@ -128,7 +131,8 @@ def run(args) -> int:
 
     if args.json:
         print(dumps({
-            "robust": opt.robust,
+            "criterion": opt.criterion,
+            "robust": opt.criterion,  # the old key, beside the new one
             "k": opt.k,
             "noise": list(noise),
             "coded": opt.coded,
@@ -151,7 +155,7 @@ def run(args) -> int:
     print(format_surface(surface))
     print()
     noise_text = ", ".join(noise) if noise else "none"
-    print(f"Optimum ({opt.robust}{f', k = {opt.k:g}' if opt.robust == 'mean-kstd' else ''} "
+    print(f"Optimum ({opt.criterion}{f', k = {opt.k:g}' if opt.criterion == 'mean-kstd' else ''} "
           f"over noise: {noise_text}; found at a {opt.source})")
     width = max(len("factor"), *(len(f) for f in controlled)) if controlled else 6
     print(f"{'factor':<{width}}  {'coded':>8}  {'value':>10}  unit")
@@ -161,9 +165,9 @@ def run(args) -> int:
         print(f"{f:<{width}}  {opt.coded[f]:>+8.4f}  {nat}{note}")
     print()
     print(format_table6(noise_table(surface, {"baseline (coded 0)": {}, "optimum": opt},
-                                    noise, robust=args.robust, k=args.k), surface.response))
+                                    noise, criterion=criterion, k=args.k), surface.response))
     pct = "" if gain_percent is None else f" ({gain_percent:+.1f} %)"
-    print(f"Robust objective: baseline {base.objective:.4f} -> optimum {opt.objective:.4f}, "
+    print(f"Criterion ({criterion}): baseline {base.objective:.4f} -> optimum {opt.objective:.4f}, "
           f"gain {gain:+.4f}{pct}")
     if confirmed:
         print(f"Confirmation (simulated {table.response}, study {confirmed['study']}):")

@@ -43,7 +43,7 @@ def run(args) -> int:
     if best is None:
         from rh_exudyn.study.optimise import maximise
 
-        best = maximise(surfs[study.response], study.noise_name, robust=study.robust, k=study.k,
+        best = maximise(surfs[study.response], study.noise_name, criterion=study.criterion, k=study.k,
                         seed=study.seed).coded
     if Path(args.out).resolve() == Path(args.results_dir).resolve():
         raise SpecError("expected an output folder other than the results folder it reads", key="--out")

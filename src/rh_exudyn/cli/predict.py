@@ -27,7 +27,7 @@ def register(sub) -> None:
     p.add_argument("--set", dest="set", action="append", default=[], metavar="FACTOR=VALUE",
                    help="a factor's value in the study file's unit (repeatable), e.g. --set x2=21")
     p.add_argument("--noise", metavar="LEVEL",
-                   help="one noise level by name (default: every level and the study's robust combination)")
+                   help="one noise level by name (default: every level and the study's criterion over them)")
     p.add_argument("--json", action="store_true", help="print the prediction as JSON")
     p.set_defaults(func=run)
 
@@ -58,7 +58,8 @@ def prediction_json(ex: explore.Explorer, pred: explore.Prediction, noise: str |
     units = {f.name: f.unit for f in ex.factors}
     return {
         "study": ex.study, "objective": ex.objective, "noise": noise,
-        "robust": None if noise is not None else {"mode": ex.robust, "k": ex.k},
+        "criterion": None if noise is not None else {"mode": ex.criterion, "k": ex.k},
+        "robust": None if noise is not None else {"mode": ex.criterion, "k": ex.k},  # the old key
         "point": {n: {"value": pred.display[n], "unit": units[n], "coded": pred.coded[n], "source": pred.source[n]}
                   for n in ex.names},
         "clamped": {n: {"car": v, "used": pred.display[n], "unit": units[n]} for n, v in pred.clamped.items()},
@@ -78,7 +79,7 @@ def _text(ex: explore.Explorer, pred: explore.Prediction) -> str:
         lines.append(f"  {f.name:<6} {f.label:<{lw}}  {pred.display[f.name]:>10.4g} {f.unit:<6} "
                      f"(coded {round(pred.coded[f.name], 3) + 0.0:+.3f}, {src})")
     cols = list(pred.per_noise)
-    heads = cols + ([explore.combination_label(ex.robust, ex.k)] if pred.combined is not None else [])
+    heads = cols + ([explore.combination_label(ex.criterion, ex.k)] if pred.combined is not None else [])
     width = max(len(r) for r in ex.surfaces)
     lines.append("")
     lines.append(f"  {'response':<{width}}  " + "  ".join(f"{h:>16}" for h in heads))

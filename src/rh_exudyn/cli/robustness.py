@@ -46,12 +46,12 @@ def run(args) -> int:
     surface = analyses.surfaces(study, results, responses=())[study.response]
     best = refined_optimum(args.results_dir)
     if best is None:
-        best = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
+        best = maximise(surface, study.noise_name, criterion=study.criterion, k=study.k, seed=study.seed).coded
     if Path(args.out).resolve() == Path(args.results_dir).resolve():
         raise SpecError("expected an output folder other than the results folder it reads", key="--out")
     with atomic_output_dir(args.out, owned=("robustness", "baseline", "robustness.json", "robustness.md", html_report.PAGE, text.TOLERANCE_PLOT)) as tmp:
         reference = analyses.baseline_values(sctx, args.results_dir, tmp, opts)
-        nominal = maximise(surface, study.noise_name, robust=study.robust, k=study.k, seed=study.seed).coded
+        nominal = maximise(surface, study.noise_name, criterion=study.criterion, k=study.k, seed=study.seed).coded
         car = car_coded(sctx.vehicle, study.factors)  # the baseline is the car as given
         stage = analyses.robustness(sctx, surface, {"baseline": car, "optimum": best}, reference, tmp, opts,
                                     nominal_optimum=nominal, n=args.samples, n_simulated=args.simulate)

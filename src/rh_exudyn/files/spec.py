@@ -18,6 +18,7 @@ from rh_exudyn.lazy import LazyModule
 
 np = LazyModule("numpy")
 
+from rh_exudyn.deprecation import fields as renamed_fields
 from rh_exudyn.errors import SpecError
 from rh_exudyn.units import G, PSI
 
@@ -563,13 +564,17 @@ class Tolerance:
     distribution: str = "normal"
 
 
+@renamed_fields(robust="criterion")
 @dataclass(frozen=True)
 class Study:
     """A parsed study file (paths resolved, values SI).
 
     Paths are absolute, relative to the study file, or bare names of bundled files.
+    ``criterion``: how the response is combined over the noise levels (``mean``,
+    ``worst`` or ``mean-kstd`` with ``k``; the study file's ``optimisation.criterion``);
     ``handling``: how handling metrics are obtained (``analytic`` or ``simulated``);
-    ``tolerances``: per-factor manufacturing tolerances (may be empty).
+    ``tolerances``: per-factor manufacturing tolerances (may be empty).  The old name
+    ``robust`` reads (and builds) ``criterion`` for one release, with a DeprecationWarning.
     """
 
     name: str
@@ -589,7 +594,7 @@ class Study:
     augment: bool
     response: str
     alpha: float
-    robust: str
+    criterion: str
     k: float
     handling: str = "analytic"
     tolerances: tuple[Tolerance, ...] = ()

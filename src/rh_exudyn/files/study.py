@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 
 from rh_exudyn import units
+from rh_exudyn.deprecation import module_attributes
 from rh_exudyn.errors import SpecError, quote
 from rh_exudyn.files import grading as grading_file
 from rh_exudyn.files import scenario as scenario_file
@@ -47,7 +48,8 @@ from rh_exudyn.files.spec import (
 
 SCHEMA_ID = "rh-exudyn/study"
 DESIGN_TYPES = ("fractional_factorial", "full_factorial", "face_centred_composite")
-ROBUST = ("mean", "worst", "mean-kstd")
+#: the criteria over the noise levels (``optimisation.criterion``)
+CRITERIA = ("mean", "worst", "mean-kstd")
 HANDLING_MODES = ("analytic", "simulated")
 #: most factors a study may have
 MAX_FACTORS = 15
@@ -56,6 +58,9 @@ MAX_CENTER_POINTS = 100
 #: simulations beyond the box, by default and at most (factors with limits only)
 DEFAULT_EXCURSION_BUDGET = 200
 MAX_EXCURSION_BUDGET = 4096
+
+#: renamed module constants, importable under the old name for one release
+__getattr__ = module_attributes(__name__, {"ROBUST": "CRITERIA"}, globals())
 
 _LEVEL_JSON = {"anyOf": [{"type": "number"}, {"type": "string"}]}
 
@@ -197,13 +202,13 @@ STUDY = Obj({
     "rsm": Obj({"alpha": Quantity("dimensionless", "backward elimination threshold", default=0.05, lo=0, hi=1,
                                   lo_open=True, hi_open=True)}, "response surface options", default=None),
     "optimisation": Obj({
-        "robust": Text("robust criterion over the noise levels", default="mean", choices=ROBUST),
+        "criterion": Text("how the response is combined over the noise levels", default="mean", choices=CRITERIA),
         "k": Quantity("dimensionless", "k of mean-kstd", default=1.0, lo=0),
         "excursion_budget": Integer("most simulations (runs at one noise level) the study spends beyond the "
                                     "box, along the path of steepest ascent and in local designs, when factors "
                                     "declare limits", default=DEFAULT_EXCURSION_BUDGET, lo=0,
                                     hi=MAX_EXCURSION_BUDGET),
-    }, "optimisation options", default=None),
+    }, "optimisation options", default=None, renamed={"robust": "criterion"}),
     "tolerances": ListOf(_TOLERANCE, "manufacturing tolerances of factors", default=None, what="tolerances"),
 }, "a DOE / response-surface study for rh-exudyn", title="rh-exudyn study")
 
@@ -271,7 +276,7 @@ def read_study(path: str | os.PathLike) -> Study:
         raise at.child("noise").child("name").error(f"expected a name that is not a factor's, got {noise['name']!r}")
     design = v["design"]
     rsm = v["rsm"] or {"alpha": 0.05}
-    opt = v["optimisation"] or {"robust": "mean", "k": 1.0, "excursion_budget": DEFAULT_EXCURSION_BUDGET}
+    opt = v["optimisation"] or {"criterion": "mean", "k": 1.0, "excursion_budget": DEFAULT_EXCURSION_BUDGET}
     tolerances = _tolerances(v["tolerances"] or [], factors, at.child("tolerances"))
     return Study(name=v["name"], path=path, vehicle_path=rel(v["vehicle"], "vehicle", "vehicle"),
                  targets_path=rel(v["targets"], "targets", "targets"),
@@ -280,7 +285,7 @@ def read_study(path: str | os.PathLike) -> Study:
                  noise_name=noise["name"], noise_levels=tuple(noise["levels"]), design_type=design["type"],
                  resolution=design["resolution"], generators=design["generators"],
                  center_points=design["center_points"], seed=design["seed"], augment=design["augment"],
-                 response=v["response"], alpha=rsm["alpha"], robust=opt["robust"], k=opt["k"],
+                 response=v["response"], alpha=rsm["alpha"], criterion=opt["criterion"], k=opt["k"],
                  handling=v["handling"], tolerances=tolerances, description=v["description"],
                  excursion_budget=opt["excursion_budget"])
 

@@ -50,7 +50,7 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
             ax.plot([i], [vals[i]], "s", color="C3", label="local-design optimum (confirmed)" if i == steps[-1] or
                     not any(q.get("kind") == "confirm" for q in pts[i + 1:]) else None)
     ax.axhline(rec["start"]["value"], color="0.5", lw=0.8, ls="--", label="start (in the box)")
-    ax.set_ylabel(f"{study.response}\n(simulated, {study.robust})")
+    ax.set_ylabel(f"{study.response}\n(simulated, {study.criterion})")
     ax.set_title("Beyond the box: simulated points (path of steepest ascent, local optima, polls)")
     ax.legend(fontsize=8, loc="lower right")
     for j, n in enumerate(moved, start=1):
@@ -80,7 +80,7 @@ def section(study, rec: dict, plot: str | None) -> list[str]:
     lines = ["## Beyond the box: sequential steepest ascent within the engineering limits", "",
              f"The study may leave its factor box up to the limits its file declares (budget "
              f"{rec['budget']} simulations). From the best confirmed point in the box (simulated "
-             f"{rec['start']['value']:.3f}, {study.robust} of {study.response}) it followed the surface's path of "
+             f"{rec['start']['value']:.3f}, {study.criterion} of {study.response}) it followed the surface's path of "
              f"steepest ascent, simulating each step, and ran a local design where the simulation stopped "
              f"improving. The ascent stopped because {rec['stop_reason']}."]
     pol = rec.get("polish") or {}

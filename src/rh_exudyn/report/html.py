@@ -16,7 +16,7 @@ are inlined (images as ``data:`` URIs), and a Content-Security-Policy forbids th
 fetch (``default-src 'none'``).  Machine-readable hooks for tests: each slider is an
 ``<input type="range" data-factor=NAME>`` in the study file's display unit, each prediction
 an element ``data-response=NAME`` whose text is the number, the noise selector
-``<select data-noise>`` (option value ``""``: the study's robust combination).
+``<select data-noise>`` (option value ``""``: the study's criterion over the levels).
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from rh_exudyn.report.recommendation import headline_line
 from rh_exudyn.study import explore
 
 PAGE = "report.html"
-#: the option value of the noise selector for the study's robust combination over the levels
+#: the option value of the noise selector for the study's criterion over the levels
 COMBINED = ""
 CSP = ("default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data:; "
        "font-src data:; connect-src 'none'")
@@ -330,7 +330,7 @@ def explorer_html(ex: explore.Explorer | None, why_not: str | None = None) -> st
             f'<input type="range" id="slider-{_e(f.name)}" data-factor="{_e(f.name)}" min="{f.low!r}" '
             f'max="{f.high!r}" step="any" value="{base_disp[f.name]!r}">'
             f'<div class="range">{_num(f.low)} .. {_num(f.high)}{unit} (fitted range)</div></div>')
-    options = [f'<option value="{COMBINED}">{_e(explore.combination_label(ex.robust, ex.k))}</option>']
+    options = [f'<option value="{COMBINED}">{_e(explore.combination_label(ex.criterion, ex.k))}</option>']
     options += [f'<option value="{_e(n)}">{_e(n)}</option>' for n, _ in ex.noise_levels]
     rows = []
     for r, s in ex.surfaces.items():

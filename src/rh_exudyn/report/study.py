@@ -45,7 +45,7 @@ def summary(res, surface_record: dict) -> dict:
         "batch_wall_time": res.times["batch"], "confirmation_wall_time": res.times["confirmation"],
         "total_wall_time": res.times["total"], "stage_wall_time": dict(res.times),
         "surface": surface_record,
-        "optimum": {"coded": opt.coded, "natural": natural, "robust": opt.robust, "predicted": opt.objective,
+        "optimum": {"coded": opt.coded, "natural": natural, "criterion": opt.criterion, "robust": opt.criterion, "predicted": opt.objective,
                     "predicted_per_noise": dict(zip(study.noise_levels, opt.per_noise.values()))},
         "baseline": dict(res.baseline_record or {}, predicted=base.objective,
                          predicted_per_noise=dict(zip(study.noise_levels, base.per_noise.values()))),
@@ -123,7 +123,7 @@ def console_text(res, summ: dict, out: Path) -> str:
                      + ("; axial points added (face-centred composite) and quadratic terms fitted"
                         if res.augmented else ""))
     lines.append("")
-    lines.append(f"surface optimum ({opt.robust} over {study.noise_name}): " + ", ".join(
+    lines.append(f"surface optimum ({opt.criterion} over {study.noise_name}): " + ", ".join(
         f"{f.name} = {opt.coded.get(f.name, 0.0):+.2f} ({natural[f.name]:.4g} {f.unit})" for f in study.factors))
     lines.append(f"confirmation (simulated {study.response}):")
     for i, level in enumerate(study.noise_levels):
@@ -240,7 +240,7 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
                                 + ["mean", "worst"],
                                 [[r["design"]] + [r["per_noise"][lv] for lv in levels] + [r["mean"], r["worst"]]
                                  for r in t6]))
-    lines += ["", f"## Surface optimum ({opt.robust} over {study.noise_name}, found at a {opt.source})", ""]
+    lines += ["", f"## Surface optimum ({opt.criterion} over {study.noise_name}, found at a {opt.source})", ""]
     lines.append(markdown_table(["factor", "coded", "natural", "unit"], [
         [f.name, opt.coded.get(f.name, 0.0), summ["optimum"]["natural"][f.name], f.unit] for f in study.factors]))
     conf = summ["confirmation"]
@@ -249,8 +249,8 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     for level in study.noise_levels:
         crow.append([level, summ["baseline"]["predicted_per_noise"][level], conf["baseline"][level],
                      summ["optimum"]["predicted_per_noise"][level], conf["optimum"][level]])
-    crow.append(["mean", summ["baseline"]["predicted"] if opt.robust == "mean" else float("nan"),
-                 conf["baseline_mean"], opt.objective if opt.robust == "mean" else float("nan"),
+    crow.append(["mean", summ["baseline"]["predicted"] if opt.criterion == "mean" else float("nan"),
+                 conf["baseline_mean"], opt.objective if opt.criterion == "mean" else float("nan"),
                  conf["optimum_mean"]])
     lines.append(markdown_table(["ballast", "car predicted", "car simulated", "surface optimum predicted",
                                  "surface optimum simulated"], crow))
@@ -286,9 +286,9 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
 
 
 def _criterion(study) -> str:
-    """The study's robust criterion over the noise levels, in words (the refinement's gain is in it)."""
+    """The study's criterion over the noise levels, in words (the refinement's gain is in it)."""
     return {"mean": "mean", "worst": "worst level",
-            "mean-kstd": f"mean - {study.k:g} std"}.get(study.robust, study.robust) + " over the noise levels"
+            "mean-kstd": f"mean - {study.k:g} std"}.get(study.criterion, study.criterion) + " over the noise levels"
 
 
 def _runs_words(res, summ: dict) -> str:

@@ -225,18 +225,18 @@ def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_con
     start = [optimum.coded.get(n, 0.0) for n in names]
     ref = refine_mod.refine(sim, names, start, optimum.objective, [confirmed[lv] for lv in study.noise_levels],
                             surface.sigma, start_predicted_per_noise=list(optimum.per_noise.values()),
-                            noise=study.noise_name, levels=_levels(study), robust=study.robust,
+                            noise=study.noise_name, levels=_levels(study), criterion=study.criterion,
                             k=study.k, alpha=study.alpha, max_rounds=max_rounds, radius=radius, seed=study.seed)
     rec = ref.to_dict(study.noise_levels)
     base = np.array([baseline_confirmed[lv] for lv in study.noise_levels])
     best = np.array(ref.best_confirmed_per_noise)
-    base_val = float(optimize_combine(base, study.robust, study.k))
+    base_val = float(optimize_combine(base, study.criterion, study.k))
     rec["baseline_confirmed"] = _per_noise(study, base)
     rec["baseline_confirmed_value"] = base_val
     rec["gain"] = ref.best_confirmed - base_val
     rec["gain_percent"] = 100.0 * rec["gain"] / base_val if base_val else None
     rec["gain_per_noise"] = _per_noise(study, best - base)
-    base_pred = surface_at(surface, {}, study.noise_name, robust=study.robust, k=study.k).objective \
+    base_pred = surface_at(surface, {}, study.noise_name, criterion=study.criterion, k=study.k).objective \
         if baseline_predicted is None else baseline_predicted
     rec["baseline_predicted"] = base_pred
     rec["predicted_gain"] = ref.best_predicted - base_pred

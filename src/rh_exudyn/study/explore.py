@@ -16,8 +16,8 @@ does it here, independently of :meth:`rh_exudyn.study.rsm.Surface.predict`.
 
 Every surface is fitted as the study fits its objective (:func:`rh_exudyn.study.analyses.surfaces`:
 backward elimination at the study's alpha).  Without a noise level the predictions at every
-level are combined as the study combines its objective (``robust``: ``mean``, ``worst`` or
-``mean-kstd`` with the population standard deviation).
+level are combined as the study combines its objective (its ``criterion``: ``mean``, ``worst``
+or ``mean-kstd`` with the population standard deviation).
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rh_exudyn import deprecation
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study import analyses, results
 from rh_exudyn.study.baseline import car_coded
@@ -106,14 +107,16 @@ def export_surface(surface) -> ExportedSurface:
                            sigma=float(surface.sigma))
 
 
-def combine(values, robust: str, k: float) -> float:
-    """The study's robust combination of the per-level predictions
+@deprecation.keywords(robust="criterion")
+def combine(values, criterion: str, k: float) -> float:
+    """The study's criterion over the per-level predictions
     (:func:`rh_exudyn.study.optimise.combine`), as a float."""
-    return float(optimize_combine(values, robust, k))
+    return float(optimize_combine(values, criterion, k))
 
 
-def combination_label(robust: str, k: float) -> str:
-    return {"mean": "mean over levels", "worst": "worst level"}.get(robust, f"mean - {k:g} std over levels")
+@deprecation.keywords(robust="criterion")
+def combination_label(criterion: str, k: float) -> str:
+    return {"mean": "mean over levels", "worst": "worst level"}.get(criterion, f"mean - {k:g} std over levels")
 
 
 @dataclass(frozen=True)
@@ -125,12 +128,14 @@ class Prediction:
     source: dict[str, str]  # factor -> "set" or "car"
     clamped: dict[str, float]  # factor -> the car's own display value, where it lay outside the fitted range
     per_noise: dict[str, dict[str, float]]  # level -> response -> value
-    combined: dict[str, float] | None  # response -> the robust combination (None with one level asked)
+    combined: dict[str, float] | None  # response -> the criterion over the levels (None with one level asked)
 
 
+@deprecation.fields(robust="criterion")
 @dataclass(frozen=True)
 class Explorer:
-    """Every surface of a results folder, the factors' scales and the noise levels."""
+    """Every surface of a results folder, the factors' scales and the noise levels (``criterion``:
+    how the levels are combined; ``robust`` is its deprecated name)."""
 
     study: str
     objective: str
@@ -138,7 +143,7 @@ class Explorer:
     noise_name: str
     noise_levels: tuple[tuple[str, float], ...]  # (name, coded)
     surfaces: dict[str, ExportedSurface]
-    robust: str = "mean"
+    criterion: str = "mean"
     k: float = 1.0
     baseline_coded: dict[str, float] = field(default_factory=dict)
     baseline_source: str = "vehicle"
@@ -202,15 +207,16 @@ class Explorer:
             per_noise[lv] = {r: s.value(point) for r, s in self.surfaces.items()}
         combined = None
         if noise is None:
-            combined = {r: combine([per_noise[lv][r] for lv in asked], self.robust, self.k) for r in self.surfaces}
+            combined = {r: combine([per_noise[lv][r] for lv in asked], self.criterion, self.k) for r in self.surfaces}
         return Prediction(display=display, coded=coded, source=source, clamped=clamped, per_noise=per_noise,
                           combined=combined)
 
     def to_dict(self) -> dict:
         """The JSON object the page evaluates (schema ``rh-exudyn/explorer``, version 1)."""
+        criterion = {"mode": self.criterion, "k": self.k, "label": combination_label(self.criterion, self.k)}
         return {
             "schema": SCHEMA, "version": 1, "study": self.study, "objective": self.objective,
-            "robust": {"mode": self.robust, "k": self.k, "label": combination_label(self.robust, self.k)},
+            "criterion": criterion, "robust": criterion,  # the old key beside the new one
             "factors": [{"name": f.name, "label": f.label, "unit": f.unit, "mid": f.mid, "half_range": f.half_range,
                          "display_scale": f.display_scale, "coded_low": f.coded_low, "coded_high": f.coded_high,
                          "low": f.low, "high": f.high} for f in self.factors],
@@ -306,5 +312,5 @@ def from_folder(results_dir, *, loaded=None) -> Explorer:
     rec = _coded_of(summary.get("recommendation"), names)
     return Explorer(study=study.name, objective=study.response, factors=tuple(scales), noise_name=study.noise_name,
                     noise_levels=_noise_coding(table, study),
-                    surfaces={r: export_surface(s) for r, s in fitted.items()}, robust=study.robust, k=study.k,
+                    surfaces={r: export_surface(s) for r, s in fitted.items()}, criterion=study.criterion, k=study.k,
                     baseline_coded=base, baseline_source=source, recommendation_coded=rec, skipped=skipped)

@@ -1,10 +1,11 @@
-"""Robust maximisation of a response surface inside the coded box (paper eq. 14).
+"""Maximisation of a response surface inside the coded box over the noise levels (paper eq. 14).
 
 This module owns the optimisation step of METHOD section 6 and is the only importer of
 ``scipy.optimize`` (besides the static-equilibrium solver).  The surface is maximised
-over the controlled factors in ``[-1, 1]^k`` by minimising the negative of a robust
-objective; the noise factors (the ballast) are not controlled: the surface is evaluated
-at each of their levels and the predictions are combined:
+over the controlled factors in ``[-1, 1]^k`` by minimising the negative of an objective
+over the noise levels; the noise factors (the ballast) are not controlled: the surface
+is evaluated at each of their levels (:func:`rh_exudyn.study.rsm.predict_at_levels`) and
+the predictions are combined by the study's *criterion* (``optimisation.criterion``):
 
 - ``"mean"``: the mean over the noise levels (the paper's choice);
 - ``"worst"``: the minimum over the noise levels;
@@ -32,32 +33,41 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize
 
+from rh_exudyn import deprecation
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.rsm import Surface, noise_settings, parse_term, points_at_levels, predict_at_levels
 
-ROBUST_MODES = ("mean", "worst", "mean-kstd")
+#: the criteria over the noise levels (the study file's ``optimisation.criterion``)
+CRITERIA = ("mean", "worst", "mean-kstd")
+#: renamed module constants, importable under the old name for one release
+__getattr__ = deprecation.module_attributes(__name__, {"ROBUST_MODES": "CRITERIA"}, globals())
 
 
-def combine(values, robust: str = "mean", k: float = 1.0) -> np.ndarray:
-    """The study's robust combination over the last axis (the noise levels): ``mean``,
-    ``worst`` (the minimum) or ``mean-kstd`` (mean - k x the population standard
-    deviation, ddof 0).  The one implementation: the optimiser, the refinement, the move
-    past the box, the recommendation and the page's explorer all use it."""
+@deprecation.keywords(robust="criterion")
+def combine(values, criterion: str = "mean", k: float = 1.0) -> np.ndarray:
+    """The study's criterion over the last axis (the noise levels): ``mean``, ``worst``
+    (the minimum) or ``mean-kstd`` (mean - k x the population standard deviation, ddof 0).
+    The one implementation: the optimiser, the refinement, the move past the box, the
+    recommendation and the page's explorer all use it.  (``robust=`` is the deprecated
+    name of ``criterion=``.)"""
     v = np.asarray(values, dtype=float)
-    if robust == "mean":
+    if criterion == "mean":
         return v.mean(axis=-1)
-    if robust == "worst":
+    if criterion == "worst":
         return v.min(axis=-1)
-    if robust == "mean-kstd":
+    if criterion == "mean-kstd":
         return v.mean(axis=-1) - k * v.std(axis=-1)
-    raise SpecError(f"expected robust in {list(ROBUST_MODES)}, got {robust!r}", key="robust")
+    raise SpecError(f"expected criterion in {list(CRITERIA)}, got {criterion!r}", key="criterion")
+
+
 #: Up to this many controlled factors every vertex of the box is evaluated.
 MAX_VERTEX_FACTORS = 12
 
 
+@deprecation.fields(robust="criterion")
 @dataclass(frozen=True)
 class Optimum:
-    """Robust optimum of a surface.
+    """The optimum of a surface under the study's criterion over the noise levels.
 
     Attributes
     ----------
@@ -68,11 +78,11 @@ class Optimum:
     coded : dict
         Every surface factor that is not noise -> coded value (fixed ones included).
     objective : float
-        Robust objective at the optimum (response units).
+        The criterion at the optimum (response units).
     per_noise : dict
         Noise-level label (``"ballast=-1"``, ``"nominal"`` without noise) -> prediction.
-    robust : str
-        ``"mean"``, ``"worst"`` or ``"mean-kstd"``.
+    criterion : str
+        ``"mean"``, ``"worst"`` or ``"mean-kstd"`` (``robust`` is its deprecated name).
     k : float
         The ``k`` of ``mean-kstd``.
     noise : tuple of str
@@ -94,7 +104,7 @@ class Optimum:
     coded: dict[str, float]
     objective: float
     per_noise: dict[str, float]
-    robust: str
+    criterion: str
     k: float
     noise: tuple[str, ...]
     coded_noise: tuple[tuple[float, ...], ...]
@@ -107,15 +117,15 @@ class Optimum:
 
 
 class _Problem:
-    """Robust objective over the controlled factors and its (sub)gradient."""
+    """The criterion over the controlled factors and its (sub)gradient."""
 
-    def __init__(self, surface, noise, levels, robust, k, fixed):
+    def __init__(self, surface, noise, levels, criterion, k, fixed):
         if not isinstance(surface, Surface):
             raise SpecError(f"maximise needs a Surface. Got {type(surface).__name__}.",
                             key="surface")
-        if robust not in ROBUST_MODES:
-            raise SpecError(f"The 'robust' parameter must be one of {list(ROBUST_MODES)}. Got "
-                            f"{robust!r} instead.", key="robust")
+        if criterion not in CRITERIA:
+            raise SpecError(f"The 'criterion' parameter must be one of {list(CRITERIA)}. Got "
+                            f"{criterion!r} instead.", key="criterion")
         if not (isinstance(k, (int, float)) and math.isfinite(k) and k >= 0):
             raise SpecError(f"The 'k' parameter must be a finite number >= 0. Got {k!r} "
                             "instead.", key="k")
@@ -139,7 +149,7 @@ class _Problem:
             raise SpecError(f"noise 'levels' must be finite numbers. Got {levels.tolist()}.",
                             key="levels")
         self.surface = surface
-        self.robust = robust
+        self.criterion = criterion
         self.k = float(k)
         self.noise = noise
         self.fixed = fixed
@@ -178,7 +188,7 @@ class _Problem:
         return predict_at_levels(self.surface, self._every_control(X), self.noise, self.levels)
 
     def combine(self, P: np.ndarray) -> np.ndarray:
-        return combine(P, self.robust, self.k)
+        return combine(P, self.criterion, self.k)
 
     def value(self, X: np.ndarray) -> np.ndarray:
         return self.combine(self.per_level(X))
@@ -187,9 +197,9 @@ class _Problem:
         pts = self.full(x)[0]
         p = np.asarray(self.surface.predict(pts))
         g = self.surface.gradient(pts)[:, self.ci]
-        if self.robust == "mean":
+        if self.criterion == "mean":
             val, grad = p.mean(), g.mean(axis=0)
-        elif self.robust == "worst":
+        elif self.criterion == "worst":
             i = int(np.argmin(p))
             val, grad = p[i], g[i]
         else:
@@ -204,11 +214,12 @@ class _Problem:
 # ------------------------------------------------------------------------- maximise
 
 
+@deprecation.keywords(robust="criterion")
 def maximise(
     surface: Surface,
     noise: str | Sequence[str] | None = None,
     levels: Sequence[float] = (-1.0, 1.0),
-    robust: str = "mean",
+    criterion: str = "mean",
     k: float = 1.0,
     *,
     n_starts: int = 16,
@@ -216,7 +227,7 @@ def maximise(
     vertices: bool | str = "auto",
     fixed: Mapping[str, float] | None = None,
 ) -> Optimum:
-    """Maximise a robust objective of ``surface`` over the controlled factors.
+    """Maximise the criterion of ``surface`` over the noise levels, over the controlled factors.
 
     Parameters
     ----------
@@ -227,8 +238,9 @@ def maximise(
         ``levels`` (all combinations when there are several).
     levels : sequence of float
         Coded values of the noise levels, default ``(-1, +1)``.
-    robust : {"mean", "worst", "mean-kstd"}
-        How the predictions at the noise levels are combined (see module docstring).
+    criterion : {"mean", "worst", "mean-kstd"}
+        How the predictions at the noise levels are combined (see module docstring;
+        ``robust=`` is its deprecated name).
     k : float
         Weight of the standard deviation in ``"mean-kstd"`` (>= 0).
     n_starts : int
@@ -252,7 +264,7 @@ def maximise(
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise SpecError(f"The 'seed' parameter must be an int >= 0. Got {seed!r} instead.", key="seed")
-    prob = _Problem(surface, noise, levels, robust, k, fixed)
+    prob = _Problem(surface, noise, levels, criterion, k, fixed)
     if isinstance(n_starts, bool) or not isinstance(n_starts, (int, np.integer)) or n_starts < 0:
         raise SpecError(f"The 'n_starts' parameter must be an int >= 0. Got {n_starts!r} "
                         "instead.", key="n_starts")
@@ -288,10 +300,11 @@ def maximise(
     return _optimum(prob, x, source, n_local)
 
 
+@deprecation.keywords(robust="criterion")
 def predict(surface: Surface, point: Mapping[str, float] | None = None,
-             noise: str | Sequence[str] | None = None, levels: Sequence[float] = (-1.0, 1.0),
-             robust: str = "mean", k: float = 1.0) -> Optimum:
-    """Robust objective and per-noise predictions at one coded point (no search).
+            noise: str | Sequence[str] | None = None, levels: Sequence[float] = (-1.0, 1.0),
+            criterion: str = "mean", k: float = 1.0) -> Optimum:
+    """The criterion and the per-noise predictions at one coded point (no search).
 
     ``point`` maps controlled factors to coded values; factors not given sit at the
     centre (coded 0).  Returned as an :class:`Optimum` with ``source == "given"``.
@@ -302,7 +315,7 @@ def predict(surface: Surface, point: Mapping[str, float] | None = None,
         if f not in surface.factors or f in noise_t:
             raise SpecError(f"{f!r} is not a controlled factor of the surface.", key=f)
     fixed = {f: float(point.get(f, 0.0)) for f in surface.factors if f not in noise_t}
-    prob = _Problem(surface, noise_t, levels, robust, k, fixed)
+    prob = _Problem(surface, noise_t, levels, criterion, k, fixed)
     return _optimum(prob, np.zeros(0), "given", 0)
 
 
@@ -319,7 +332,7 @@ def _optimum(prob: _Problem, x: np.ndarray, source: str, n_local: int) -> Optimu
     return Optimum(factors=tuple(prob.controls), x=x, coded=coded,
                    objective=float(prob.combine(per[None, :])[0]),
                    per_noise={lab: float(v) for lab, v in zip(prob.labels, per)},
-                   robust=prob.robust, k=prob.k, noise=prob.noise,
+                   criterion=prob.criterion, k=prob.k, noise=prob.noise,
                    coded_noise=tuple(tuple(s) for s in prob.settings), source=source,
                    n_local=n_local, inactive=prob.inactive)
 
@@ -327,9 +340,10 @@ def _optimum(prob: _Problem, x: np.ndarray, source: str, n_local: int) -> Optimu
 # --------------------------------------------------------------------------- Table 6
 
 
+@deprecation.keywords(robust="criterion")
 def noise_table(surface: Surface, designs: Mapping[str, Mapping[str, float] | Optimum],
                 noise: str | Sequence[str] = "ballast", levels: Sequence[float] = (-1.0, 1.0),
-                robust: str = "mean", k: float = 1.0) -> list[dict]:
+                criterion: str = "mean", k: float = 1.0) -> list[dict]:
     """The paper's Table 6: the surface at each noise level for chosen designs.
 
     Parameters
@@ -338,24 +352,24 @@ def noise_table(surface: Surface, designs: Mapping[str, Mapping[str, float] | Op
     designs : dict
         Label -> coded point (controlled factors; missing ones at 0) or an
         :class:`Optimum`.  E.g. ``{"baseline": {}, "optimum": opt}``.
-    noise, levels, robust, k
+    noise, levels, criterion, k
         As for :func:`maximise`.
 
     Returns
     -------
     list of dict
         One row per design: ``design``, ``coded``, ``per_noise``, ``mean``, ``worst``,
-        ``robust`` (the chosen robust objective).
+        ``criterion`` (the value of the chosen criterion; also under its old key ``robust``).
     """
     rows = []
     for label, point in designs.items():
         if isinstance(point, Optimum):
             point = point.coded
-        ev = predict(surface, point, noise, levels, robust, k)
+        ev = predict(surface, point, noise, levels, criterion, k)
         vals = np.array(list(ev.per_noise.values()))
         rows.append({"design": label, "coded": ev.coded, "per_noise": ev.per_noise,
                      "mean": float(vals.mean()), "worst": float(vals.min()),
-                     "robust": ev.objective})
+                     "criterion": ev.objective, "robust": ev.objective})
     return rows
 
 

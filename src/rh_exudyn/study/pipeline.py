@@ -190,7 +190,7 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
     names = [f.name for f in study.factors]
 
     def predicted(coded):
-        return surface_at(surface, coded, noise, robust=study.robust, k=study.k).objective
+        return surface_at(surface, coded, noise, criterion=study.criterion, k=study.k).objective
 
     def cand(stage, coded, responses):
         coded = {n: float(coded.get(n, 0.0)) for n in names}
@@ -211,11 +211,11 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
     columns = response_names(sctx.targets, sctx.grading)
     specs = rec_mod.metric_specs(sctx.targets, sctx.grading, ride.RIDE_METRICS + tuple(also_events(sctx.grading)),
                                  FEATURE_RESPONSES + COMFORT_RESPONSES, columns)
-    rec = rec_mod.build(factors=study.factors, levels=levels, response=resp, robust=study.robust, k=study.k,
+    rec = rec_mod.build(factors=study.factors, levels=levels, response=resp, criterion=study.criterion, k=study.k,
                         baseline=baseline, candidates=cands, specs=specs, surface=surface, X=table.X, noise=noise)
     flags = []
     if rec["stage"] != "baseline":
-        slopes = rec_mod.bound_slopes(surface, rec["coded"], noise, (-1.0, 1.0), study.robust, study.k)
+        slopes = rec_mod.bound_slopes(surface, rec["coded"], noise, (-1.0, 1.0), study.criterion, study.k)
         f = rec_mod.flag_on_bound(slopes, study.factors, resp, rec["stage"])
         if f:
             flags.append(f)
@@ -257,9 +257,9 @@ def _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refin
     flags += _plausibility_flags(sctx, {"car": base_responses, "recommendation": _recommended_responses(rec, cands,
                                                                                                     base_responses)})
     sim_base = {lv: base_responses[lv][resp] for lv in levels}
-    base_pred = surface_at(surface, car, noise, robust=study.robust, k=study.k)
+    base_pred = surface_at(surface, car, noise, criterion=study.criterion, k=study.k)
     baseline_record = {"source": "vehicle file", "coded": dict(car), "natural": _natural(study, car),
-                       "simulated": sim_base, "simulated_value": baseline.value(resp, levels, study.robust, study.k),
+                       "simulated": sim_base, "simulated_value": baseline.value(resp, levels, study.criterion, study.k),
                        "predicted": base_pred.objective,
                        "predicted_per_noise": dict(zip(levels, base_pred.per_noise.values())),
                        "outside_box": [o.to_dict() for o in outside]}
@@ -365,10 +365,10 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
     noise = study.noise_name
     names = [f.name for f in study.factors]
     levels = study.noise_levels
-    opt = maximise(surface, noise, robust=study.robust, k=study.k, seed=study.seed)
-    base = surface_at(surface, car, noise, robust=study.robust, k=study.k)
+    opt = maximise(surface, noise, criterion=study.criterion, k=study.k, seed=study.seed)
+    base = surface_at(surface, car, noise, criterion=study.criterion, k=study.k)
     t6 = noise_table(surface, {"box centre": {}, "baseline (the car)": car, "surface optimum": opt}, noise,
-                     robust=study.robust, k=study.k)
+                     criterion=study.criterion, k=study.k)
     opts = an.RunOptions(workers=workers, executor=executor, scheduler=scheduler, resume=resume, quiet=quiet)
     t1 = time.perf_counter()
     base_res = an.simulate(sctx, None, Path(out) / "baseline", opts, as_given=True,

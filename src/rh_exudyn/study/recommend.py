@@ -7,8 +7,8 @@ planted data without a simulator.
 
 - :func:`choose`: among the candidates the study simulated (surface optimum, refined
   optimum, the robust optimum's nominal design, the direct search), the best by the
-  study's own robust criterion (``mean``, ``worst`` or ``mean-kstd`` over the noise
-  levels) on SIMULATED values; if none beats the car (the baseline), keep the car.
+  study's own criterion over the noise levels (``mean``, ``worst`` or ``mean-kstd``) on
+  SIMULATED values; if none beats the car (the baseline), keep the car.
 - :func:`metric_specs` and :func:`metric_table`: the physical metrics, baseline against
   recommendation at each noise level, each marked better/worse by the direction it is
   scored in (grades, scores, f_*: higher; ride features: the sign of their weight in the
@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rh_exudyn import deprecation
 from rh_exudyn.study.optimise import combine
 from rh_exudyn.study.rsm import model_matrix, points_at_levels
 
@@ -57,17 +58,18 @@ class Candidate:
     stage: str
     coded: dict[str, float]
     responses: dict[str, dict[str, float]]
-    predicted: float | None = None  # the surface's robust-criterion prediction, if any
+    predicted: float | None = None  # the surface's prediction of the criterion, if any
     predicted_per_noise: dict[str, float] | None = None
     natural: dict[str, float] = field(default_factory=dict)  # display units
 
     def per_noise(self, response: str, levels: Sequence[str]) -> list[float]:
         return [float(self.responses.get(lv, {}).get(response, math.nan)) for lv in levels]
 
-    def value(self, response: str, levels: Sequence[str], robust: str = "mean", k: float = 1.0) -> float:
+    @deprecation.keywords(robust="criterion")
+    def value(self, response: str, levels: Sequence[str], criterion: str = "mean", k: float = 1.0) -> float:
         """The study's criterion over the levels on the simulated values (NaN if a level failed)."""
         v = self.per_noise(response, levels)
-        return float(combine(v, robust, k)) if all(math.isfinite(x) for x in v) else math.nan
+        return float(combine(v, criterion, k)) if all(math.isfinite(x) for x in v) else math.nan
 
     def failed_levels(self, response: str, levels: Sequence[str]) -> list[str]:
         return [lv for lv, v in zip(levels, self.per_noise(response, levels)) if not math.isfinite(v)]
@@ -87,16 +89,17 @@ def _same_point(a: Mapping[str, float], b: Mapping[str, float], tol: float = 1e-
     return all(abs(a.get(n, 0.0) - b.get(n, 0.0)) <= tol for n in keys)
 
 
+@deprecation.keywords(robust="criterion")
 def choose(baseline: Candidate, candidates: Sequence[Candidate], response: str, levels: Sequence[str],
-           robust: str = "mean", k: float = 1.0) -> Choice:
+           criterion: str = "mean", k: float = 1.0) -> Choice:
     """The best candidate by the simulated criterion, or the car when none beats it.
 
     Ties go to the earlier candidate (the order the study computed them in); a candidate
     whose simulation failed at any level is not eligible.
     """
-    crit = _criterion_words(robust, k)
-    base = baseline.value(response, levels, robust, k)
-    values = {i: c.value(response, levels, robust, k) for i, c in enumerate(candidates)}
+    crit = _criterion_words(criterion, k)
+    base = baseline.value(response, levels, criterion, k)
+    values = {i: c.value(response, levels, criterion, k) for i, c in enumerate(candidates)}
     best = None
     for i, v in values.items():
         if math.isfinite(v) and (best is None or v > values[best] + SAME_TOL):
@@ -143,8 +146,8 @@ def choose(baseline: Candidate, candidates: Sequence[Candidate], response: str, 
     return Choice(chosen=chosen, why=why, why_not=why_not, keep_car=keep_car, values=values)
 
 
-def _criterion_words(robust: str, k: float) -> str:
-    return {"mean": "mean", "worst": "worst", "mean-kstd": f"mean - {k:g} std"}.get(robust, robust) + \
+def _criterion_words(criterion: str, k: float) -> str:
+    return {"mean": "mean", "worst": "worst", "mean-kstd": f"mean - {k:g} std"}.get(criterion, criterion) + \
         " over the noise levels"
 
 
@@ -328,17 +331,18 @@ def gives_up(rows: Sequence[dict], specs: Sequence[MetricSpec]) -> list[str]:
 # --------------------------------------------------------------------------- surface
 
 
-def level_weights(per_level: Sequence[float], robust: str, k: float) -> np.ndarray:
+@deprecation.keywords(robust="criterion")
+def level_weights(per_level: Sequence[float], criterion: str, k: float) -> np.ndarray:
     """d criterion / d value of each level at ``per_level`` (mean: 1/L; worst: the worst level;
     mean - k std: 1/L - k (v_j - mean) / (L std))."""
     v = np.asarray(per_level, dtype=float)
     L = v.size
-    if robust == "worst":
+    if criterion == "worst":
         w = np.zeros(L)
         w[int(np.argmin(v))] = 1.0
         return w
     w = np.full(L, 1.0 / L)
-    if robust == "mean-kstd":
+    if criterion == "mean-kstd":
         s = float(v.std())
         if s > 0:
             w = w - k * (v - v.mean()) / (L * s)
@@ -355,13 +359,14 @@ def bound_side(c: float) -> str | None:
     return None
 
 
+@deprecation.keywords(robust="criterion")
 def bound_slopes(surface, coded: Mapping[str, float], noise: str | None, levels: Sequence[float],
-                 robust: str = "mean", k: float = 1.0) -> dict[str, dict]:
+                 criterion: str = "mean", k: float = 1.0) -> dict[str, dict]:
     """For each control on a bound of the box: which bound and what the surface promises per
     10 % of range outward (d criterion / d coded x times 0.2, outward positive = a gain)."""
     pts = points_at_levels(surface, coded, noise, levels)[0]
     pred = np.atleast_1d(surface.predict(pts))
-    w = level_weights(pred, robust, k)
+    w = level_weights(pred, criterion, k)
     grad = np.atleast_2d(surface.gradient(pts))
     out = {}
     for j, f in enumerate(surface.factors):
@@ -376,8 +381,9 @@ def bound_slopes(surface, coded: Mapping[str, float], noise: str | None, levels:
     return out
 
 
+@deprecation.keywords(robust="criterion")
 def gain_interval(surface, X: np.ndarray, rec: Mapping[str, float], base: Mapping[str, float],
-                  noise: str | None, levels: Sequence[float], robust: str = "mean", k: float = 1.0,
+                  noise: str | None, levels: Sequence[float], criterion: str = "mean", k: float = 1.0,
                   level: float = 0.95) -> dict:
     """Prediction interval of the gain ``criterion(rec) - criterion(base)`` on the surface.
 
@@ -394,9 +400,9 @@ def gain_interval(surface, X: np.ndarray, rec: Mapping[str, float], base: Mappin
     coef = np.array(list(surface.terms.values()))
     pr, pb = points_at_levels(surface, rec, noise, levels)[0], points_at_levels(surface, base, noise, levels)[0]
     Mr, Mb = model_matrix(pr, surface.factors, terms), model_matrix(pb, surface.factors, terms)
-    wr, wb = level_weights(Mr @ coef, robust, k), level_weights(Mb @ coef, robust, k)
+    wr, wb = level_weights(Mr @ coef, criterion, k), level_weights(Mb @ coef, criterion, k)
     a = wr @ Mr - wb @ Mb
-    predicted = float(combine(Mr @ coef, robust, k) - combine(Mb @ coef, robust, k))
+    predicted = float(combine(Mr @ coef, criterion, k) - combine(Mb @ coef, criterion, k))
     sigma, df = float(surface.sigma), int(surface.residual_df)
     method = (f"{100 * level:g} % prediction interval of a simulated gain on the surface: coefficient "
               f"uncertainty plus each run's residual scatter (s = {sigma:.4g}, {df} residual df, t quantile); "
@@ -541,34 +547,36 @@ def settings(factors, coded: Mapping[str, float], car_coded: Mapping[str, float]
     return out
 
 
-def _sim_dict(c: Candidate, response: str, levels, robust, k) -> dict:
+def _sim_dict(c: Candidate, response: str, levels, criterion, k) -> dict:
     d = dict(zip(levels, c.per_noise(response, levels)))
-    d["value"] = c.value(response, levels, robust, k)
+    d["value"] = c.value(response, levels, criterion, k)
     return d
 
 
-def build(*, factors, levels: Sequence[str], response: str, robust: str, k: float, baseline: Candidate,
+@deprecation.keywords(robust="criterion")
+def build(*, factors, levels: Sequence[str], response: str, criterion: str, k: float, baseline: Candidate,
           candidates: Sequence[Candidate], specs: Sequence[MetricSpec], surface=None, X=None,
           noise: str | None = None, coded_levels: Sequence[float] = (-1.0, 1.0), level: float = 0.95) -> dict:
     """The ``recommendation`` object of study.json (see docs/study.md)."""
-    choice = choose(baseline, candidates, response, levels, robust, k)
+    choice = choose(baseline, candidates, response, levels, criterion, k)
     rec = choice.chosen
     stage = "baseline" if choice.keep_car else rec.stage
-    base_obj, rec_obj = _sim_dict(baseline, response, levels, robust, k), _sim_dict(rec, response, levels, robust, k)
+    base_obj = _sim_dict(baseline, response, levels, criterion, k)
+    rec_obj = _sim_dict(rec, response, levels, criterion, k)
     gain = rec_obj["value"] - base_obj["value"]
-    objective = {"response": response, "criterion": robust, "k": k, "baseline": base_obj, "recommendation": rec_obj,
+    objective = {"response": response, "criterion": criterion, "k": k, "baseline": base_obj, "recommendation": rec_obj,
                  "gain": gain, "gain_percent": 100.0 * gain / abs(base_obj["value"]) if base_obj["value"] else None,
                  "gain_per_noise": {lv: rec_obj[lv] - base_obj[lv] for lv in levels}}
-    residuals = {c.stage: c.value(response, levels, robust, k) - c.predicted for c in [baseline, *candidates]
-                 if c.predicted is not None and math.isfinite(c.value(response, levels, robust, k))}
+    residuals = {c.stage: c.value(response, levels, criterion, k) - c.predicted for c in [baseline, *candidates]
+                 if c.predicted is not None and math.isfinite(c.value(response, levels, criterion, k))}
     objective["confirmation_residuals"] = residuals
-    crit = _criterion_words(robust, k)
+    crit = _criterion_words(criterion, k)
     if choice.keep_car:
         objective.update(predicted_gain=0.0, interval=None)
         objective["sentence"] = (f"keep the car: no candidate the study simulated beats its {base_obj['value']:.3f} "
                                  f"({crit} of {response})")
     else:
-        interval = gain_interval(surface, X, rec.coded, baseline.coded, noise, coded_levels, robust, k, level) \
+        interval = gain_interval(surface, X, rec.coded, baseline.coded, noise, coded_levels, criterion, k, level) \
             if surface is not None and X is not None else None
         objective["predicted_gain"] = interval["predicted_gain"] if interval else None
         objective["interval"] = None if interval is None else {
@@ -599,7 +607,7 @@ def build(*, factors, levels: Sequence[str], response: str, robust: str, k: floa
     cands = []
     for i, c in enumerate(candidates):
         cands.append({"stage": c.stage, "coded": dict(c.coded), "natural": dict(c.natural),
-                      "simulated": _sim_dict(c, response, levels, robust, k), "predicted": c.predicted,
+                      "simulated": _sim_dict(c, response, levels, criterion, k), "predicted": c.predicted,
                       "chosen": (not choice.keep_car) and c is rec, "why_not": choice.why_not.get(i)})
     return {"stage": stage, "why": choice.why, "coded": dict(rec.coded), "natural": dict(rec.natural),
             "settings": settings(factors, rec.coded, baseline.coded), "objective": objective, "metrics": rows,

@@ -17,8 +17,8 @@ One round:
    paper's 8 factors), in the region's own coded units, run at every noise level.
 3. The local surface (:func:`rh_exudyn.study.rsm.fit_surface`, main effects, the
    estimable two-factor interactions, noise interactions and pure quadratics, with
-   backward elimination) is maximised inside the region with the study's robust
-   criterion (:func:`rh_exudyn.study.optimise.maximise`).
+   backward elimination) is maximised inside the region with the study's criterion
+   over the noise levels (:func:`rh_exudyn.study.optimise.maximise`).
 4. Its optimum is simulated at every noise level (the round's confirmation).  If it
    beats the best point so far it becomes the new centre; the radius is kept when the
    round delivered at least a quarter of the improvement it predicted and shrunk by
@@ -44,7 +44,8 @@ import numpy as np
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.threads import single_threaded_blas
 from rh_exudyn.study import doe
-from rh_exudyn.study.optimise import ROBUST_MODES, combine, maximise  # noqa: F401 - combine re-exported
+from rh_exudyn import deprecation
+from rh_exudyn.study.optimise import combine, maximise  # noqa: F401 - combine re-exported
 from rh_exudyn.study.rsm import Surface, fit_surface
 
 #: simulate(points (m, k) coded, round index, purpose "design" | "confirm") -> (m, L) response per noise level
@@ -68,7 +69,7 @@ def trust_region(centre: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndar
 
 @dataclass(frozen=True)
 class Round:
-    """One refinement round (coded units of the study; values of the robust criterion)."""
+    """One refinement round (coded units of the study; values of the criterion over the noise levels)."""
 
     index: int
     centre: tuple[float, ...]
@@ -134,11 +135,12 @@ class Refinement:
         }
 
 
+@deprecation.keywords(robust="criterion")
 @single_threaded_blas()
 def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], start_predicted: float,
            start_confirmed_per_noise: Sequence[float], start_error: float, *,
            start_predicted_per_noise: Sequence[float] | None = None, noise: str | None = "ballast",
-           levels: Sequence[float] = (-1.0, 1.0), robust: str = "mean", k: float = 1.0, alpha: float = 0.05,
+           levels: Sequence[float] = (-1.0, 1.0), criterion: str = "mean", k: float = 1.0, alpha: float = 0.05,
            radius: float = 0.5, shrink: float = 0.5, max_rounds: int = 2, stall: float = 0.01,
            seed: int = 0) -> Refinement:
     """Trust-region refinement of an optimum on an expensive function (see the module docstring).
@@ -152,7 +154,7 @@ def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], 
     factors : sequence of str
         Controlled factor names (the columns of ``points``).
     start, start_predicted, start_confirmed_per_noise, start_error
-        The study surface's optimum (coded), its prediction (robust criterion), its
+        The study surface's optimum (coded), its prediction (the criterion), its
         simulated response per noise level, and the surface's error (residual standard
         error, response units).
     start_predicted_per_noise : sequence of float, optional
@@ -161,8 +163,9 @@ def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], 
         Name of the noise factor in the local fits (None: a single level).
     levels : sequence of float
         Coded noise levels, the columns of ``simulate``'s result.
-    robust, k
-        Robust criterion over the noise levels (as :func:`rh_exudyn.study.optimise.maximise`).
+    criterion, k
+        The criterion over the noise levels (as :func:`rh_exudyn.study.optimise.maximise`; ``robust=`` is
+        its deprecated name).
     alpha : float
         Significance level of the local fits' elimination.
     radius, shrink : float
@@ -186,7 +189,7 @@ def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], 
     levels = tuple(float(v) for v in levels) if noise else (0.0,)
     best_x = np.clip(np.asarray(start, dtype=float), -1.0, 1.0)
     best_conf = np.asarray(start_confirmed_per_noise, dtype=float)
-    best_val = float(combine(best_conf, robust, k))
+    best_val = float(combine(best_conf, criterion, k))
     best_pred = float(start_predicted)
     best_pred_per = tuple(float(v) for v in start_predicted_per_noise) if start_predicted_per_noise is not None \
         else tuple(math.nan for _ in levels)
@@ -209,12 +212,12 @@ def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], 
         Y = np.concatenate([y[:, j] for j in range(len(levels))])
         ok = np.isfinite(Y)
         surf = fit_surface((X[ok], Y[ok]), "local", names, alpha=alpha)
-        opt = maximise(surf, noise, levels if noise else (-1.0, 1.0), robust=robust, k=k, seed=seed)
+        opt = maximise(surf, noise, levels if noise else (-1.0, 1.0), criterion=criterion, k=k, seed=seed)
         xl = np.array([opt.coded[f] for f in factors])
         point = np.clip(mid + xl * half, -1.0, 1.0)
         conf = np.asarray(simulate(point[None, :], index, "confirm"), dtype=float).reshape(len(levels))
         total += conf.size
-        value = float(combine(conf, robust, k)) if np.all(np.isfinite(conf)) else -math.inf
+        value = float(combine(conf, criterion, k)) if np.all(np.isfinite(conf)) else -math.inf
         sigma = surf.sigma if math.isfinite(surf.sigma) else 0.0
         predicted_gain = opt.objective - best_val
         gained = value - best_val
@@ -241,7 +244,7 @@ def refine(simulate: Simulator, factors: Sequence[str], start: Sequence[float], 
             stop = "max_rounds"
     return Refinement(factors=factors, rounds=tuple(rounds), start_point=tuple(np.asarray(start, float).tolist()),
                       start_predicted=float(start_predicted),
-                      start_confirmed=float(combine(np.asarray(start_confirmed_per_noise, float), robust, k)),
+                      start_confirmed=float(combine(np.asarray(start_confirmed_per_noise, float), criterion, k)),
                       start_error=error, best_point=tuple(best_x.tolist()), best_predicted=best_pred,
                       best_predicted_per_noise=best_pred_per, best_confirmed=best_val,
                       best_confirmed_per_noise=tuple(best_conf.tolist()), stop=stop, runs=total)

@@ -82,7 +82,7 @@ response: f_optimisation
 rsm:
   alpha: 0.05                  # backward elimination threshold
 optimisation:
-  robust: mean                 # mean | worst | mean-kstd over the ballast levels
+  criterion: mean              # mean | worst | mean-kstd over the ballast levels
   k: 1.0
   excursion_budget: 150        # simulations past the box (factors with limits) when the optimum sits on a bound
 

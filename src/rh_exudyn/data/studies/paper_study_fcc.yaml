@@ -75,5 +75,5 @@ response: f_optimisation
 rsm:
   alpha: 0.05                  # backward elimination threshold
 optimisation:
-  robust: mean                 # mean | worst | mean-kstd over the ballast levels
+  criterion: mean              # mean | worst | mean-kstd over the ballast levels
   k: 1.0
