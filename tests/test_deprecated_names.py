@@ -1,8 +1,8 @@
 """Renamed modules: the vehicle mechanics in their own layer (rh_exudyn.mechanics), the
 optimiser spelt optimise, the ride model named beside the handling model (rh_exudyn.sim.ride_model);
 renamed names: the criterion over the noise levels (formerly ``robust``: that word now means
-production tolerances only).  The old paths, keys, keywords and attributes keep working for one
-release, with a DeprecationWarning."""
+production tolerances only) and the centre spelling (``centre_points``, ``n_centre``).  The old
+paths, keys, keywords and attributes keep working for one release, with a DeprecationWarning."""
 
 from __future__ import annotations
 
@@ -79,7 +79,7 @@ def test_old_ride_model_path_warns_and_gives_the_same_objects():
 
 # ------------------------------------------------------------------ renamed keys and keywords
 # "robust" is kept for production tolerances (the robustness stage, the robust optimum); how a
-# response is combined over the noise levels is the *criterion*.
+# response is combined over the noise levels is the *criterion*; the code writes "centre".
 
 
 def _study_file(tmp_path, edit, name="study.yaml"):
@@ -104,6 +104,7 @@ def _rename(section, old, new, value=None):
 
 @pytest.mark.parametrize("section, old, new, value, attr", [
     ("optimisation", "robust", "criterion", "worst", "criterion"),
+    ("design", "center_points", "centre_points", 3, "centre_points"),
 ])
 def test_an_old_study_key_warns_naming_the_file_and_both_keys_and_reads_the_same(tmp_path, section, old, new,
                                                                                  value, attr):
@@ -121,7 +122,8 @@ def test_an_old_study_key_warns_naming_the_file_and_both_keys_and_reads_the_same
     assert dataclasses.replace(got, path=want.path) == want  # the same study, key for key
 
 
-@pytest.mark.parametrize("section, old, new", [("optimisation", "robust", "criterion")])
+@pytest.mark.parametrize("section, old, new", [("optimisation", "robust", "criterion"),
+                                               ("design", "center_points", "centre_points")])
 def test_an_old_and_a_new_study_key_together_are_refused_naming_the_file_and_the_old_key(tmp_path, section, old,
                                                                                          new):
     path = _study_file(tmp_path, lambda d: d[section].update({old: d[section][new]}))
@@ -142,10 +144,12 @@ def test_the_schema_marks_the_old_keys_deprecated_and_refuses_both():
     from rh_exudyn.files.kinds import json_schema
 
     schema = json_schema("study")
-    opt = schema["properties"]["optimisation"]
+    opt, design = schema["properties"]["optimisation"], schema["properties"]["design"]
     assert opt["properties"]["robust"]["deprecated"] is True and "default" not in opt["properties"]["robust"]
     assert opt["properties"]["robust"]["enum"] == opt["properties"]["criterion"]["enum"]
     assert opt["properties"]["criterion"]["default"] == "mean"
+    assert design["properties"]["center_points"]["deprecated"] is True
+    assert {"not": {"required": ["center_points", "centre_points"]}} in design["allOf"]
     jsonschema = pytest.importorskip("jsonschema")
     both = {"robust": "mean", "criterion": "mean"}
     assert not jsonschema.Draft202012Validator(opt).is_valid(both)
@@ -160,7 +164,7 @@ def test_the_bundled_and_fixture_study_files_use_the_new_keys():
         warnings.simplefilter("error", DeprecationWarning)
         for path in files:
             text = path.read_text(encoding="utf-8")
-            assert not any(
+            assert "center_points" not in text and not any(
                 line.strip().startswith("robust:") for line in text.splitlines()), path
             if "rh-exudyn/study" in text:
                 read_study(path)
@@ -170,6 +174,8 @@ def test_study_robust_and_center_points_are_deprecated_aliases():
     study = read_study("paper_study")
     with pytest.warns(DeprecationWarning, match=r"Study\.robust is deprecated .*; use Study\.criterion"):
         assert study.robust == study.criterion == "mean"
+    with pytest.warns(DeprecationWarning, match=r"Study\.center_points is deprecated .*; use Study\.centre_points"):
+        assert study.center_points == study.centre_points == 2
     with pytest.warns(DeprecationWarning, match=r"Study\(robust=\) is deprecated .*; use criterion="):
         worst = dataclasses.replace(study, robust="worst")
     assert worst == dataclasses.replace(study, criterion="worst")
@@ -238,9 +244,29 @@ def test_the_refinement_takes_the_old_keyword_with_the_same_result():
     assert got.best_point == want.best_point and got.best_confirmed == want.best_confirmed
 
 
+def test_the_centre_spelling_of_designs_and_curvature():
+    from rh_exudyn.study import doe, rsm
+
+    with pytest.warns(DeprecationWarning, match=r"full_factorial\(n_center=\) is deprecated .*; use n_centre="):
+        old = doe.full_factorial(["A", "B", "C"], n_center=3)
+    new = doe.full_factorial(["A", "B", "C"], n_centre=3)
+    np.testing.assert_array_equal(old.coded, new.coded)
+    assert new.n_centre == 3
+    with pytest.warns(DeprecationWarning, match=r"Design\.n_center is deprecated .*; use Design\.n_centre"):
+        assert new.n_center == 3
+    for make in (doe.fractional_factorial, doe.face_centred_composite):
+        with pytest.warns(DeprecationWarning, match=rf"{make.__name__}\(n_center=\)"):
+            assert make(["A", "B", "C"], n_center=2).n_centre == make(["A", "B", "C"], n_centre=2).n_centre
+    y = new.coded[:, 0] + new.coded[:, 0] * new.coded[:, 1] + np.where(np.all(new.coded == 0, axis=1), 1.0, 0.0)
+    curv = rsm.fit_surface((new.coded, y), "y", ["A", "B", "C"]).curvature
+    with pytest.warns(DeprecationWarning, match=r"Curvature\.n_center is deprecated .*; use Curvature\.n_centre"):
+        assert curv.n_center == curv.n_centre == 3
+
+
 @pytest.mark.parametrize("module, old, new", [
     ("rh_exudyn.study.optimise", "ROBUST_MODES", "CRITERIA"),
     ("rh_exudyn.files.study", "ROBUST", "CRITERIA"),
+    ("rh_exudyn.files.study", "MAX_CENTER_POINTS", "MAX_CENTRE_POINTS"),
 ])
 def test_renamed_constants_keep_their_old_names_for_one_release(module, old, new):
     mod = importlib.import_module(module)

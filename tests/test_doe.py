@@ -125,12 +125,12 @@ def test_cross_with_noise_doubles_runs_and_keeps_orthogonality():
 
 
 def test_centre_points_and_face_centred_composite():
-    d = doe.fractional_factorial(list("ABCDE"), n_center=3)
-    assert d.n_runs == 19 and d.n_center == 3
+    d = doe.fractional_factorial(list("ABCDE"), n_centre=3)
+    assert d.n_runs == 19 and d.n_centre == 3
     np.testing.assert_array_equal(d.coded[-3:], 0.0)
     assert d.resolution == 5  # centre runs do not enter the defining relation
     assert doe.is_orthogonal(d.coded, order=2)
-    f = doe.face_centred_composite(list("ABCDE"), n_center=2)
+    f = doe.face_centred_composite(list("ABCDE"), n_centre=2)
     # 16 factorial + 2 x 5 axial + 2 centre runs
     assert f.coded.shape == (28, 5) and f.kind == "face_centred_composite"
     axial = f.coded[16:26]
@@ -166,8 +166,8 @@ def test_a_design_above_the_size_bound_is_refused_with_its_size():
     with pytest.raises(SpecError, match=r"names: the design would have 1048576 runs \(2\^20\); expected at most "
                                         r"16384"):
         doe.full_factorial(names)
-    with pytest.raises(SpecError, match=r"n_center: the design would have 100000008 runs"):
-        doe.full_factorial(3, n_center=100_000_000)
+    with pytest.raises(SpecError, match=r"n_centre: the design would have 100000008 runs"):
+        doe.full_factorial(3, n_centre=100_000_000)
     doe._check_size(doe.MAX_RUNS, "the bound itself", "names")  # allowed (building it takes minutes)
 
 

@@ -63,7 +63,7 @@ def test_concave_quadratic_interior_maximum():
 
 def test_concave_quadratic_fitted_from_a_composite_design():
     names = list("ABC")
-    f = doe.face_centred_composite(names, doe.full_factorial(names), n_center=3)
+    f = doe.face_centred_composite(names, doe.full_factorial(names), n_centre=3)
     Z = f.coded
     y = 5 - (Z[:, 0] - 0.3) ** 2 - 2 * (Z[:, 1] + 0.2) ** 2 - (Z[:, 2] - 0.1) ** 2 \
         + 0.5 * (Z[:, 0] - 0.3) * (Z[:, 1] + 0.2)
@@ -132,7 +132,7 @@ PLANT = {"Intercept": 7.0, "ballast": -0.5, "x1": 0.2, "x2": -0.15, "x3:ballast"
 def write_results(path, bad=None, display=("x1_N_per_mm", "x2_N_per_mm")):
     """A results CSV of the crossed 2^(5-1)_V x ballast design with a planted response."""
     names = [f"x{i}" for i in range(1, 6)]
-    d = doe.cross(doe.fractional_factorial(names, n_center=2), "ballast")
+    d = doe.cross(doe.fractional_factorial(names, n_centre=2), "ballast")
     y = rsm.model_matrix(d.coded, d.names, list(PLANT)) @ np.array(list(PLANT.values()))
     y = y + np.random.default_rng(11).normal(0, 0.02, d.n_runs)
     header = ["run", "status"] + [f"coded_{n}" for n in d.names] + \
@@ -166,7 +166,7 @@ def test_cli_rsm_json_keys(tmp_path, capsys):
     assert not any(t.startswith("coded_") for t in out["terms"])
     assert out["terms"]["x1"] == pytest.approx(0.2, abs=0.02)  # planted, noise sd 0.02
     assert out["rows"] == {"total": 36, "used": 35, "excluded": 1}
-    assert out["curvature"]["n_center"] == 4  # 2 centres at each ballast level
+    assert out["curvature"]["n_centre"] == out["curvature"]["n_center"] == 4  # 2 centres at each ballast level
     assert main(["rsm", str(path)]) == 0
     text = capsys.readouterr().out
     assert "Table 4" in text and "Table 5" in text and "1 excluded" in text

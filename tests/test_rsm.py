@@ -126,7 +126,7 @@ def test_saturated_design_uses_lenth():
 
 
 def test_aliased_terms_are_reported():
-    d = doe.fractional_factorial(list("ABCD"), generators={"D": "ABC"}, n_center=0)
+    d = doe.fractional_factorial(list("ABCD"), generators={"D": "ABC"}, n_centre=0)
     rep = doe.cross(d, "N")
     y = planted(rep.coded, list(rep.names), {"Intercept": 1.0, "A": 0.5, "A:B": 0.3})
     y = y + np.random.default_rng(2).normal(0, 0.01, rep.n_runs)
@@ -136,20 +136,20 @@ def test_aliased_terms_are_reported():
 
 
 def test_curvature_from_centre_points():
-    d = doe.full_factorial(list("ABC"), n_center=4)
+    d = doe.full_factorial(list("ABC"), n_centre=4)
     X = d.coded
     y = 2.0 + 0.5 * X[:, 0] + 0.5 * X[:, 0] ** 2 + 0.5 * X[:, 1] ** 2
     s = rsm.fit_surface((X, y), "y", list("ABC"))
     # mean(factorial) - mean(centre) = 0.5 + 0.5 (sum of pure quadratics), exactly
     assert s.curvature.estimate == pytest.approx(1.0, abs=1e-12)
-    assert s.curvature.significant and s.curvature.n_center == 4
+    assert s.curvature.significant and s.curvature.n_centre == 4
     none = rsm.fit_surface((doe.full_factorial(list("ABC")).coded, y[:8]), "y", list("ABC"))
     assert none.curvature is None
 
 
 def test_face_centred_composite_quadratic_recovery():
     names = list("ABC")
-    f = doe.face_centred_composite(names, doe.full_factorial(names), n_center=3)
+    f = doe.face_centred_composite(names, doe.full_factorial(names), n_centre=3)
     true = {"Intercept": 4.0, "A": 0.7, "B": -0.9, "C": 0.2, "A:B": 0.5, "A^2": -1.0,
             "B^2": -2.0, "C^2": -0.6}
     y = planted(f.coded, names, true)
@@ -158,7 +158,7 @@ def test_face_centred_composite_quadratic_recovery():
         assert s.terms[t] == pytest.approx(v, abs=1e-10)
     assert s.curvature is None
     # with centre points only the quadratics are not separately estimable: dropped
-    ff = doe.full_factorial(names, n_center=3).coded
+    ff = doe.full_factorial(names, n_centre=3).coded
     c = rsm.fit_surface((ff, planted(ff, names, true)), "y", names)
     assert not any(t.endswith("^2") for t in c.terms)
 

@@ -71,7 +71,7 @@ OUT_OF_RANGE = [
     ("scenario", "time_step", "20 ms", "time_step", r"expected a value > 0 and <= 0\.01 s"),
     ("grading", "metrics.harshness.offset", float("nan"), "metrics.harshness.offset", r"expected a finite number"),
     ("targets", "balance_constant", 0, "balance_constant", r"expected a value > 0"),
-    ("study", "design.center_points", 100000000, "design.center_points", r"expected an integer >= 0 and <= 100"),
+    ("study", "design.centre_points", 100000000, "design.centre_points", r"expected an integer >= 0 and <= 100"),
 ]
 
 
@@ -317,7 +317,7 @@ STUDY_ERRORS = [
      r"'absorption'\}\); expected them among the study's events"),
     ("also-event-twice", lambda d: d["events"].append("single_sided_waves"), "events[5]",
      r"the event 'single_sided_waves' is named twice \(events\[2\] too\)"),
-    ("center-points", lambda d: d["design"].update(center_points=100000000), "design.center_points",
+    ("centre-points", lambda d: d["design"].update(centre_points=100000000), "design.centre_points",
      r"expected an integer >= 0 and <= 100, got 100000000"),
     ("design-too-large", _twelve_factor_full_factorial, "design",
      rf"expected a design of at most {MAX_RUNS} simulations, got 4096 rows x 2 noise levels = 8192"),

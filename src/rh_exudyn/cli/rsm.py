@@ -86,7 +86,7 @@ def surface_json(surface, table: ResultsTable | None = None) -> dict:
         "curvature": None if c is None else {
             "estimate": c.estimate, "std_error": c.std_error, "t": c.t,
             "p_value": c.p_value, "df": c.df, "n_factorial": c.n_factorial,
-            "n_center": c.n_center, "significant": c.significant},
+            "n_centre": c.n_centre, "n_center": c.n_centre, "significant": c.significant},
         "significance": surface.significance,
         "aliased": dict(surface.aliased),
         "alpha": surface.alpha,
@@ -113,7 +113,7 @@ def format_surface(surface) -> str:
     c = surface.curvature
     if c is not None:
         parts += ["", f"Curvature (centre points): mean(factorial) - mean(centre) = "
-                  f"{c.estimate:+.4f}, t = {c.t:.3g}, p = {c.p_value:.3g} ({c.n_center} "
+                  f"{c.estimate:+.4f}, t = {c.t:.3g}, p = {c.p_value:.3g} ({c.n_centre} "
                   f"centre runs, {c.df} df) -> {'significant' if c.significant else 'not significant'}"]
     if surface.aliased:
         parts += ["", "Not estimable (aliased): " + ", ".join(

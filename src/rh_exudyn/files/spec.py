@@ -564,7 +564,7 @@ class Tolerance:
     distribution: str = "normal"
 
 
-@renamed_fields(robust="criterion")
+@renamed_fields(robust="criterion", center_points="centre_points")
 @dataclass(frozen=True)
 class Study:
     """A parsed study file (paths resolved, values SI).
@@ -573,8 +573,9 @@ class Study:
     ``criterion``: how the response is combined over the noise levels (``mean``,
     ``worst`` or ``mean-kstd`` with ``k``; the study file's ``optimisation.criterion``);
     ``handling``: how handling metrics are obtained (``analytic`` or ``simulated``);
-    ``tolerances``: per-factor manufacturing tolerances (may be empty).  The old name
-    ``robust`` reads (and builds) ``criterion`` for one release, with a DeprecationWarning.
+    ``tolerances``: per-factor manufacturing tolerances (may be empty).  The old names
+    ``robust`` and ``center_points`` read (and build) ``criterion`` and ``centre_points``
+    for one release, with a DeprecationWarning.
     """
 
     name: str
@@ -589,7 +590,7 @@ class Study:
     design_type: str
     resolution: int | None
     generators: object
-    center_points: int
+    centre_points: int
     seed: int
     augment: bool
     response: str

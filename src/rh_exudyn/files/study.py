@@ -54,13 +54,13 @@ HANDLING_MODES = ("analytic", "simulated")
 #: most factors a study may have
 MAX_FACTORS = 15
 #: most centre points per noise level
-MAX_CENTER_POINTS = 100
+MAX_CENTRE_POINTS = 100
 #: simulations beyond the box, by default and at most (factors with limits only)
 DEFAULT_EXCURSION_BUDGET = 200
 MAX_EXCURSION_BUDGET = 4096
 
 #: renamed module constants, importable under the old name for one release
-__getattr__ = module_attributes(__name__, {"ROBUST": "CRITERIA"}, globals())
+__getattr__ = module_attributes(__name__, {"ROBUST": "CRITERIA", "MAX_CENTER_POINTS": "MAX_CENTRE_POINTS"}, globals())
 
 _LEVEL_JSON = {"anyOf": [{"type": "number"}, {"type": "string"}]}
 
@@ -193,10 +193,10 @@ STUDY = Obj({
         "resolution": Integer("resolution of a fractional factorial", default=None, lo=3),
         "generators": Any_("generators of a fractional factorial (e.g. ['G = ABCD', ...])", default=None,
                            json_schema={"type": "array", "items": {"type": "string"}}),
-        "center_points": Integer("centre points per noise level", default=0, lo=0, hi=MAX_CENTER_POINTS),
+        "centre_points": Integer("centre points per noise level", default=0, lo=0, hi=MAX_CENTRE_POINTS),
         "seed": Integer("run-order randomisation (0: standard order)", default=0, lo=0),
         "augment": Flag("add the axial points when the centre points show curvature", default=True),
-    }, "the design"),
+    }, "the design", renamed={"center_points": "centre_points"}),
     "response": Text("the response the surface is fitted to (a results.csv column)", default="f_optimisation"),
     "handling": Text("how the handling metrics are obtained", default="analytic", choices=HANDLING_MODES),
     "rsm": Obj({"alpha": Quantity("dimensionless", "backward elimination threshold", default=0.05, lo=0, hi=1,
@@ -284,7 +284,7 @@ def read_study(path: str | os.PathLike) -> Study:
                  event_paths=tuple(rel(e, "scenario", f"events[{i}]") for i, e in enumerate(v["events"])), factors=factors,
                  noise_name=noise["name"], noise_levels=tuple(noise["levels"]), design_type=design["type"],
                  resolution=design["resolution"], generators=design["generators"],
-                 center_points=design["center_points"], seed=design["seed"], augment=design["augment"],
+                 centre_points=design["centre_points"], seed=design["seed"], augment=design["augment"],
                  response=v["response"], alpha=rsm["alpha"], criterion=opt["criterion"], k=opt["k"],
                  handling=v["handling"], tolerances=tolerances, description=v["description"],
                  excursion_budget=opt["excursion_budget"])

@@ -231,7 +231,7 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
         else:
             verdict = "not significant at this alpha: the bilinear surface is adequate at the centre"
         lines += ["## Curvature check (centre points)", "",
-                  f"Mean of the factorial runs minus mean of the {curv.n_center} centre runs: {curv.estimate:+.4f} "
+                  f"Mean of the factorial runs minus mean of the {curv.n_centre} centre runs: {curv.estimate:+.4f} "
                   f"(standard error {curv.std_error:.4f}, t = {curv.t:.2f}, p = {curv.p_value:.3g}, "
                   f"{curv.df} df): {verdict}.", ""]
     lines += ["## Table 6: predicted response at each ballast", ""]

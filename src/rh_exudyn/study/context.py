@@ -63,7 +63,7 @@ def load_study(path: str | os.PathLike) -> Study:
         raise SpecError(f"the noise name must not be a results column name, got {study.noise_name!r}",
                         study.path, "noise.name")
     k, levels = len(study.factors), len(study.noise_levels)
-    runs = 2 ** k + (2 * k if study.design_type == "face_centred_composite" else 0) + study.center_points
+    runs = 2 ** k + (2 * k if study.design_type == "face_centred_composite" else 0) + study.centre_points
     if study.design_type == "fractional_factorial" and runs * levels > MAX_RUNS:
         runs = inner_design(study).n_runs  # at most 2^15 rows (files.study.MAX_FACTORS): cheap to build
     total = runs * levels
@@ -81,7 +81,7 @@ def maximisable(response: str) -> bool:
 
 
 #: library argument of rh_exudyn.study.doe -> the study-file key it comes from
-_DESIGN_KEYS = {"n_center": "design.center_points", "names": "factors", "generators": "design.generators",
+_DESIGN_KEYS = {"n_centre": "design.centre_points", "names": "factors", "generators": "design.generators",
                 "resolution": "design.resolution", "levels": "noise.levels"}
 
 
@@ -90,11 +90,11 @@ def inner_design(study: Study) -> doe.Design:
     names = [f.name for f in study.factors]
     try:
         if study.design_type == "full_factorial":
-            return doe.full_factorial(names, n_center=study.center_points)
+            return doe.full_factorial(names, n_centre=study.centre_points)
         if study.design_type == "face_centred_composite":
-            return doe.face_centred_composite(names, n_center=max(1, study.center_points))
+            return doe.face_centred_composite(names, n_centre=max(1, study.centre_points))
         return doe.fractional_factorial(names, generators=study.generators, resolution=study.resolution,
-                                        n_center=study.center_points)
+                                        n_centre=study.centre_points)
     except SpecError as exc:
         if exc.file:
             raise

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rh_exudyn import deprecation
 from rh_exudyn.errors import SpecError
 
 #: Letters of factors 0, 1, 2, ... (``I`` is skipped: it denotes the identity).
@@ -87,6 +88,7 @@ _TABLE: dict[tuple[int, int], tuple[int, dict[str, str]]] = {
 # ----------------------------------------------------------------------------- design
 
 
+@deprecation.fields(n_center="n_centre")
 @dataclass(frozen=True)
 class Design:
     """A design matrix in coded units with its checked properties.
@@ -119,8 +121,8 @@ class Design:
     std_order : numpy.ndarray
         1-based standard-order index of each row (Yates order for the factorial part:
         first factor changing fastest); unchanged by :func:`randomise`.
-    n_center : int
-        Number of centre-point rows.
+    n_centre : int
+        Number of centre-point rows (``n_center`` is its deprecated name).
     noise : tuple of str
         Factors added by :func:`cross` (not controlled in an optimisation).
     seed : int or None
@@ -140,7 +142,7 @@ class Design:
     aliases: dict[str, list[str]] = field(repr=False)
     kind: str
     std_order: np.ndarray = field(repr=False)
-    n_center: int = 0
+    n_centre: int = 0
     noise: tuple[str, ...] = ()
     seed: int | None = None
 
@@ -176,12 +178,13 @@ class Design:
         return {letters[g]: self.word_names(w) for g, w in self.generators.items()}
 
 
+@deprecation.keywords(n_center="n_centre")
 def fractional_factorial(
     names: Sequence[str] | int,
     generators: Mapping[str, str] | str | None = None,
     resolution: int | None = None,
     *,
-    n_center: int = 0,
+    n_centre: int = 0,
 ) -> Design:
     """Regular two-level fractional factorial design, coded in [-1, +1].
 
@@ -202,8 +205,9 @@ def fractional_factorial(
         Required resolution (>= 3).  With ``generators``, a design of lower resolution
         raises; without, the default is 5 (all main effects and two-factor
         interactions clear of each other).
-    n_center : int, optional
-        Centre points (all factors at 0) appended after the factorial runs.
+    n_centre : int, optional
+        Centre points (all factors at 0) appended after the factorial runs (``n_center=``
+        is its deprecated name).
 
     Returns
     -------
@@ -227,15 +231,15 @@ def fractional_factorial(
             resolution, (int, np.integer)) or resolution < 3):
         raise SpecError(f"The 'resolution' of a fractional factorial must be an int >= 3. "
                         f"Got {resolution!r} instead.", key="resolution")
-    n_center = _check_count(n_center, "n_center")
+    n_centre = _check_count(n_centre, "n_centre")
     if generators is None:
         wanted = DEFAULT_RESOLUTION if resolution is None else int(resolution)
         gens = _default_generators(k, wanted)
     else:
         gens = _parse_generators(generators, names)
     n_base = k - len(gens)
-    _check_size(2 ** n_base + n_center, f"2^{n_base}" + (f" + {n_center} centre points" if n_center else ""),
-                "n_center" if 2 ** n_base <= MAX_RUNS else "names")
+    _check_size(2 ** n_base + n_centre, f"2^{n_base}" + (f" + {n_centre} centre points" if n_centre else ""),
+                "n_centre" if 2 ** n_base <= MAX_RUNS else "names")
     coded = _build_factorial(k, gens)
     analysis = analyse(coded, names)
     # never trust a construction: each generated column must be its declared product
@@ -257,21 +261,23 @@ def fractional_factorial(
             f"resolution {roman(required)} was {'requested' if resolution is not None else 'expected (the default)'}.",
             key="generators" if generators is not None else "resolution")
     kind = "full_factorial" if not gens else "fractional_factorial"
-    if n_center:
-        coded = np.vstack([coded, np.zeros((n_center, k))])
-    return _make(names, coded, gens, analysis, kind, n_center=n_center)
+    if n_centre:
+        coded = np.vstack([coded, np.zeros((n_centre, k))])
+    return _make(names, coded, gens, analysis, kind, n_centre=n_centre)
 
 
-def full_factorial(names: Sequence[str] | int, *, n_center: int = 0) -> Design:
+@deprecation.keywords(n_center="n_centre")
+def full_factorial(names: Sequence[str] | int, *, n_centre: int = 0) -> Design:
     """Two-level full factorial (``2^k`` runs, standard order), optional centre points."""
-    return fractional_factorial(names, generators={}, n_center=n_center)
+    return fractional_factorial(names, generators={}, n_centre=n_centre)
 
 
+@deprecation.keywords(n_center="n_centre")
 def face_centred_composite(
     names: Sequence[str] | int,
     base: Design | None = None,
     *,
-    n_center: int = 1,
+    n_centre: int = 1,
 ) -> Design:
     """Face-centred composite design: factorial runs, 2k axial runs at +-1, centres.
 
@@ -283,7 +289,7 @@ def face_centred_composite(
         Factorial portion; default ``fractional_factorial(names, resolution=5)`` (a
         resolution-V fraction keeps every 2FI estimable; with the axial and centre runs
         every pure quadratic term becomes estimable too).  Its centre points are kept.
-    n_center : int, optional
+    n_centre : int, optional
         Centre points added (in addition to those of ``base``); default 1.
 
     Returns
@@ -301,18 +307,18 @@ def face_centred_composite(
     if base.noise:
         raise SpecError("face_centred_composite needs an uncrossed base design; cross the "
                         "composite design with the noise factor instead.", key="base")
-    n_center = _check_count(n_center, "n_center")
+    n_centre = _check_count(n_centre, "n_centre")
     k = len(names)
-    _check_size(base.n_runs + 2 * k + n_center, "a face-centred composite", "n_center")
+    _check_size(base.n_runs + 2 * k + n_centre, "a face-centred composite", "n_centre")
     order = np.argsort(base.std_order, kind="stable")
     rows = base.coded[order]
     factorial = rows[np.all(np.abs(rows) == 1.0, axis=1)]
     axial = axial_points(k)
-    centres = np.zeros((base.n_center + n_center, k))
+    centres = np.zeros((base.n_centre + n_centre, k))
     coded = np.vstack([factorial, axial, centres])
     analysis = analyse(coded, names)
     return _make(names, coded, dict(base.generators), analysis, "face_centred_composite",
-                 n_center=centres.shape[0])
+                 n_centre=centres.shape[0])
 
 
 def axial_points(k: int, alpha: float = 1.0) -> np.ndarray:
@@ -370,9 +376,9 @@ def cross(design: Design, noise_name: str = NOISE_FACTOR,
         std.append(design.std_order + i * n)
     coded = np.vstack(blocks)
     analysis = analyse(coded, names)
-    n_center_rows = int(np.sum(np.all(coded == 0.0, axis=1)))
+    n_centre_rows = int(np.sum(np.all(coded == 0.0, axis=1)))
     return _make(names, coded, dict(design.generators), analysis, "crossed",
-                 n_center=n_center_rows, noise=tuple(design.noise) + (noise_name,),
+                 n_centre=n_centre_rows, noise=tuple(design.noise) + (noise_name,),
                  std_order=np.concatenate(std), seed=design.seed)
 
 
@@ -562,7 +568,7 @@ def is_orthogonal(X: np.ndarray, order: int = 1, tol: float = 1e-9) -> bool:
 # ------------------------------------------------------------------------- internals
 
 
-def _make(names, coded, gens, analysis, kind, *, n_center, noise=(), std_order=None,
+def _make(names, coded, gens, analysis, kind, *, n_centre, noise=(), std_order=None,
           seed=None) -> Design:
     coded = np.array(coded, dtype=float)
     coded.setflags(write=False)
@@ -573,7 +579,7 @@ def _make(names, coded, gens, analysis, kind, *, n_center, noise=(), std_order=N
     return Design(names=tuple(names), coded=coded, generators=dict(gens),
                   defining_relation=list(analysis["words"]),
                   resolution=int(analysis["resolution"]), aliases=analysis["aliases"],
-                  kind=kind, std_order=std_order, n_center=int(n_center),
+                  kind=kind, std_order=std_order, n_centre=int(n_centre),
                   noise=tuple(noise), seed=seed)
 
 

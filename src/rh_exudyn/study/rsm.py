@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
+from rh_exudyn import deprecation
 from rh_exudyn.errors import SpecError
 # the results table is read by its owner, study.results; re-exported for the callers of rsm
 from rh_exudyn.study.results import ResultsTable
@@ -50,6 +51,7 @@ INTERCEPT = "Intercept"
 # -------------------------------------------------------------------------- results
 
 
+@deprecation.fields(n_center="n_centre")
 @dataclass(frozen=True)
 class Curvature:
     """Curvature test from centre points.
@@ -64,8 +66,9 @@ class Curvature:
         Its standard error, t ratio and two-sided p-value (NaN if no residual df).
     df : int
         Degrees of freedom of the error estimate.
-    n_factorial, n_center : int
-        Runs with every factor at +-1 and runs with every factor at 0.
+    n_factorial, n_centre : int
+        Runs with every factor at +-1 and runs with every factor at 0 (``n_center`` is the
+        deprecated name of ``n_centre``).
     significant : bool
         ``p_value < alpha``.
 
@@ -86,7 +89,7 @@ class Curvature:
     p_value: float
     df: int
     n_factorial: int
-    n_center: int
+    n_centre: int
     significant: bool
 
 
@@ -745,7 +748,7 @@ def _curvature(pts, y, X, alpha) -> Curvature | None:
     else:
         se = t = p = math.nan
     return Curvature(estimate=est, std_error=se, t=t, p_value=p, df=df,
-                     n_factorial=int(fact.sum()), n_center=int(centre.sum()),
+                     n_factorial=int(fact.sum()), n_centre=int(centre.sum()),
                      significant=bool(p < alpha))
 
 

@@ -11,6 +11,6 @@ factors:
   - {name: x4, parameter: front.anti_roll.diameter, low: 18 mm, high: 22 mm, label: front bar}
   - {name: x7, parameter: front.damper.scale, mode: relative, low: -20 %, high: 20 %, label: front damping}
 noise: {name: ballast, levels: [kerb_2front, gvm]}
-design: {type: full_factorial, seed: 3, center_points: 2}
+design: {type: full_factorial, seed: 3, centre_points: 2}
 response: f_optimisation
 rsm: {alpha: 0.1}   # the mini study's curvature has p ~ 0.06: significant at 0.1, so the axial points are added

@@ -75,7 +75,7 @@ noise:
 design:
   type: fractional_factorial   # or face_centred_composite
   resolution: 5                # 2^(8-2), generators chosen and checked by rh_exudyn.doe
-  center_points: 2            # per ballast level: the curvature check of the bilinear surface
+  centre_points: 2            # per ballast level: the curvature check of the bilinear surface
   seed: 20240610               # run-order randomisation of the batch
 
 response: f_optimisation

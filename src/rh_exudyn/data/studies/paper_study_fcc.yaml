@@ -68,7 +68,7 @@ noise:
 design:
   type: face_centred_composite  # 2^(8-2) factorial + 16 axial + centre: quadratic terms
   resolution: 5                # 2^(8-2), generators chosen and checked by rh_exudyn.doe
-  center_points: 1
+  centre_points: 1
   seed: 20240610               # run-order randomisation of the batch
 
 response: f_optimisation
