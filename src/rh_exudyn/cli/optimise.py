@@ -96,7 +96,7 @@ def confirmation(results_path: Path, coded: dict, response: str) -> dict:
 
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
-    from rh_exudyn.study.optimise import format_table6, predict, maximise, noise_table
+    from rh_exudyn.study.optimise import format_table6, gain_percent, predict, maximise, noise_table
 
     if args.seed < 0:
         raise SpecError(f"expected an integer >= 0, found {args.seed}", key="--seed")
@@ -126,7 +126,7 @@ def run(args) -> int:
     factors = {f: table.display[f] for f in controlled if f in table.display}
     display = {f: factor.display(factor.natural(opt.coded[f])) for f, factor in factors.items()}
     gain = opt.objective - base.objective
-    gain_percent = 100.0 * gain / abs(base.objective) if base.objective != 0 else None
+    percent = gain_percent(gain, base.objective)
     confirmed = confirmation(Path(args.file), opt.coded, table.response) if args.confirm else None
 
     if args.json:
@@ -144,7 +144,7 @@ def run(args) -> int:
             "baseline": {"coded": base.coded, "objective": base.objective,
                          "per_noise": base.per_noise},
             "gain": gain,
-            "gain_percent": gain_percent,
+            "gain_percent": percent,
             "source": opt.source,
             "inactive": list(opt.inactive),
             "surface": surface_json(surface, table),
@@ -166,7 +166,7 @@ def run(args) -> int:
     print()
     print(format_table6(noise_table(surface, {"baseline (coded 0)": {}, "optimum": opt},
                                     noise, criterion=criterion, k=args.k), surface.response))
-    pct = "" if gain_percent is None else f" ({gain_percent:+.1f} %)"
+    pct = "" if percent is None else f" ({percent:+.1f} %)"
     print(f"Criterion ({criterion}): baseline {base.objective:.4f} -> optimum {opt.objective:.4f}, "
           f"gain {gain:+.4f}{pct}")
     if confirmed:

@@ -130,7 +130,7 @@ def console_text(res, summ: dict, out: Path) -> str:
         lines.append(f"  {level:12s} car {conf['baseline'][level]:.3f}   surface optimum {conf['optimum'][level]:.3f} "
                      f"(surface predicted {pred_levels[i]:.3f})")
     lines.append(f"  mean         car {conf['baseline_mean']:.3f}   surface optimum {conf['optimum_mean']:.3f}   "
-                 f"gain {conf['gain']:+.3f} ({conf['gain_percent']:+.1f} %)")
+                 f"gain {conf['gain']:+.3f}{_percent(conf['gain_percent'])}")
     if res.direct is not None:
         d = conf["direct"]
         lines.append(f"direct search on the simulation ({d['evaluations']} evaluations from the surface optimum): "
@@ -254,8 +254,8 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
                  conf["optimum_mean"]])
     lines.append(markdown_table(["ballast", "car predicted", "car simulated", "surface optimum predicted",
                                  "surface optimum simulated"], crow))
-    lines += ["", f"Gain of the surface optimum over the car (simulated, mean over ballasts): {conf['gain']:+.3f} "
-                  f"({conf['gain_percent']:+.1f} %). The paper gained about 0.6 on 7.3 (+8 %).", ""]
+    lines += ["", f"Gain of the surface optimum over the car (simulated, mean over ballasts): {conf['gain']:+.3f}"
+                  f"{_percent(conf['gain_percent'])}. The paper gained about 0.6 on 7.3 (+8 %).", ""]
     if "direct" in conf:
         d = conf["direct"]
         lines += ["## Direct search on the simulation", "",
@@ -283,6 +283,12 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     lines += ["Files: `results.csv` (one row per run), `manifest.json` (versions, input hashes, design), "
               "`study.json` (these numbers)."]
     return "\n".join(lines) + "\n"
+
+
+def _percent(value: float | None) -> str:
+    """`` (+19.4 %)`` of a gain in percent (:func:`rh_exudyn.study.optimise.gain_percent`); nothing
+    when it is undefined (a baseline of 0)."""
+    return "" if value is None else f" ({value:+.1f} %)"
 
 
 def _criterion(study) -> str:

@@ -40,6 +40,7 @@ from rh_exudyn.study.results import number as _number
 from rh_exudyn.study.results import rows_by_id as _rows
 from rh_exudyn.study.evaluate import response_names
 from rh_exudyn.study.optimise import combine as optimize_combine
+from rh_exudyn.study.optimise import gain_percent
 from rh_exudyn.study.optimise import predict as surface_at
 from rh_exudyn.study.rsm import fit
 
@@ -234,7 +235,7 @@ def refinement(sctx, surface, optimum, confirmed: dict[str, float], baseline_con
     rec["baseline_confirmed"] = _per_noise(study, base)
     rec["baseline_confirmed_value"] = base_val
     rec["gain"] = ref.best_confirmed - base_val
-    rec["gain_percent"] = 100.0 * rec["gain"] / base_val if base_val else None
+    rec["gain_percent"] = gain_percent(rec["gain"], base_val)
     rec["gain_per_noise"] = _per_noise(study, best - base)
     base_pred = surface_at(surface, {}, study.noise_name, criterion=study.criterion, k=study.k).objective \
         if baseline_predicted is None else baseline_predicted

@@ -60,6 +60,21 @@ def combine(values, criterion: str = "mean", k: float = 1.0) -> np.ndarray:
     raise SpecError(f"expected criterion in {list(CRITERIA)}, got {criterion!r}", key="criterion")
 
 
+def gain_percent(gain: float, baseline: float) -> float | None:
+    """A gain in percent of the baseline: ``100 gain / |baseline|``.
+
+    ``baseline`` is the baseline's value of the same quantity as the gain (the same
+    criterion over the noise levels, or the same metric); its magnitude is the
+    denominator, so a gain keeps its sign whatever the baseline's.  None when the
+    baseline is 0 or either value is not finite.  The one definition of every
+    ``gain_percent`` and ``change_percent`` the study writes.
+    """
+    gain, baseline = float(gain), float(baseline)
+    if baseline == 0.0 or not (math.isfinite(gain) and math.isfinite(baseline)):
+        return None
+    return 100.0 * gain / abs(baseline)
+
+
 #: Up to this many controlled factors every vertex of the box is evaluated.
 MAX_VERTEX_FACTORS = 12
 

@@ -31,7 +31,7 @@ from rh_exudyn.study.evaluate import (COMFORT_RESPONSES, FEATURE_RESPONSES, also
                                       response_names)
 from rh_exudyn.study.factors import Factor, apply  # noqa: F401 - Factor re-exported
 from rh_exudyn.study.optimise import predict as surface_at
-from rh_exudyn.study.optimise import direct_search, maximise, noise_table
+from rh_exudyn.study.optimise import direct_search, gain_percent, maximise, noise_table
 from rh_exudyn.study.rsm import fit
 
 from rh_exudyn.study.context import (  # noqa: F401 - the study's shared pieces, re-exported
@@ -385,7 +385,7 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
     mean_opt = float(np.mean(list(sim_opt.values())))
     conf = {"baseline": sim_base, "optimum": sim_opt, "baseline_mean": mean_base, "optimum_mean": mean_opt,
             "gain": mean_opt - mean_base,
-            "gain_percent": 100.0 * (mean_opt - mean_base) / mean_base if mean_base else None}
+            "gain_percent": gain_percent(mean_opt - mean_base, mean_base)}
     direct = direct_responses = None
     if direct_evaluations > 0:
         t2 = time.perf_counter()

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rh_exudyn import deprecation
-from rh_exudyn.study.optimise import combine
+from rh_exudyn.study.optimise import combine, gain_percent
 from rh_exudyn.study.rsm import model_matrix, points_at_levels
 
 #: |coded| at least 1 - this is on the bound of the factor box
@@ -290,7 +290,7 @@ def metric_table(specs: Sequence[MetricSpec], baseline: Mapping[str, Mapping[str
             r = float(recommendation.get(lv, {}).get(s.name, math.nan))
             ch = r - b
             per[lv] = {"baseline": b, "recommendation": r, "change": ch,
-                       "change_percent": 100.0 * ch / abs(b) if math.isfinite(ch) and b != 0 else None,
+                       "change_percent": gain_percent(ch, b),
                        "verdict": _verdict(s, b, r)}
         better = s.better
         if s.scorer is not None and better is None:  # nominal: the direction toward the target from the car
@@ -542,7 +542,7 @@ def settings(factors, coded: Mapping[str, float], car_coded: Mapping[str, float]
         c, b = float(coded.get(f.name, 0.0)), float(car_coded.get(f.name, 0.0))
         v, bv = f.display(f.natural(c)), f.display(f.natural(b))
         out.append({"factor": f.name, "label": f.label, "unit": f.unit, "value": v, "baseline": bv,
-                    "change": v - bv, "change_percent": 100.0 * (v - bv) / abs(bv) if bv != 0 else None,
+                    "change": v - bv, "change_percent": gain_percent(v - bv, bv),
                     "coded": c, "at_bound": bound_side(c)})
     return out
 
@@ -565,7 +565,7 @@ def build(*, factors, levels: Sequence[str], response: str, criterion: str, k: f
     rec_obj = _sim_dict(rec, response, levels, criterion, k)
     gain = rec_obj["value"] - base_obj["value"]
     objective = {"response": response, "criterion": criterion, "k": k, "baseline": base_obj, "recommendation": rec_obj,
-                 "gain": gain, "gain_percent": 100.0 * gain / abs(base_obj["value"]) if base_obj["value"] else None,
+                 "gain": gain, "gain_percent": gain_percent(gain, base_obj["value"]),
                  "gain_per_noise": {lv: rec_obj[lv] - base_obj[lv] for lv in levels}}
     residuals = {c.stage: c.value(response, levels, criterion, k) - c.predicted for c in [baseline, *candidates]
                  if c.predicted is not None and math.isfinite(c.value(response, levels, criterion, k))}
