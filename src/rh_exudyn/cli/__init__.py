@@ -49,7 +49,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "handling": ("handling", "handling metrics (roll and understeer gradients, steering sensitivity, "
                              "frequency responses) per ballast, analytic or simulated"),
     "list": ("list", "list the bundled data files with their descriptions"),
-    "optimise": ("optimise", "fit a response surface to a results CSV and maximise it (robust to noise)"),
+    "optimise": ("optimise", "fit a response surface to a results CSV and maximise it over the noise levels"),
     "pareto": ("pareto", "trade-off front of f_ride and f_handling on a results folder"),
     "predict": ("predict", "the response surfaces of a results folder at one point"),
     "ride": ("ride", "run a vehicle over a ride scenario (or a measured road CSV / OpenCRG file)"),

@@ -30,7 +30,7 @@ def register(subparsers) -> None:
     """Add the ``optimise`` command to the top-level sub-parsers."""
     parser = subparsers.add_parser(
         "optimise",
-        help="fit a response surface to a results CSV and maximise it (robust to noise)",
+        help="fit a response surface to a results CSV and maximise it over the noise levels",
         description=(
             "Fit the response surface of a results CSV (as 'rsm') and maximise it in the "
             "coded box [-1, 1] over the controlled factors, combining the predictions at "

@@ -45,7 +45,9 @@ def summary(res, surface_record: dict) -> dict:
         "batch_wall_time": res.times["batch"], "confirmation_wall_time": res.times["confirmation"],
         "total_wall_time": res.times["total"], "stage_wall_time": dict(res.times),
         "surface": surface_record,
-        "optimum": {"coded": opt.coded, "natural": natural, "criterion": opt.criterion, "robust": opt.criterion, "predicted": opt.objective,
+        "optimum": {"coded": opt.coded, "natural": natural, "criterion": opt.criterion,
+                    "robust": opt.criterion,  # the old key, beside the new one
+                    "predicted": opt.objective,
                     "predicted_per_noise": dict(zip(study.noise_levels, opt.per_noise.values()))},
         "baseline": dict(res.baseline_record or {}, predicted=base.objective,
                          predicted_per_noise=dict(zip(study.noise_levels, base.per_noise.values()))),
