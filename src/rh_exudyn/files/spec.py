@@ -18,6 +18,7 @@ from rh_exudyn.lazy import LazyModule
 
 np = LazyModule("numpy")
 
+from rh_exudyn.deprecation import fields as renamed_fields
 from rh_exudyn.errors import SpecError
 from rh_exudyn.units import G, PSI
 
@@ -563,13 +564,18 @@ class Tolerance:
     distribution: str = "normal"
 
 
+@renamed_fields(robust="criterion", center_points="centre_points")
 @dataclass(frozen=True)
 class Study:
     """A parsed study file (paths resolved, values SI).
 
     Paths are absolute, relative to the study file, or bare names of bundled files.
+    ``criterion``: how the response is combined over the noise levels (``mean``,
+    ``worst`` or ``mean-kstd`` with ``k``; the study file's ``optimisation.criterion``);
     ``handling``: how handling metrics are obtained (``analytic`` or ``simulated``);
-    ``tolerances``: per-factor manufacturing tolerances (may be empty).
+    ``tolerances``: per-factor manufacturing tolerances (may be empty).  The old names
+    ``robust`` and ``center_points`` read (and build) ``criterion`` and ``centre_points``
+    for one release, with a DeprecationWarning.
     """
 
     name: str
@@ -584,12 +590,12 @@ class Study:
     design_type: str
     resolution: int | None
     generators: object
-    center_points: int
+    centre_points: int
     seed: int
     augment: bool
     response: str
     alpha: float
-    robust: str
+    criterion: str
     k: float
     handling: str = "analytic"
     tolerances: tuple[Tolerance, ...] = ()

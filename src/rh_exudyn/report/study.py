@@ -45,7 +45,9 @@ def summary(res, surface_record: dict) -> dict:
         "batch_wall_time": res.times["batch"], "confirmation_wall_time": res.times["confirmation"],
         "total_wall_time": res.times["total"], "stage_wall_time": dict(res.times),
         "surface": surface_record,
-        "optimum": {"coded": opt.coded, "natural": natural, "robust": opt.robust, "predicted": opt.objective,
+        "optimum": {"coded": opt.coded, "natural": natural, "criterion": opt.criterion,
+                    "robust": opt.criterion,  # the old key, beside the new one
+                    "predicted": opt.objective,
                     "predicted_per_noise": dict(zip(study.noise_levels, opt.per_noise.values()))},
         "baseline": dict(res.baseline_record or {}, predicted=base.objective,
                          predicted_per_noise=dict(zip(study.noise_levels, base.per_noise.values()))),
@@ -123,14 +125,14 @@ def console_text(res, summ: dict, out: Path) -> str:
                      + ("; axial points added (face-centred composite) and quadratic terms fitted"
                         if res.augmented else ""))
     lines.append("")
-    lines.append(f"surface optimum ({opt.robust} over {study.noise_name}): " + ", ".join(
+    lines.append(f"surface optimum ({opt.criterion} over {study.noise_name}): " + ", ".join(
         f"{f.name} = {opt.coded.get(f.name, 0.0):+.2f} ({natural[f.name]:.4g} {f.unit})" for f in study.factors))
     lines.append(f"confirmation (simulated {study.response}):")
     for i, level in enumerate(study.noise_levels):
         lines.append(f"  {level:12s} car {conf['baseline'][level]:.3f}   surface optimum {conf['optimum'][level]:.3f} "
                      f"(surface predicted {pred_levels[i]:.3f})")
     lines.append(f"  mean         car {conf['baseline_mean']:.3f}   surface optimum {conf['optimum_mean']:.3f}   "
-                 f"gain {conf['gain']:+.3f} ({conf['gain_percent']:+.1f} %)")
+                 f"gain {conf['gain']:+.3f}{_percent(conf['gain_percent'])}")
     if res.direct is not None:
         d = conf["direct"]
         lines.append(f"direct search on the simulation ({d['evaluations']} evaluations from the surface optimum): "
@@ -231,7 +233,7 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
         else:
             verdict = "not significant at this alpha: the bilinear surface is adequate at the centre"
         lines += ["## Curvature check (centre points)", "",
-                  f"Mean of the factorial runs minus mean of the {curv.n_center} centre runs: {curv.estimate:+.4f} "
+                  f"Mean of the factorial runs minus mean of the {curv.n_centre} centre runs: {curv.estimate:+.4f} "
                   f"(standard error {curv.std_error:.4f}, t = {curv.t:.2f}, p = {curv.p_value:.3g}, "
                   f"{curv.df} df): {verdict}.", ""]
     lines += ["## Table 6: predicted response at each ballast", ""]
@@ -240,7 +242,7 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
                                 + ["mean", "worst"],
                                 [[r["design"]] + [r["per_noise"][lv] for lv in levels] + [r["mean"], r["worst"]]
                                  for r in t6]))
-    lines += ["", f"## Surface optimum ({opt.robust} over {study.noise_name}, found at a {opt.source})", ""]
+    lines += ["", f"## Surface optimum ({opt.criterion} over {study.noise_name}, found at a {opt.source})", ""]
     lines.append(markdown_table(["factor", "coded", "natural", "unit"], [
         [f.name, opt.coded.get(f.name, 0.0), summ["optimum"]["natural"][f.name], f.unit] for f in study.factors]))
     conf = summ["confirmation"]
@@ -249,13 +251,13 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     for level in study.noise_levels:
         crow.append([level, summ["baseline"]["predicted_per_noise"][level], conf["baseline"][level],
                      summ["optimum"]["predicted_per_noise"][level], conf["optimum"][level]])
-    crow.append(["mean", summ["baseline"]["predicted"] if opt.robust == "mean" else float("nan"),
-                 conf["baseline_mean"], opt.objective if opt.robust == "mean" else float("nan"),
+    crow.append(["mean", summ["baseline"]["predicted"] if opt.criterion == "mean" else float("nan"),
+                 conf["baseline_mean"], opt.objective if opt.criterion == "mean" else float("nan"),
                  conf["optimum_mean"]])
     lines.append(markdown_table(["ballast", "car predicted", "car simulated", "surface optimum predicted",
                                  "surface optimum simulated"], crow))
-    lines += ["", f"Gain of the surface optimum over the car (simulated, mean over ballasts): {conf['gain']:+.3f} "
-                  f"({conf['gain_percent']:+.1f} %). The paper gained about 0.6 on 7.3 (+8 %).", ""]
+    lines += ["", f"Gain of the surface optimum over the car (simulated, mean over ballasts): {conf['gain']:+.3f}"
+                  f"{_percent(conf['gain_percent'])}. The paper gained about 0.6 on 7.3 (+8 %).", ""]
     if "direct" in conf:
         d = conf["direct"]
         lines += ["## Direct search on the simulation", "",
@@ -285,10 +287,16 @@ def report_markdown(res, summ: dict, plot_files: dict[str, str]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _percent(value: float | None) -> str:
+    """`` (+19.4 %)`` of a gain in percent (:func:`rh_exudyn.study.optimise.gain_percent`); nothing
+    when it is undefined (a baseline of 0)."""
+    return "" if value is None else f" ({value:+.1f} %)"
+
+
 def _criterion(study) -> str:
-    """The study's robust criterion over the noise levels, in words (the refinement's gain is in it)."""
+    """The study's criterion over the noise levels, in words (the refinement's gain is in it)."""
     return {"mean": "mean", "worst": "worst level",
-            "mean-kstd": f"mean - {study.k:g} std"}.get(study.robust, study.robust) + " over the noise levels"
+            "mean-kstd": f"mean - {study.k:g} std"}.get(study.criterion, study.criterion) + " over the noise levels"
 
 
 def _runs_words(res, summ: dict) -> str:

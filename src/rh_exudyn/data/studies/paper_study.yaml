@@ -75,14 +75,14 @@ noise:
 design:
   type: fractional_factorial   # or face_centred_composite
   resolution: 5                # 2^(8-2), generators chosen and checked by rh_exudyn.doe
-  center_points: 2            # per ballast level: the curvature check of the bilinear surface
+  centre_points: 2            # per ballast level: the curvature check of the bilinear surface
   seed: 20240610               # run-order randomisation of the batch
 
 response: f_optimisation
 rsm:
   alpha: 0.05                  # backward elimination threshold
 optimisation:
-  robust: mean                 # mean | worst | mean-kstd over the ballast levels
+  criterion: mean              # mean | worst | mean-kstd over the ballast levels
   k: 1.0
   excursion_budget: 150        # simulations past the box (factors with limits) when the optimum sits on a bound
 
