@@ -19,6 +19,7 @@ import numpy as np
 
 from rh_exudyn.study import analyses as an
 from rh_exudyn.study.excursion import Excursion, excursion
+from rh_exudyn.study.optimise import gain_percent
 
 FOLDER = "beyond_box"
 
@@ -61,7 +62,7 @@ def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
         return res[study.response]
 
     ex = excursion(sim, names, [start.get(n, 0.0) for n in names], list(start_per_noise), surface, lo, hi,
-                   noise=study.noise_name, levels=(-1.0, 1.0), robust=study.robust, k=study.k, alpha=study.alpha,
+                   noise=study.noise_name, levels=(-1.0, 1.0), criterion=study.criterion, k=study.k, alpha=study.alpha,
                    budget=study.excursion_budget, seed=study.seed)
     record = ex.to_dict(study.noise_levels)
     by = {f.name: f for f in study.factors}
@@ -76,7 +77,7 @@ def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
     record["limits"] = {f.name: {"low": f.display(f.limit_low if f.limit_low is not None else f.low),
                                  "high": f.display(f.limit_high if f.limit_high is not None else f.high),
                                  "unit": f.unit} for f in study.factors}
-    record["gain_percent"] = 100.0 * ex.gain / abs(ex.start_value) if ex.start_value else None
+    record["gain_percent"] = gain_percent(ex.gain, ex.start_value)
     best = None
     if ex.gain > 0:
         x = np.asarray(ex.best_point)

@@ -19,7 +19,7 @@ One move (all coordinates are coded units of the study's box; the box is
 2. The path: from the current best point, steps of ``step`` coded units along the
    gradient restricted to the outward set (the largest component moves ``step``),
    clipped to the limits.  Each step is simulated at every noise level; the path ends
-   at the first step that does not improve the robust criterion, at a limit, or after
+   at the first step that does not improve the criterion over the noise levels, at a limit, or after
    ``max_path`` steps.  No improving step: stop (``no_gain``).
 3. A local face-centred composite (:func:`rh_exudyn.study.refine.local_design`) of
    half-width ``radius`` around the best path point, slid to stay inside the limits, is
@@ -59,6 +59,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rh_exudyn import deprecation
 from rh_exudyn.errors import SpecError
 from rh_exudyn.study.optimise import combine, maximise
 from rh_exudyn.study.optimise import predict as surface_at
@@ -95,7 +96,7 @@ class Point:
     move: int
     coded: tuple[float, ...]
     per_noise: tuple[float, ...]
-    value: float  # robust criterion (-inf when a run failed)
+    value: float  # the criterion over the noise levels (-inf when a run failed)
     predicted: float | None = None
     accepted: bool | None = None  # a poll: it improved on the best so far and became the new best
 
@@ -144,7 +145,7 @@ class Excursion:
 
     @property
     def gain(self) -> float:
-        """Simulated gain of the best point over the start (robust criterion)."""
+        """Simulated gain of the best point over the start (the criterion over the noise levels)."""
         return self.best_value - self.start_value
 
     @property
@@ -195,20 +196,20 @@ def region(centre: np.ndarray, radius: float, lo: np.ndarray, hi: np.ndarray) ->
 class _Model:
     """A surface and the coding of the region it was fitted on (study coded -> local coded)."""
 
-    def __init__(self, surface: Surface, factors, noise, levels, robust, k, mid=None, half=None):
+    def __init__(self, surface: Surface, factors, noise, levels, criterion, k, mid=None, half=None):
         self.surface, self.factors, self.noise, self.levels = surface, tuple(factors), noise, levels
-        self.robust, self.k = robust, k
+        self.criterion, self.k = criterion, k
         n = len(self.factors)
         self.mid = np.zeros(n) if mid is None else np.asarray(mid, float)
         self.half = np.ones(n) if half is None else np.asarray(half, float)
 
     def value(self, x: np.ndarray) -> float:
         u = (np.asarray(x, float) - self.mid) / self.half
-        return surface_at(self.surface, dict(zip(self.factors, u)), self.noise, self.levels, self.robust,
+        return surface_at(self.surface, dict(zip(self.factors, u)), self.noise, self.levels, self.criterion,
                           self.k).objective
 
     def gradient(self, x: np.ndarray, h: float = 1e-5) -> np.ndarray:
-        """Central differences of the robust criterion (exact for the polynomial surfaces up to round-off;
+        """Central differences of the criterion (exact for the polynomial surfaces up to round-off;
         the worst-level criterion is piecewise smooth)."""
         x = np.asarray(x, float)
         g = np.zeros_like(x)
@@ -219,10 +220,11 @@ class _Model:
         return g
 
 
+@deprecation.keywords(robust="criterion")
 @single_threaded_blas()
 def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float],
               start_per_noise: Sequence[float], surface: Surface, lo: Sequence[float], hi: Sequence[float], *,
-              noise: str | None = "ballast", levels: Sequence[float] = (-1.0, 1.0), robust: str = "mean",
+              noise: str | None = "ballast", levels: Sequence[float] = (-1.0, 1.0), criterion: str = "mean",
               k: float = 1.0, alpha: float = 0.05, budget: int = 200, step: float = 0.5, radius: float = 0.5,
               max_path: int = 8, seed: int = 0, polish: bool = True, polish_step: float = 0.5,
               polish_min_step: float = 0.125) -> Excursion:
@@ -270,15 +272,15 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
     names = list(factors) + ([noise] if noise else [])
     x = np.clip(np.asarray(start, float), lo, hi)
     y0 = np.asarray(start_per_noise, float)
-    val = float(combine(y0, robust, k)) if np.all(np.isfinite(y0)) else -math.inf
+    val = float(combine(y0, criterion, k)) if np.all(np.isfinite(y0)) else -math.inf
     start_val, best_per = val, tuple(y0.tolist())
-    model = _Model(surface, factors, noise, lv, robust, k)
+    model = _Model(surface, factors, noise, lv, criterion, k)
     reg_lo, reg_hi = -np.ones(n), np.ones(n)
     moves: list[Move] = []
     stop = "interior"
 
     def crit(y: np.ndarray) -> float:
-        return float(combine(y, robust, k)) if np.all(np.isfinite(y)) else -math.inf
+        return float(combine(y, criterion, k)) if np.all(np.isfinite(y)) else -math.inf
 
     known = _Known(simulate, L, crit)
     known.add(x, y0)  # the start: simulated by the study before
@@ -335,7 +337,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         Y = np.concatenate([yd[:, j] for j in range(L)])
         ok = np.isfinite(Y)
         surf = fit_surface((X[ok], Y[ok]), "local", names, alpha=alpha)
-        opt = maximise(surf, noise, lv if noise else (-1.0, 1.0), robust=robust, k=k, seed=seed)
+        opt = maximise(surf, noise, lv if noise else (-1.0, 1.0), criterion=criterion, k=k, seed=seed)
         p = _on_grid(mid + np.array([opt.coded[f] for f in factors]) * half, lo, hi)
         yc = known.run(p[None, :], "confirm")[0]
         p = known.point_of(p)  # the coordinates it was simulated at (a design point already run: that one)
@@ -351,7 +353,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         for cand in (conf, design_best):
             if cand is not None and cand.value > val + GAIN_TOL:
                 x, val, best_per = np.asarray(cand.coded), cand.value, cand.per_noise
-        model = _Model(surf, factors, noise, lv, robust, k, mid=mid, half=half)
+        model = _Model(surf, factors, noise, lv, criterion, k, mid=mid, half=half)
         reg_lo, reg_hi = low, high
     polls: list[Point] = []
     polish_stop, last_step, ascent_runs, ascent_val = "skipped", None, known.runs, val
