@@ -216,7 +216,8 @@ def main() -> int:
     print(f"best known mean {best_known:.4f}: gain {gain:+.4f} over the baseline")
     rows = [("study (surface optimum)", st["start"], before / st["levels"]),
             ("study (recommendation)" if args.widened else "study (refined)", st["best"], st["evaluations"])]
-    rows += [(f"DE, {label}", d["best"], d["evaluations"]) for label, d in searches.items()]
+    rows += [(label if label.startswith("local") else f"DE, {label}", d["best"], d["evaluations"])
+             for label, d in searches.items()]
     for label, value, evals in rows:
         frac = (value - st["baseline"]) / gain if gain > 0 else float("nan")
         print(f"  {label:24s} {value:.4f}  gain {value - st['baseline']:+.4f}  {100 * frac:5.1f} % of the best known "
