@@ -149,3 +149,16 @@ def set_key(data: dict, key: str, value) -> dict:
     else:
         node[last] = value
     return data
+
+
+@pytest.fixture
+def ctrl_c_raises():
+    """Ctrl-C raises KeyboardInterrupt in the test whatever an earlier test in this worker process
+    left as the SIGINT handler (a handler that ignores it would make an interrupt test pass nothing)."""
+    import signal
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -31,15 +31,7 @@ from rh_exudyn.units import DEG, G
 
 
 
-@pytest.fixture(autouse=True)
-def _ctrl_c_raises():
-    """Ctrl-C raises KeyboardInterrupt here whatever an earlier test in this worker process left
-    as the SIGINT handler (a handler that ignores it would make an interrupt test pass nothing)."""
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
+pytestmark = pytest.mark.usefixtures("ctrl_c_raises")
 
 def _response(f, h, coherence=None):
     return vt.SweepResponse(f=f, a_y=h, roll=np.full(f.shape, 0.01 + 0j),

@@ -17,15 +17,7 @@ from rh_exudyn.sim import simulation
 
 
 
-@pytest.fixture(autouse=True)
-def _ctrl_c_raises():
-    """Ctrl-C raises KeyboardInterrupt here whatever an earlier test in this worker process left
-    as the SIGINT handler (a handler that ignores it would make an interrupt test pass nothing)."""
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
+pytestmark = pytest.mark.usefixtures("ctrl_c_raises")
 
 def _interrupt_once_running(monkeypatch, sig=signal.SIGINT):
     real = ride_model._settings
