@@ -93,3 +93,26 @@ def test_a_response_constant_at_one_noise_level_is_named_for_zero_indices_there(
     y = np.array([0.0] * 4 + [310.0, 295.0, 402.0, 388.0])
     assert constant_levels(y, noise, (-1.0, 1.0), ("kerb", "gvm")) == ["kerb"]
     assert constant_levels(y + np.r_[[1e-3] + [0.0] * 7], noise, (-1.0, 1.0), ("kerb", "gvm")) == []
+
+
+def test_f_ride_from_the_grades_says_why_it_is_not_given():
+    """A grade without a surface (constant over the runs) leaves f_ride_from_grades out with a
+    reason, never silently (the study flags it, the command prints it)."""
+    from types import SimpleNamespace
+
+    from rh_exudyn.files.bundled import DEFAULT_TARGETS, locate
+    from rh_exudyn.metrics.scoring import load_targets
+    from rh_exudyn.study.analyses import _f_ride_from_grades
+
+    study = SimpleNamespace(targets_path=str(locate(DEFAULT_TARGETS, "targets")))
+    grades = list(load_targets(study.targets_path).ride_weights)
+    surf = SimpleNamespace(factors=("x1", "ballast"), predict=lambda X: X[:, 0])
+    composed, why = _f_ride_from_grades(study, {g: surf for g in grades[1:]})
+    assert composed is None and why.startswith(f"the grade(s) {grades[0]} have no surface")
+    other = SimpleNamespace(factors=("x2", "ballast"), predict=lambda X: X[:, 0])
+    composed, why = _f_ride_from_grades(study, {**{g: surf for g in grades[1:]}, grades[0]: other})
+    assert composed is None and why == "the grades' surfaces are over different factors"
+    composed, why = _f_ride_from_grades(study, {g: surf for g in grades})
+    assert why is None and composed.factors == ("x1", "ballast")
+    composed, why = _f_ride_from_grades(SimpleNamespace(targets_path="/nonexistent/targets.yaml"), {})
+    assert composed is None and why.startswith("the targets file cannot be read")

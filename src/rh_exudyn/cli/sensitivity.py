@@ -4,6 +4,7 @@ surfaces of a study's results folder (no simulation; seconds).  Text and plot:
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from rh_exudyn.cli._analysis import add_folder_arguments
@@ -41,14 +42,18 @@ def run(args) -> int:
                         f"{args.samples}", key="--samples")
     study, sctx = analyses.load_folder(args.results_dir)
     surfs = analyses.surfaces(study, Path(args.results_dir) / "results.csv")
-    sens = analyses.sensitivity(study, surfs, n=args.samples, results_csv=Path(args.results_dir) / "results.csv")
+    notes: list[str] = []
+    sens = analyses.sensitivity(study, surfs, n=args.samples, results_csv=Path(args.results_dir) / "results.csv",
+                                notes=notes)
+    for note in notes:
+        print(f"rh-exudyn sensitivity: note: {note}", file=sys.stderr)
     if args.out:
         with atomic_output_dir(args.out) as tmp:
             plot = None if args.no_plots else text.sobol_plot(tmp, sens, study)
-            (tmp / "sensitivity.json").write_text(dumps({"sensitivity": sens}) + "\n")
+            (tmp / "sensitivity.json").write_text(dumps({"sensitivity": sens, "notes": notes}) + "\n")
             (tmp / "sensitivity.md").write_text("\n".join(text.sensitivity_section(study, sens, plot)))
             html_report.write_report(tmp, markdown_file="sensitivity.md", results_dir=args.results_dir,
                                      title=f"rh-exudyn sensitivity: {study.name}",
                                      loaded=(study, sctx))
-    print(dumps({"sensitivity": sens}) if args.json else text.sensitivity_console(sens))
+    print(dumps({"sensitivity": sens, "notes": notes}) if args.json else text.sensitivity_console(sens))
     return 0

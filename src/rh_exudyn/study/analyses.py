@@ -339,7 +339,7 @@ def pareto(sctx, surfs: dict, out, opts: RunOptions = RunOptions(), *, n_confirm
 
 
 def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | None = None,
-                results_csv=None) -> dict:
+                results_csv=None, notes: list | None = None) -> dict:
     """``sensitivity.<response>.<factor>``: S1, ST and intervals (mean over the noise levels), per noise level.
 
     Always f_optimisation, f_ride and f_handling (on ``surfs``).  With ``results_csv`` also
@@ -348,7 +348,8 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
     each on its own surface fitted here, and each factor's ``effect``: the simulated runs'
     mean change from its low to its high level (the other factors averaged), in the
     response's SI unit, in the mean over the noise levels and in ``per_noise.<level>``.
-    A response whose surface cannot be fitted gets NaN indices beside its effects.
+    A response whose surface cannot be fitted gets NaN indices beside its effects.  ``notes``
+    (a list) gets why ``f_ride_from_grades`` is not given, when it is not.
     """
     seed = study.seed % (2 ** 31) if seed is None else seed
 
@@ -402,9 +403,11 @@ def sensitivity(study, surfs: dict, *, n: int = sens_mod.DEFAULT_N, seed: int | 
         out[r] = entry
         if r.startswith("grade_"):
             grade_surfaces[r[len("grade_"):]] = surface
-    composed = _f_ride_from_grades(study, grade_surfaces)
+    composed, why = _f_ride_from_grades(study, grade_surfaces)
     if composed is not None:
         out[F_RIDE_FROM_GRADES] = indices(composed)
+    elif notes is not None and results_csv is not None:
+        notes.append(f"{F_RIDE_FROM_GRADES} (f_ride composed from the grades' surfaces) is not given: {why}")
     return out
 
 
@@ -441,21 +444,25 @@ class _ComposedFRide:
 
 
 def _f_ride_from_grades(study, grade_surfaces: dict):
-    """The composed f_ride surface, or None unless every ride grade of the targets has a surface
-    over the same factors."""
+    """(the composed f_ride surface, None), or (None, why not): every ride grade the targets
+    weigh needs a surface, all over the same factors."""
     from rh_exudyn.metrics.scoring import load_targets
 
     try:
         targets = load_targets(study.targets_path)
-    except (SpecError, OSError, AttributeError):  # no targets file to compose with
-        return None
+    except (SpecError, OSError, AttributeError) as exc:  # no targets file to compose with
+        return None, f"the targets file cannot be read to compose f_ride ({exc})"
     names = list(targets.ride_weights)
-    if not names or any(grade_surfaces.get(m) is None for m in names):
-        return None
+    if not names:
+        return None, "the targets file weighs no ride grade"
+    missing = [m for m in names if grade_surfaces.get(m) is None]
+    if missing:
+        return None, (f"the grade(s) {', '.join(missing)} have no surface (constant over the runs, or a column "
+                      f"the results do not hold)")
     factors = {tuple(grade_surfaces[m].factors) for m in names}
     if len(factors) != 1:
-        return None
-    return _ComposedFRide(factors=factors.pop(), grades={m: grade_surfaces[m] for m in names}, targets=targets)
+        return None, "the grades' surfaces are over different factors"
+    return _ComposedFRide(factors=factors.pop(), grades={m: grade_surfaces[m] for m in names}, targets=targets), None
 
 
 # ------------------------------------------------------------------------- robustness

@@ -411,6 +411,7 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
                            ledger=ledger)
     t4 = time.perf_counter()
     surfaces = pareto = sensitivity = robustness = None
+    sensitivity_notes: list[str] = []
     times_extra = {"refinement": t_bb - t3, **({"beyond the box": t4 - t_bb} if beyond is not None else {})}
     best_known = refinement.best_responses
     if analyses:
@@ -424,7 +425,7 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
                            known={"baseline": (mean_of["f_ride"], mean_of["f_handling"]), "optimum": known_opt},
                            ledger=ledger)
         t5 = time.perf_counter()
-        sensitivity = an.sensitivity(study, surfaces, results_csv=path)
+        sensitivity = an.sensitivity(study, surfaces, results_csv=path, notes=sensitivity_notes)
         t6_ = time.perf_counter()
         robustness = an.robustness(sctx, surface, {"baseline": car, "optimum": best},
                                    [sim_base[lv] for lv in levels], out, opts,
@@ -433,6 +434,8 @@ def _run_study(study: Study, out, *, workers, executor, scheduler, resume, quiet
     t7 = time.perf_counter()
     decision = _decide(sctx, surface, table, car, base_responses, opt, opt_responses, refinement, robustness,
                        direct, direct_responses, path, batch, ledger, outside, pareto, beyond=beyond)
+    decision["flags"] += [{"kind": "sensitivity", "factors": [], "metrics": [an.F_RIDE_FROM_GRADES], "sentence": note,
+                           "figures": {}} for note in sensitivity_notes]
     times = {"batch": t_batch, "confirmation": t_conf, **times_extra, "recommendation": time.perf_counter() - t7,
              "total": time.perf_counter() - t0}
     return StudyResult(study=study, design=design, batch=batch, table=table, surface=surface, optimum=opt,
