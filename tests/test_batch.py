@@ -757,3 +757,45 @@ def test_the_pool_stops_at_once_on_sigint_and_leaves_no_worker():
         map_in_pool(None, _sleepy, list(range(4)), got.append, 2)
     assert time.perf_counter() - start < 20.0 and got == []
     assert multiprocessing.active_children() == []
+
+
+def test_retry_failed_runs_the_failed_runs_again_and_keeps_their_rows(tmp_path, monkeypatch, capsys):
+    """`doe --resume --retry-failed`: a run that failed for a cause since removed completes; the
+    failed rows move to results.failed.csv (nothing lost) and no run id appears twice."""
+    from rh_exudyn.study import evaluate as ev
+    from rh_exudyn.study.results import FAILED_FILE
+
+    out = tmp_path / "out"
+    real = ev.evaluate_ballast
+    calls = {"n": 0}
+
+    def flaky(*args, **kwargs):  # the first three runs fail (a cause outside the model: a full disk, a kill)
+        calls["n"] += 1
+        if calls["n"] <= 3:
+            raise OSError("No space left on device")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ev, "evaluate_ballast", flaky)
+    assert main(["doe", str(STUDY), "--out", str(out), "--executor", "serial", "--quiet"]) == 0
+    first = read_rows(out / "results.csv")
+    failed_ids = sorted(int(r["run_id"]) for r in first if r["status"] == "failed")
+    assert len(failed_ids) == 3 and len(first) == N_RUNS
+    capsys.readouterr()
+    # without --resume it is refused, and nothing is touched
+    assert main(["doe", str(STUDY), "--out", str(out), "--retry-failed", "--executor", "serial", "--quiet"]) == 2
+    assert "expected --retry-failed with --resume" in capsys.readouterr().err
+    assert read_rows(out / "results.csv") == first and not (out / FAILED_FILE).exists()
+    # a plain resume keeps the failures; --retry-failed runs them again
+    assert main(["doe", str(STUDY), "--out", str(out), "--resume", "--retry-failed", "--executor", "serial",
+                 "--quiet"]) == 0
+    assert "3 failed run(s) set aside in results.failed.csv" in capsys.readouterr().err
+    rows = read_rows(out / "results.csv")
+    ids = [int(r["run_id"]) for r in rows]
+    assert sorted(ids) == sorted(int(r["run_id"]) for r in first) and len(set(ids)) == len(ids)
+    assert all(r["status"] == "ok" for r in rows)
+    aside = read_rows(out / FAILED_FILE)
+    assert sorted(int(r["run_id"]) for r in aside) == failed_ids
+    assert all("No space left on device" in r["error"] for r in aside)
+    # the rows that were ok are kept as they were
+    before_ok = {r["run_id"]: r for r in first if r["status"] == "ok"}
+    assert all(next(r for r in rows if r["run_id"] == k) == v for k, v in before_ok.items())

@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 
 from rh_exudyn.cli._common import output_path
+from rh_exudyn.errors import SpecError
 from rh_exudyn.study.batch import EXECUTORS
 from rh_exudyn.study.pipeline import execute, load_study
 
@@ -35,11 +36,30 @@ def add_batch_arguments(p) -> None:
     p.add_argument("--resume", action="store_true", help="continue exactly this study's batch in DIR, running "
                    "only the runs not yet in DIR/results.csv (refused if the manifest, the inputs or the file "
                    "do not allow it)")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="with --resume: run the failed runs again (their rows move to results.failed.csv beside "
+                        "each results.csv; a run that failed for a cause since removed, such as a killed worker "
+                        "or a full disk, then completes)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def retry_failed(args, out, command: str) -> None:
+    """``--retry-failed``: check it goes with ``--resume`` and set the failed rows aside."""
+    if not getattr(args, "retry_failed", False):
+        return
+    if not args.resume:
+        raise SpecError("expected --retry-failed with --resume (it runs a folder's failed runs again)",
+                        key="--retry-failed")
+    from rh_exudyn.study.results import FAILED_FILE, set_failed_aside
+
+    n = set_failed_aside(out)
+    print(f"rh-exudyn {command}: {n} failed run(s) set aside in {FAILED_FILE} beside their results.csv; they run "
+          f"again", file=sys.stderr)
 
 
 def run(args) -> int:
     study = load_study(args.study)
+    retry_failed(args, output_path(args.out), "doe")
     _, _, s = execute(study, output_path(args.out), workers=args.workers, executor=args.executor, scheduler=args.scheduler,
                       resume=args.resume, quiet=args.quiet)
     print(f"{s['runs']} runs: {s['run_now']} run now, {s['skipped']} already done, {s['failures']} failed; "

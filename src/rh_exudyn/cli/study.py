@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from rh_exudyn.cli._common import dumps, output_path
-from rh_exudyn.cli.doe import add_batch_arguments
+from rh_exudyn.cli.doe import add_batch_arguments, retry_failed
 from rh_exudyn.cli.rsm import surface_json
 from rh_exudyn.errors import SpecError
 from rh_exudyn.report import html as html_report
@@ -47,6 +47,7 @@ def run(args) -> int:
         raise SpecError(f"expected --direct >= 0 evaluations, got {args.direct}", key="--direct")
     if args.refine < 0:
         raise SpecError(f"expected --refine >= 0 rounds, found {args.refine}", key="--refine")
+    retry_failed(args, out, "study")
     res = run_study(study, out, workers=args.workers, executor=args.executor, scheduler=args.scheduler,
                     resume=args.resume, quiet=args.quiet, direct_evaluations=args.direct, refine_rounds=args.refine,
                     analyses=not args.no_analyses)

@@ -740,3 +740,51 @@ def rows_by_id(path) -> dict[int, dict[str, str]]:
     """run id -> the row's cells (strings) of a results file."""
     with Path(path).open(newline="") as fh:
         return {int(r[RUN_ID]): r for r in csv.DictReader(fh) if r.get(RUN_ID, "").strip().isdigit()}
+
+
+#: where ``set_failed_aside`` keeps the failed rows it takes out of a results file
+FAILED_FILE = "results.failed.csv"
+
+
+def set_failed_aside(folder: str | os.PathLike) -> int:
+    """Take the failed runs out of every ``results.csv`` under ``folder`` (the folder and its
+    stage folders), so that a resumed batch runs them again (``--resume --retry-failed``).
+
+    Each file is rewritten atomically, under its folder's lock, with its header and its
+    ``ok`` rows as they were; the failed rows go, with the header, to ``results.failed.csv``
+    beside it (appended: nothing is lost, a second retry adds to it).  A torn last line (a
+    batch killed while writing) is left for the resume to drop, as it would.  Returns how
+    many rows were set aside.  A file without a ``status`` column is refused (SpecError),
+    before any file is touched."""
+    import csv
+
+    files = sorted(Path(folder).rglob(RESULTS_FILE))
+    for path in files:  # every header first: a refusal touches nothing
+        with open(path, encoding="utf-8") as fh:
+            first = fh.readline()
+        if first and STATUS not in next(csv.reader([first])):
+            raise SpecError(f"expected a '{STATUS}' column in the header", file=str(path))
+    n = 0
+    for path in files:
+        with FolderLock(path.parent):  # a running batch holds it: refused, nothing touched
+            lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+            if not lines:
+                continue
+            col = next(csv.reader([lines[0]])).index(STATUS)
+            keep, failed = [lines[0]], []
+            for line in lines[1:]:
+                if not line.endswith("\n"):
+                    keep.append(line)  # torn: the resume drops it
+                    continue
+                cells = next(csv.reader([line]))
+                (failed if len(cells) > col and cells[col] == STATUS_FAILED else keep).append(line)
+            if not failed:
+                continue
+            aside = path.parent / FAILED_FILE
+            new_file = not aside.exists()
+            append_line(aside, (lines[0] if new_file else "") + "".join(failed), create=new_file)
+            tmp = path.with_name(f".{path.name}.retry.tmp")
+            tmp.write_text("".join(keep), encoding="utf-8")
+            os.replace(tmp, path)
+        n += len(failed)
+    return n
