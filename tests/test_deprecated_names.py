@@ -111,7 +111,7 @@ def test_an_old_study_key_warns_naming_the_file_and_both_keys_and_reads_the_same
     new_path = _study_file(tmp_path, lambda d: d[section].update({new: value}), "new.yaml")
     old_path = _study_file(tmp_path, _rename(section, old, new, value), "old.yaml")
     assert old in yaml.safe_load(old_path.read_text())[section]
-    with pytest.warns(DeprecationWarning, match=rf"^{re.escape(str(old_path))}: {section}\.{old}: deprecated name of "
+    with pytest.warns(FutureWarning, match=rf"^{re.escape(str(old_path))}: {section}\.{old}: deprecated name of "
                                                 rf"{section}\.{new} \(read as it until the next release\)$") as caught:
         got = read_study(old_path)
     assert [w.category for w in caught] == [RenamedKeyWarning]

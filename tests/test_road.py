@@ -118,7 +118,7 @@ def test_correlated_tracks(kind):
      r"tracks: expected one of \['both', 'independent', 'left', 'right'\], got 'some'$"),
     ("cross_ditch", dict(depth=-0.08), r"depth: expected a value >= 0 and <= 0\.5 m, got -0\.08$"),
     ("cross_ditch", dict(ditch_length=0.0), r"ditch_length: expected a value > 0 and <= 100 m, got 0\.0$"),
-    ("cross_ditch", dict(dx=0.5), r"dx: expected a value >= 0\.0001 and <= 0\.05 m, got 0\.5 "),
+    ("cross_ditch", dict(dx=0.5), r"dx: expected a value >= 0\.0001 and <= 0\.05 m, got 0\.5$"),
     ("iso8608", dict(road_class="Z", length=10, seed=1),
      r"road_class: expected one of \['A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'\], got 'Z'$"),
     ("iso8608", dict(road_class="c", length=10, seed=1), r"road_class: expected one of \[.*\], got 'c'$"),

@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from rh_exudyn.errors import SpecError
-from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, REQUIRED, ROAD_TYPES
+from rh_exudyn.files.roads import MAX_ROAD_SAMPLES, REQUIRED, ROAD_TYPES, UNIT_HINT
 from rh_exudyn.files.scenario import load_scenario
 from rh_exudyn.sim import crg, road
 
@@ -83,17 +83,17 @@ def test_a_value_the_file_refuses_the_library_refuses_with_the_same_message(tmp_
     file = _file_error(tmp_path, kind, args)
     assert (lib.key, file.key) == (name, f"road.{name}")
     assert lib.file is None
-    assert lib.detail == file.detail
+    # the same rule and words; a file's number also gets the unit hint ("write e.g. '6000.0 mm'"), which a
+    # call or a command-line option (a plain number, SI) does not
+    assert lib.detail == UNIT_HINT.sub("", file.detail)
+    assert not UNIT_HINT.search(lib.detail)
     assert repr(value) in lib.detail
 
 
 @pytest.mark.parametrize("kind, args, message", [
-    ("belgian_blocks", dict(length=6000.0, seed=1),
-     "length: expected a value > 0 and <= 5000 m, got 6000.0 (a number without a unit is read as m; "
-     "write e.g. '6000.0 mm')"),
+    ("belgian_blocks", dict(length=6000.0, seed=1), "length: expected a value > 0 and <= 5000 m, got 6000.0"),
     ("belgian_blocks", dict(length=10.0, seed=1, height_sigma=0.3),
-     "height_sigma: expected a value >= 0 and <= 0.2 m, got 0.3 (a number without a unit is read as m; "
-     "write e.g. '0.3 mm')"),
+     "height_sigma: expected a value >= 0 and <= 0.2 m, got 0.3"),
     ("belgian_blocks", dict(length=10.0, seed=1, chamfer=0.0), "chamfer: expected a value > 0 and <= 5 m, got 0.0"),
     ("single_sided_waves", dict(waves=101), "waves: expected an integer >= 1 and <= 100, got 101"),
     ("cats_eyes", dict(length=10.0, side="centre"), "side: expected one of ['left', 'right'], got 'centre'"),
@@ -101,7 +101,7 @@ def test_a_value_the_file_refuses_the_library_refuses_with_the_same_message(tmp_
 ], ids=["length", "height_sigma", "chamfer", "waves", "side", "repeat"])
 def test_the_shared_message_names_the_argument_the_range_with_its_unit_and_the_value(tmp_path, kind, args, message):
     assert str(_library_error(kind, args)) == message
-    assert _file_error(tmp_path, kind, args).detail == message.split(": ", 1)[1]
+    assert UNIT_HINT.sub("", _file_error(tmp_path, kind, args).detail) == message.split(": ", 1)[1]
 
 
 def test_the_road_size_limit_is_the_files_for_a_library_call(tmp_path):

@@ -38,9 +38,12 @@ GOES = "is deprecated and goes in the next release"
 _REPLACE = dataclasses.replace.__code__
 
 
-class RenamedKeyWarning(DeprecationWarning, InputWarning):
+class RenamedKeyWarning(FutureWarning, InputWarning):
     """A renamed key of an input file or option of the command line: ``file`` and ``key`` (the
-    old key) as an :class:`~rh_exudyn.errors.InputWarning`'s, so the command line shows it."""
+    old key) as an :class:`~rh_exudyn.errors.InputWarning`'s, so the command line shows it.
+    A FutureWarning (Python's category for deprecations meant for end users, shown by the
+    default filters), not a DeprecationWarning: whoever wrote the file reads it, from a
+    script too."""
 
     def __init__(self, message: str, file: str | None = None, key: str | None = None):
         InputWarning.__init__(self, message, file, key)  # "FILE: KEY: message", not DeprecationWarning's

@@ -22,10 +22,16 @@ class LazyModule:
         self._module: ModuleType | None = None
 
     def __getattr__(self, attr: str):
+        if attr in LazyModule.__slots__:  # a copy or an unpickled object before its slots are set
+            raise AttributeError(attr)
         module = self._module
         if module is None:
             module = self._module = importlib.import_module(self._name)
         return getattr(module, attr)
+
+    def __reduce__(self):
+        """Copied or pickled as the name it stands for (the module itself is never pickled)."""
+        return (LazyModule, (self._name,))
 
     def __repr__(self) -> str:
         return f"<lazy module {self._name!r}{'' if self._module is None else ' (imported)'}>"

@@ -168,7 +168,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else [*argv]  # not list(): the `list` command module shadows it here
     command = _command_of(argv)
     parser = build_parser(load=[command] if command in COMMANDS else [])
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # said by the command's own parser: "rh-exudyn COMMAND: error: ..."
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))  # noqa: SLF001
+        sub.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         with _input_warnings_printed(args.command):
             code = args.func(args)

@@ -15,6 +15,7 @@ reader.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -142,7 +143,14 @@ class ParamSpec:
             value = value.item()
         if self.relative and isinstance(value, os.PathLike):
             value = os.fspath(value)
-        return self.decl().read(value, schema.At(file, key or name or None))
+        try:
+            return self.decl().read(value, schema.At(file, key or name or None))
+        except SpecError as exc:
+            if isinstance(value, str) or not UNIT_HINT.search(exc.detail):
+                raise
+            # a number from a call or a command-line option is SI already; the file's "write e.g.
+            # '101 mm'" does not apply (an option takes a plain number)
+            raise SpecError(UNIT_HINT.sub("", exc.detail), exc.file, exc.key) from None
 
 
 @dataclass(frozen=True)
@@ -298,6 +306,14 @@ def check_road_arguments(type_name: str, values: Mapping[str, Any]) -> dict:
     return {name: params[name].convert(value, key=name) for name, value in values.items()}
 
 
+#: the unit hint a file's out-of-range number gets (``schema.Quantity.check``)
+UNIT_HINT = re.compile(r" \(a number without a unit is read as [^;]*; write e\.g\. '[^']*'\)")
+
+#: the events' own samples: a parameter that sets how many events a section holds (length / it)
+#: -> the samples each event adds beside the sampling at dx (its edges and ramps)
+EVENT_SAMPLES = {"block_length": 4, "mean_spacing": 8, "spacing": 4}
+
+
 def check_road_size(values: Mapping[str, Any]) -> None:
     """Refuse a generated road of more than :data:`MAX_ROAD_SAMPLES` samples.
 
@@ -321,3 +337,10 @@ def check_road_size(values: Mapping[str, Any]) -> None:
         raise SpecError(f"expected a road of at most {MAX_ROAD_SAMPLES} samples ((lead_in + {section} + run_out) / dx; "
                         f"{MAX_ROAD_SAMPLES * values['dx']:g} m at dx = {values['dx']:g} m), got {road_length:g} m",
                         key=key)
+    for pitch, per_event in EVENT_SAMPLES.items():  # every block edge or pothole is exact samples of its own
+        if values.get(pitch) and values.get("length"):
+            events = values["length"] / values[pitch]
+            if road_length / values["dx"] + per_event * events > MAX_ROAD_SAMPLES:
+                raise SpecError(f"expected a road of at most {MAX_ROAD_SAMPLES} samples; {values['length']:g} m of "
+                                f"{pitch} {values[pitch]:g} m is {events:.3g} events of {per_event} samples each "
+                                f"besides (lead_in + {section} + run_out) / dx", key=pitch)

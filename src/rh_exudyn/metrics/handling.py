@@ -337,7 +337,7 @@ def handling_metrics(vehicle: Vehicle, ballast: str, *, rv: ResolvedVehicle | No
     f_null = null_gain_frequency_hz(bud.effective_cornering_rear, inp.wheelbase, inp.yaw_inertia)
     lateral, bicycle_minimum_reason = _lateral_accel_variants(bike, f_null)
     yr_args = _yaw_roll_args(vehicle, inp, bud, roll_axles)
-    yaw_roll = _yaw_roll_form(yr_args, f_null)
+    yaw_roll = _yaw_roll_form(yr_args, f_null, inp.test_speed)
     roll = _roll_peak(inp, roll_gradient_model)
     variants = {
         "roll_gradient_paper_deg_per_g": per_g_deg(roll_gradient(inp.sprung_mass, inp.roll_arm, inp.roll_stiffness)),
@@ -471,10 +471,15 @@ class _YawRollForm(NamedTuple):
     gain_minimum_reason: str
 
 
-def _yaw_roll_form(yr_args: tuple | None, f_null: float) -> _YawRollForm:
-    """The yaw-roll model's a_y/delta, -3 dB bandwidth and gain minimum near ``f_null``."""
+def _yaw_roll_form(yr_args: tuple | None, f_null: float, speed: float) -> _YawRollForm:
+    """The yaw-roll model's a_y/delta, -3 dB bandwidth and gain minimum near ``f_null``; NaN
+    with the reason when the model is unstable at the test ``speed`` (m/s): a frequency
+    response of an unstable system describes no motion the car makes."""
     if yr_args is None:
         return _YawRollForm(None, math.nan, math.nan, _NO_YAW_ROLL)
+    if np.max(np.linalg.eigvals(yaw_roll_state_space(*yr_args)[0]).real) >= 0.0:
+        return _YawRollForm(None, math.nan, math.nan, f"the linear yaw_roll model is unstable at {speed * 3.6:.0f} "
+                                                      f"km/h (above its critical speed): no frequency response")
     resp = FrequencyResponse.from_system(functools.partial(yaw_roll_response, *yr_args), label="yaw_roll")
     lo, hi = _YAW_ROLL_MINIMUM_BAND
     f_min, _, why = resp.gain_minimum(lo * f_null, hi * f_null)

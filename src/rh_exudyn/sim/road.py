@@ -478,6 +478,10 @@ def iso8608(*, road_class: str, length: float, seed: int, correlated: bool = Fal
     dn = 1.0 / length
     k = np.arange(int(math.ceil(n_min / dn - 1e-9)), int(math.floor(n_max / dn + 1e-9)) + 1)
     k = k[(k >= 1) & (k < m // 2)]
+    if k.size == 0:  # a flat "random" road would pass for a smooth one
+        raise SpecError(f"expected a section long enough to hold a harmonic of the band [{n_min:g}, {n_max:g}] "
+                        f"cycles/m (harmonics at multiples of 1/length; length >= {1.0 / n_max:g} m), got "
+                        f"{length:g} m: the road would be flat", key="length")
     n_k = k * dn
     gd = ISO8608_GD_N0[road_class] * (n_k / ISO8608_N0) ** (-waviness)
     amp = np.sqrt(2.0 * gd * dn)
