@@ -42,7 +42,7 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
     ax.plot(steps, np.fmax.accumulate(vals), "-", color="k", lw=1.2, drawstyle="steps-post", label="best so far")
     polls = [i for i, p in enumerate(pts) if p.get("kind") == "poll"]
     if polls:
-        ax.axvspan(polls[0] - 0.5, polls[-1] + 0.5, color="0.9", zorder=0, label="compass search polls")
+        ax.axvspan(polls[0] - 0.5, polls[-1] + 0.5, color="0.9", zorder=0, label="pattern search polls")
         kept = [i for i in polls if pts[i].get("accepted")]
         ax.plot(kept, [vals[i] for i in kept], "^", color="C2", label="poll kept (new best)")
     for i, p in enumerate(pts):
@@ -92,8 +92,9 @@ def section(study, rec: dict, plot: str | None) -> list[str]:
              f"improving. The ascent stopped because {rec['stop_reason']}."]
     pol = rec.get("polish") or {}
     if pol.get("polls"):
-        lines[-1] += (f" With the budget left, a compass search on the simulation moved one factor at a time from "
-                      f"the best point ({_steps(pol['step'])}, each poll simulated at every noise level): "
+        lines[-1] += (f" With the budget left, a pattern search on the simulation (single-factor sweeps and "
+                      f"pattern moves) started from the best point ({_steps(pol['step'])}, each poll simulated at "
+                      f"every noise level): "
                       f"{pol['improved']} of its {pol['polls']} polls improved, a gain of "
                       f"{pol['gain']:+.3f}; it stopped because {pol['stop_reason']}.")
     lines[-1] += f" In all {rec['runs']} simulations ({rec['failed']} failed)."

@@ -40,7 +40,7 @@ def wanted(study) -> bool:
 def beyond_box(sctx, surface, start: dict[str, float], start_per_noise, out,
                opts: an.RunOptions = an.RunOptions(), *, ledger: dict | None = None) -> BeyondBoxStage | None:
     """Sequential steepest ascent from ``start`` (coded; its simulated response per noise level)
-    beyond the box within the factors' limits, then the compass search on the simulation with
+    beyond the box within the factors' limits, then the pattern search on the simulation with
     the budget left; None when the study declares no limits.
     With a ``ledger`` its runs and failures are counted under the stage ``beyond the box``."""
     study = sctx.study
@@ -105,7 +105,7 @@ def flag(record: dict, recommendation: dict, factors) -> dict:
     sentence = f"{what}; the ascent stopped because {record['stop_reason']}"
     pol = record.get("polish") or {}
     if pol.get("polls"):
-        sentence += (f"; a compass search on the simulation from its best point then gained {pol['gain']:+.3f} "
+        sentence += (f"; a pattern search on the simulation from its best point then gained {pol['gain']:+.3f} "
                      f"({pol['improved']} of {pol['polls']} polls improved) and stopped because {pol['stop_reason']}")
     sentence += f" ({record['runs']} of {record['budget']} simulations)"
     if rec_outside:

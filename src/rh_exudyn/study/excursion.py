@@ -137,7 +137,7 @@ class Excursion:
     budget: int
     failed: int
     at_limit: tuple[str, ...]  # factors of the best point sitting on a limit
-    polish: tuple[Point, ...] = ()  # the compass search's polls, in order (move = 0)
+    polish: tuple[Point, ...] = ()  # the pattern search's polls, in order (move = 0)
     polish_stop: str = "skipped"
     polish_step: float | None = None  # the last step size polled (coded units)
     polish_runs: int = 0
@@ -250,7 +250,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
     max_path : int
         Most steps of one path.
     polish, polish_step, polish_min_step
-        Whether the budget left after the ascent goes to the compass search on the simulation,
+        Whether the budget left after the ascent goes to the pattern search on the simulation,
         its first and smallest step (coded units of the box).
     """
     factors = tuple(factors)
@@ -358,7 +358,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
     polls: list[Point] = []
     polish_stop, last_step, ascent_runs, ascent_val = "skipped", None, known.runs, val
     if polish and known.runs > 0:  # the ascent simulated something (a local design that did not fit leaves budget)
-        x, val, best_per, polls, polish_stop, last_step = _compass(
+        x, val, best_per, polls, polish_stop, last_step = _pattern_search(
             known, crit, model, x, val, best_per, lo, hi, budget, polish_step, polish_min_step)
     at_limit = tuple(f for f, xi, a, b in zip(factors, x, lo, hi) if xi <= a + ON_BOUND or xi >= b - ON_BOUND)
     return Excursion(factors=factors, start_point=tuple(np.asarray(start, float).tolist()), start_value=start_val,
@@ -428,7 +428,7 @@ class _Known:
         return np.array([self.ys[self.find(p)] for p in pts]).reshape(len(pts), self.L)
 
 
-def _compass(known: _Known, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: np.ndarray,
+def _pattern_search(known: _Known, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: np.ndarray,
              hi: np.ndarray, budget: int, step: float, min_step: float):
     """Pattern search on the simulation from ``x`` within [lo, hi] (Hooke and Jeeves; see the
     module docstring).
