@@ -598,7 +598,8 @@ def check_same_study(old: dict, new: dict, file: str) -> None:
                         file=file, key="results_format")
     changed = changed_inputs(old, {k: v["sha256"] for k, v in new["inputs"].items()}, file)
     if changed:
-        raise SpecError(f"input file(s) {changed} changed since the batch started; refusing to resume",
+        raise SpecError(f"input file(s) {changed} changed since the batch started; refusing to resume (any edit "
+                        f"counts, a renamed key such as robust -> criterion too: resume with the files as they were)",
                         file=file, key=f"inputs.{changed[0]}.sha256")
     for key in ("version", "exudyn", "columns"):
         if old.get(key) != new.get(key):
