@@ -243,3 +243,29 @@ def test_events_runs_a_repeated_ballast_once_like_evaluate():
     r = _cli("events", VEHICLE, "--ballast", "gvm", "--ballast", "gvm")
     assert r.returncode == 0, r.stderr
     assert "at 1 ballast(s)" in r.stdout, r.stdout.splitlines()[0]
+
+
+# --------------------------------------------------------------------------------------
+# comfort: --settle and --column
+# --------------------------------------------------------------------------------------
+
+def _record(path: Path) -> Path:
+    t = np.arange(0.0, 10.0, 0.001)
+    path.write_text("t,seat_az\n" + "".join(f"{x},{y}\n" for x, y in zip(t, np.sin(2 * np.pi * 5 * t))))
+    return path
+
+
+def test_comfort_a_huge_settle_is_an_input_error_not_an_overflow_traceback(tmp_path):
+    """``comfort FILE --settle 1e308``: finite and >= 0, so it passes the check, then
+    ``int(round(settle * fs))`` raises OverflowError: a traceback, exit 1.  ``--settle 1e20``
+    gives the proper 'dropping ... leaves 0 s' error."""
+    r = _cli("comfort", _record(tmp_path / "rec.csv"), "--settle", "1e308")
+    assert "Traceback" not in r.stderr, r.stderr.splitlines()[-1]
+    assert r.returncode == 2 and "--settle" in r.stderr
+
+
+def test_comfort_refuses_the_time_column_as_the_acceleration(tmp_path):
+    """``comfort FILE --column t`` assesses the time base as an acceleration (a_w of a ramp,
+    'not uncomfortable'), exit 0."""
+    r = _cli("comfort", _record(tmp_path / "rec.csv"), "--column", "t")
+    assert r.returncode == 2 and "--column" in r.stderr, r.stdout[:200]
