@@ -754,7 +754,7 @@ def comfort_metrics(
     if isinstance(settle, bool) or not isinstance(settle, (int, float)) or not (
             math.isfinite(settle) and settle >= 0.0):
         raise SpecError(f"expected a time >= 0 s or 'auto', got {settle!r}", key="settle")
-    skip = int(round(settle * fs))
+    skip = int(round(min(settle, a.size / fs) * fs))  # a huge settle (1e308) would overflow int()
     if a.size - skip < width and auto:
         raise SpecError(
             f"the record does not start at rest and its {a.size / fs:g} s are too short to drop the "
