@@ -306,8 +306,15 @@ def test_an_existing_output_folder_never_mixes_two_runs(tmp_path, capsys):
     (out / "pareto" / "results.csv").write_text("stale\n")
     (out / "notes.txt").write_text("the user's own file\n")
     assert main(["pareto", str(folder), "--out", str(out), "--confirm", "0", "--no-plots"]) == 0
-    assert not (out / "pareto").exists() and (out / "pareto.json").is_file()
+    # a pareto/ without this command's record is not known to be ours: kept, and the user is told
+    assert (out / "pareto" / "results.csv").read_text() == "stale\n" and (out / "pareto.json").is_file()
+    assert "warning:" in capsys.readouterr().err
     assert (out / "notes.txt").read_text() == "the user's own file\n"
+    # a pareto/ this command wrote (its record) and a re-run does not write again is removed
+    assert main(["pareto", str(folder), "--out", str(tmp_path / "q"), "--confirm", "1", "--no-plots"]) == 0
+    assert (tmp_path / "q" / "pareto").is_dir()
+    assert main(["pareto", str(folder), "--out", str(tmp_path / "q"), "--confirm", "0", "--no-plots"]) == 0
+    assert not (tmp_path / "q" / "pareto").exists()
     capsys.readouterr()
     assert main(["pareto", str(folder), "--out", str(folder), "--confirm", "0"]) == 2
     assert "--out: expected an output folder other than the results folder" in capsys.readouterr().err

@@ -9,9 +9,10 @@ import os
 import secrets
 import shutil
 import sys
+import warnings
 from pathlib import Path
 
-from rh_exudyn.errors import SpecError, quote
+from rh_exudyn.errors import InputWarning, SpecError, quote
 
 
 def to_jsonable(obj):
@@ -44,6 +45,28 @@ def output_path(value, option: str = "--out") -> Path:
     if value is None or not str(value).strip():
         raise SpecError(f"expected a path, got {quote(value)}", key=option)
     return Path(value)
+
+
+def output_file(value, option: str = "--out", inputs=()) -> Path:
+    """The path given to an output *file* option, checked before anything is computed: not
+    empty, not one of the ``inputs`` the command reads (the same file by any path), and,
+    when it exists, a regular file (a FIFO would block, a device swallow or refuse the
+    output)."""
+    path = output_path(value, option)
+    for src in inputs:
+        if src is None:
+            continue
+        try:
+            same = path.exists() and Path(src).exists() and os.path.samefile(path, src)
+        except OSError:
+            same = False
+        if same or path.resolve() == Path(src).resolve():
+            raise SpecError(f"expected an output other than the input {src} the command reads", str(path), option)
+    if (path.exists() or path.is_symlink()) and not path.is_file():
+        raise SpecError("expected a regular file or a new path for the output, found "
+                        f"{'a folder' if path.is_dir() else 'a special file (FIFO, device or broken link)'}",
+                        str(path), option)
+    return path
 
 
 def _fresh_dir(target: Path) -> Path:
@@ -82,8 +105,8 @@ def _files_under(folder: Path) -> list[str]:
 
 
 def _record_written(tmp: Path) -> None:
-    """Write :data:`WRITTEN` into every subfolder of ``tmp``: the files below it."""
-    for folder in sorted((p for p in tmp.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True):
+    """Write :data:`WRITTEN` into ``tmp`` and every subfolder of it: the files below it."""
+    for folder in [*sorted((p for p in tmp.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True), tmp]:
         names = [n for n in _files_under(folder) if Path(n).name != WRITTEN]
         (folder / WRITTEN).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
 
@@ -112,10 +135,13 @@ def _remove_files(folder: Path, names) -> None:
 
 def _remove_stale_folder(folder: Path) -> None:
     """An owned folder this run does not write: remove what the earlier run recorded in
-    it (a folder without a record, from an older version, is removed whole)."""
+    it.  A folder without a record is not known to be ours (the user's, another
+    command's or study's of the same name): it stays as it is."""
     recorded = _earlier_run(folder)
     if recorded is None:
-        shutil.rmtree(folder)
+        warnings.warn(InputWarning("a folder of the name this command writes, without its record of an earlier "
+                                   "run: left as it is (not this run's outputs; move it if it is stale)",
+                                   str(folder)), stacklevel=2)
         return
     _remove_files(folder, [*recorded, WRITTEN])
     if folder.is_dir():  # the user's files keep it: an empty record says none of them is ours
@@ -261,13 +287,14 @@ def atomic_output_dir(target: str | os.PathLike, option: str = "--out", owned: t
                     clash = _clashes(tmp, target)
                     if clash:
                         raise SpecError(f"expected the outputs to fit the existing folder: {clash}", key=option)
+                    ours = set(_earlier_run(target) or ())  # the files an earlier run recorded at the top
                     for name in owned:
                         stale = target / name
                         if (tmp / name).exists() or not (stale.exists() or stale.is_symlink()):
                             continue
                         if stale.is_dir() and not stale.is_symlink():
                             _remove_stale_folder(stale)
-                        else:
+                        elif name in ours:  # a file no record names is not known to be ours: it stays
                             stale.unlink()
                     _merge(tmp, target)
                     shutil.rmtree(tmp, ignore_errors=True)

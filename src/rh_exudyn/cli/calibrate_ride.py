@@ -7,7 +7,7 @@ import sys
 from rh_exudyn.study.calibrate import calibrate
 from rh_exudyn.errors import SpecError
 from rh_exudyn.metrics.ride import load_grading, write_grading
-from rh_exudyn.cli._common import dumps, output_path
+from rh_exudyn.cli._common import dumps, output_file
 
 
 def register(sub) -> None:
@@ -36,8 +36,8 @@ def run(args) -> int:
         if not feats:
             raise SpecError(f"expected METRIC=F1,F2, got {item!r}", key="--features")
         overrides[metric.strip()] = [f.strip() for f in feats.split(",") if f.strip()]
+    out = output_file(args.out, inputs=[args.ratings, getattr(base, "source", None) or None])
     grading, fits = calibrate(args.ratings, base, features=overrides, alpha=args.alpha)
-    out = output_path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
     try:

@@ -6,7 +6,7 @@ import csv
 
 from rh_exudyn.study.doe import DEFAULT_RESOLUTION, roman, full_factorial_note
 from rh_exudyn.study.pipeline import crossed_design, design_record, inner_design, load_study
-from rh_exudyn.cli._common import dumps, output_path
+from rh_exudyn.cli._common import dumps, output_file
 
 
 def register(sub) -> None:
@@ -22,6 +22,8 @@ def register(sub) -> None:
 
 def run(args) -> int:
     study = load_study(args.study)
+    out = None if args.out is None else output_file(
+        args.out, inputs=[study.path, study.vehicle_path, study.targets_path, study.grading_path, *study.event_paths])
     inner = inner_design(study)
     design = crossed_design(study)
     rec = design_record(design)
@@ -37,7 +39,7 @@ def run(args) -> int:
     rec["inner"]["requested_resolution"] = requested
     rec["inner"]["resolution_note"] = note
     if args.out is not None:
-        with open(output_path(args.out), "w", newline="") as fh:
+        with open(out, "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["run", "std_order"] + list(design.names))
             for i, (so, row) in enumerate(zip(design.std_order, design.coded)):

@@ -40,6 +40,8 @@ def run(args) -> int:
         # below 64 base samples the estimates break their own bounds (ST < S1, sum S1 > 1)
         raise SpecError(f"expected a power of 2 in [{MIN_SOBOL_SAMPLES}, {MAX_SOBOL_SAMPLES}], found "
                         f"{args.samples}", key="--samples")
+    if args.out and Path(args.out).resolve() == Path(args.results_dir).resolve():
+        raise SpecError("expected an output folder other than the results folder it reads", key="--out")
     study, sctx = analyses.load_folder(args.results_dir)
     surfs = analyses.surfaces(study, Path(args.results_dir) / "results.csv")
     notes: list[str] = []
