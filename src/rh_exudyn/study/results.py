@@ -759,12 +759,24 @@ def set_failed_aside(folder: str | os.PathLike) -> int:
     before any file is touched."""
     import csv
 
-    files = sorted(Path(folder).rglob(RESULTS_FILE))
-    for path in files:  # every header first: a refusal touches nothing
+    top = Path(folder)
+    # the folder's own file, and the stage folders' (a batch writes its manifest beside its results):
+    # a copy the user keeps in a subfolder of its own is not a batch's
+    files = sorted(p for p in top.rglob(RESULTS_FILE) if p.parent == top or (p.parent / MANIFEST_FILE).is_file())
+    for path in files:  # every check first: a refusal touches nothing
         with open(path, encoding="utf-8") as fh:
             first = fh.readline()
         if first and STATUS not in next(csv.reader([first])):
             raise SpecError(f"expected a '{STATUS}' column in the header", file=str(path))
+        aside = path.parent / FAILED_FILE
+        if aside.is_file():
+            text = aside.read_text(encoding="utf-8")
+            if text and not text.endswith("\n"):
+                raise SpecError("its last line is torn (no end of line: a kill or a full disk while it was "
+                                "written); repair or move it, then retry", file=str(aside))
+            if text and text.splitlines()[0] != first.rstrip("\r\n"):
+                raise SpecError(f"expected the header of {path} (the rows set aside go under it); move it, then "
+                                f"retry", file=str(aside))
     n = 0
     for path in files:
         with FolderLock(path.parent):  # a running batch holds it: refused, nothing touched
