@@ -104,9 +104,11 @@ def _files_under(folder: Path) -> list[str]:
     return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file() or p.is_symlink())
 
 
-def _record_written(tmp: Path) -> None:
-    """Write :data:`WRITTEN` into ``tmp`` and every subfolder of it: the files below it."""
-    for folder in [*sorted((p for p in tmp.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True), tmp]:
+def _record_written(tmp: Path, top: bool = False) -> None:
+    """Write :data:`WRITTEN` into every subfolder of ``tmp`` (and, with ``top``, into ``tmp``
+    itself: a command with ``owned`` top-level names): the files below it."""
+    subs = sorted((p for p in tmp.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True)
+    for folder in [*subs, *([tmp] if top else [])]:
         names = [n for n in _files_under(folder) if Path(n).name != WRITTEN]
         (folder / WRITTEN).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
 
@@ -280,7 +282,7 @@ def atomic_output_dir(target: str | os.PathLike, option: str = "--out", owned: t
                     raise _as_target(exc, target, tmp) from None
                 raise
             try:
-                _record_written(tmp)
+                _record_written(tmp, top=bool(owned))
                 if target.exists() or target.is_symlink():
                     if not target.is_dir():
                         raise SpecError("the output path exists and is not a folder", file=str(target))

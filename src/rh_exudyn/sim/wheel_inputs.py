@@ -227,7 +227,8 @@ SECTION_RUN_OUT_TIME = 1.0
 
 def check_section_covers_run(profile: RoadProfile, *, speed: float, wheelbase: float, x0: float, end_time: float,
                              time_step: float = 0.0) -> None:
-    """Refuse a run over an OpenCRG section that lasts longer than the section.
+    """Refuse a run over a measured road (an OpenCRG section or a CSV profile) that lasts
+    longer than the road.
 
     Beyond its last cross section a profile is flat: a 10 m section driven for 2.5 s at
     50 km/h would be 0.9 s of surface and 1.6 s of a flat road nobody measured.  A run
@@ -242,7 +243,7 @@ def check_section_covers_run(profile: RoadProfile, *, speed: float, wheelbase: f
         at that speed and the longest duration that fits.
     """
     meta = profile.meta or {}
-    if meta.get("kind") != "opencrg":
+    if meta.get("kind") not in ("opencrg", "csv"):
         return
     end = float(profile.x[-1])
     limit = (end - x0 + wheelbase) / speed + SECTION_RUN_OUT_TIME
@@ -251,8 +252,9 @@ def check_section_covers_run(profile: RoadProfile, *, speed: float, wheelbase: f
     laps = int(meta.get("repeat", 1))
     lap_text = f", {laps} laps" if laps > 1 else ""
     kph = speed * 3.6
+    what = "OpenCRG section" if meta["kind"] == "opencrg" else "measured road (CSV)"
     raise SpecError(
-        f"the OpenCRG section {os.path.basename(str(meta.get('file', profile.name)))} is {end - x0:.4g} m long "
+        f"the {what} {os.path.basename(str(meta.get('file', profile.name)))} is {end - x0:.4g} m long "
         f"(u = {meta.get('u_start', x0):g} .. {meta.get('u_end', end):g} m{lap_text}); a {end_time:.4g} s run at "
         f"{kph:.4g} km/h needs {speed * end_time:.4g} m, {speed * end_time - (end - x0):.4g} m of it flat road past "
         f"the section: --duration {math.floor(limit * 1000) / 1000:g} s fits (the rear axle leaves the section "
