@@ -96,7 +96,12 @@ def run(args) -> int:
     duration = args.duration if (args.scenario and args.duration is not None) else None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", RoadWarning)
-        ride = simulation.run(vehicle, scenario, args.ballast, duration=duration, enveloping=enveloping)
+        try:
+            ride = simulation.run(vehicle, scenario, args.ballast, duration=duration, enveloping=enveloping)
+        except SpecError as exc:
+            if duration is not None and exc.key == "duration":  # the value came from the option, not the file
+                raise SpecError(exc.detail, key="--duration") from None
+            raise
     summary = simulation.summary(ride)
     summary["warnings"] = [str(w.message) for w in caught if issubclass(w.category, RoadWarning)] + \
         summary.get("warnings", [])

@@ -13,6 +13,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from rh_exudyn.errors import SpecError
 from rh_exudyn.study import results
 from rh_exudyn.study.results import CODED_PREFIX, RESPONSE, STATUS, ResultsTable, read_table
 from rh_exudyn.study.rsm import fit
@@ -50,6 +51,8 @@ def add_fit_arguments(parser) -> None:
 
 def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
+    if not 0.0 < args.alpha < 1.0:
+        raise SpecError(f"expected 0 < alpha < 1, got {args.alpha:g}", key="--alpha")
     results.check_readable(args.file)
     table = read_table(Path(args.file), args.response, args.factors)
     surface = fit(table, args.alpha)

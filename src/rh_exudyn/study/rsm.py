@@ -545,6 +545,10 @@ def linear_fit(X: np.ndarray, y: np.ndarray, names: Sequence[str], alpha: float 
                      loo_rmse=float(np.sqrt(np.nanmean(loo ** 2))), rows=len(y))
 
 
+#: the largest response magnitude a fit takes (its sums of squares stay far from overflow)
+MAX_RESPONSE = 1e100
+
+
 def fit_surface(
     data,
     response: str = "y",
@@ -590,6 +594,10 @@ def fit_surface(
         raise SpecError(f"The 'quadratic' parameter must be 'auto', True or False. Got "
                         f"{quadratic!r} instead.", key="quadratic")
     pts, y, factors = _data(data, response, factors)
+    big = np.flatnonzero(np.abs(y) > MAX_RESPONSE)
+    if big.size:  # its squares overflow: the fit would be numbers of no meaning
+        raise SpecError(f"expected response values of at most {MAX_RESPONSE:g} in magnitude (a least-squares fit "
+                        f"squares them), got {y[big[0]]:g} in row {int(big[0]) + 1}", key=response)
     n, k = pts.shape
     for j, f in enumerate(factors):
         if np.ptp(pts[:, j]) == 0:
