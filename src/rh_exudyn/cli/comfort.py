@@ -64,6 +64,8 @@ def run(args) -> int:
     """Execute the command for the parsed ``args``; return the exit code."""
     path = Path(args.file)
     settle = _settle(args.settle)
+    if args.column == TIME_COLUMN:
+        raise SpecError(f"expected an acceleration column, got the time column {TIME_COLUMN!r}", key="--column")
     t, a, column = read_columns(path, args.column)
     ride_run = is_ride_output(path, t, a, column)
     try:

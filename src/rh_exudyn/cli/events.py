@@ -23,7 +23,7 @@ def register(sub) -> None:
 def run(args) -> int:
     vehicle = load_vehicle(args.vehicle)
     scenarios = load_events(args.scenarios)
-    ballasts = args.ballast or list(vehicle.ballasts)
+    ballasts = list(dict.fromkeys(args.ballast or vehicle.ballasts))  # each once, in the order given
     for b in ballasts:
         vehicle.ballast(b)
     rows = []

@@ -180,7 +180,7 @@ class Explorer:
                 span = f.coded_high - f.coded_low
                 if c < f.coded_low - RANGE_TOL * span or c > f.coded_high + RANGE_TOL * span:
                     raise SpecError(f"expected {f.name} within the fitted range {f.low:g} .. {f.high:g} {f.unit}, "
-                                    f"found {v:g} {f.unit}", key="--set")
+                                    f"found {float(v)!r} {f.unit}", key="--set")
                 source[f.name] = "set"
             else:
                 c = self.baseline_coded.get(f.name, 0.0)
