@@ -269,3 +269,20 @@ def test_comfort_refuses_the_time_column_as_the_acceleration(tmp_path):
     'not uncomfortable'), exit 0."""
     r = _cli("comfort", _record(tmp_path / "rec.csv"), "--column", "t")
     assert r.returncode == 2 and "--column" in r.stderr, r.stdout[:200]
+
+
+def test_an_output_folder_that_is_a_file_is_refused_before_the_work(tmp_path, monkeypatch, capsys):
+    """``correlate --out EXISTING_FILE`` simulated for 38 s (``--points 0``) before refusing the
+    file as the output folder: every command with an output folder refuses it before its work."""
+    from rh_exudyn.cli import main
+    from rh_exudyn.study import correlate
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the simulations ran before --out was checked")
+
+    monkeypatch.setattr(correlate, "correlate_study", no_work)
+    out = tmp_path / "taken.txt"
+    out.write_text("the user's file\n")
+    assert main(["correlate", str(MINI / "study.yaml"), "--points", "0", "--out", str(out)]) == 2
+    assert "the output path exists and is not a folder" in capsys.readouterr().err
+    assert out.read_text() == "the user's file\n"

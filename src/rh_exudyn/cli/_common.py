@@ -266,6 +266,8 @@ def atomic_output_dir(target: str | os.PathLike, option: str = "--out", owned: t
     moves.
     """
     target = output_path(target, option)
+    if (target.exists() or target.is_symlink()) and not target.is_dir():  # before the command's work, not after
+        raise SpecError("the output path exists and is not a folder", file=str(target))
     with _sigterm_raises():
         try:
             created = _make_parents(target.parent)
