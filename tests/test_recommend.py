@@ -275,3 +275,18 @@ def test_an_also_event_gets_its_rows_weighed_in_its_metric():
     head = specs["single_sided_waves_head_ay_aw"]
     assert head.better == "lower" and "weight -1.5 in the absorption grade (single_sided_waves)" in head.basis
     assert "grade_single_sided_waves" not in specs and "absorption_head_ay_aw" in specs
+
+
+def test_a_value_on_a_box_bound_is_at_its_limit_only_where_the_factor_may_not_go_further():
+    """A recommendation past the box: 22 mm on the front bar's box bound with limits to 25 mm
+    is not at its limit; a tyre pressure on its box bound without limits is (a hard bound)."""
+    from rh_exudyn.files.spec import Factor
+    from rh_exudyn.study.recommend import limit_side, settings
+
+    bar = Factor(name="x4", parameter="front.anti_roll.diameter", low=0.018, high=0.022, limit_high=0.025)
+    tyre = Factor(name="x5", parameter="front.tyre.pressure", low=26.0, high=34.0)
+    rows = {r["factor"]: r for r in settings((bar, tyre), {"x4": 1.0, "x5": 1.0}, {})}
+    assert rows["x4"]["at_bound"] == "high" and rows["x4"]["at_limit"] is None
+    assert rows["x5"]["at_bound"] == "high" and rows["x5"]["at_limit"] == "high"
+    # the bar at 25 mm: coded (0.025 - 0.020) / 0.002 = 2.5, its limit; past the box, on no box bound
+    assert limit_side(bar, 2.5) == "high" and settings((bar,), {"x4": 2.5}, {})[0]["at_bound"] is None

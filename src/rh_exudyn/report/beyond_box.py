@@ -7,6 +7,7 @@ Reads the JSON-able record of :mod:`rh_exudyn.study.beyond_box` (``study.json`` 
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,7 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
     moved = _moved(rec)
     pts = [rec["start"]] + rec["points"]
     steps = list(range(len(pts)))
-    fig, axes = plt.subplots(1 + len(moved), 1, figsize=(9.5, 2.2 + 1.6 * len(moved)), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(1 + len(moved), 1, figsize=(9.5, 2.6 + 1.8 * len(moved)), sharex=True, squeeze=False)
     ax = axes[0, 0]
     vals = [p["value"] if math.isfinite(p["value"]) else float("nan") for p in pts]
     ax.plot(steps, vals, "o-", color="C0", ms=4, lw=0.8, label="simulated point")
@@ -61,7 +62,10 @@ def path_plot(out: Path, study, rec: dict) -> str | None:
         a.axhspan(f.display(f.low), f.display(f.high), color="C2", alpha=0.12, label="DOE box")
         a.axhline(lo, color="C3", lw=0.8, ls=":")
         a.axhline(hi, color="C3", lw=0.8, ls=":", label="engineering limit")
-        a.set_ylabel(f"{f.label or n}\n[{f.unit}]" if f.unit else (f.label or n), fontsize=8)
+        a.axhline(f.display(f.natural(rec["best"]["coded"][n])), color="k", lw=1.0, ls="--",
+                  label="best simulated point")  # the points around it are the search's, not the answer
+        name = textwrap.fill(f.label or n, 26)  # a long label must not run into the next panel's
+        a.set_ylabel(f"{name}\n[{f.unit}]" if f.unit else name, fontsize=8)
         if j == 1:
             a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     from matplotlib.ticker import MaxNLocator

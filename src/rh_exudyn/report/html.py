@@ -76,6 +76,16 @@ def _signed(v, digits: int = 3) -> str:
         else _num(v)
 
 
+def _edge(setting: dict) -> str:
+    """Where a recommended value sits: at its hard limit (an engineering limit, or a box bound
+    the study may not leave), or on a box bound its limit lets it pass."""
+    if setting.get("at_limit"):
+        return "at its limit"
+    if setting.get("at_bound"):
+        return "on a box bound (its limit allows more)"
+    return ""
+
+
 def _signed_g(v, digits: int = 4) -> str:
     return f"{v:+.{digits}g}" if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) \
         else _num(v)
@@ -175,7 +185,7 @@ def _recommendation_html(rec: dict) -> str:
                          f"{_num(s.get('baseline'))} {_e(unit)}",
                          _signed_g(s.get("change")) + (f" ({_signed(pct, 1)} %)" if isinstance(pct, (int, float))
                                                          else ""),
-                         "at a bound" if s.get("at_bound") else ""])
+                         _edge(s)])
         out.append(_table(["factor", "", "recommended", "the car", "change", ""], rows, numeric=(2, 3, 4)))
     if obj:
         rows = []

@@ -59,9 +59,9 @@ def settings_table(rec: dict) -> str:
     for s in rec["settings"]:
         rows.append([s["factor"], s["label"], s["unit"], f"{s['baseline']:.4g}", f"{s['value']:.4g}",
                      f"{s['change']:+.4g}", "-" if s["change_percent"] is None else f"{s['change_percent']:+.1f} %",
-                     s["at_bound"] or ""])
-    return markdown_table(["factor", "description", "unit", "car", "recommended", "change", "change %", "on bound"],
-                          rows)
+                     s["at_bound"] or "", s.get("at_limit") or ""])
+    return markdown_table(["factor", "description", "unit", "car", "recommended", "change", "change %", "on box bound",
+                           "at its limit"], rows)
 
 
 def metrics_table(rec: dict, levels) -> str:

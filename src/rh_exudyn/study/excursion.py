@@ -282,7 +282,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
     def crit(y: np.ndarray) -> float:
         return float(combine(y, criterion, k)) if np.all(np.isfinite(y)) else -math.inf
 
-    known = _Known(simulate, L, crit)
+    known = _Known(simulate, L)
     known.add(x, y0)  # the start: simulated by the study before
 
     def outward(room) -> tuple[str, ...]:
@@ -309,6 +309,7 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
                 stop = "budget"
                 break
             y = known.run(p[None, :], "path")[0]
+            p = known.point_of(p)  # the coordinates it was simulated at (within SAME_POINT of p)
             v = crit(y)
             path.append(Point("path", index, tuple(p.tolist()), tuple(y.tolist()), v, model.value(p)))
             p_prev = p
@@ -346,8 +347,9 @@ def excursion(simulate: Simulator, factors: Sequence[str], start: Sequence[float
         jb = int(np.argmax(dv))
         design_best = None
         if dv[jb] > max(val, conf.value) + GAIN_TOL:  # a run of the design beat its surface's optimum
-            design_best = Point("design", index, tuple(design[jb].tolist()), tuple(yd[jb].tolist()), float(dv[jb]),
-                                model.value(design[jb]))
+            at = known.point_of(design[jb])
+            design_best = Point("design", index, tuple(at.tolist()), tuple(yd[jb].tolist()), float(dv[jb]),
+                                model.value(at))
         moves.append(Move(index, outward(room), tuple(d.tolist()), tuple(path), tuple(low.tolist()),
                           tuple(high.tolist()), design_runs, design_failed, conf, surf, design_best))
         for cand in (conf, design_best):
@@ -383,8 +385,8 @@ class _Known:
     """Every point the excursion simulated (coded) with its per-noise responses: a point within
     :data:`SAME_POINT` of one of them is never simulated again.  Counts the runs and failures."""
 
-    def __init__(self, simulate: Simulator, L: int, crit):
-        self.simulate, self.L, self.crit = simulate, L, crit
+    def __init__(self, simulate: Simulator, L: int):
+        self.simulate, self.L = simulate, L
         self.points: list[np.ndarray] = []
         self.ys: list[np.ndarray] = []
         self.runs = self.failed = 0
@@ -429,7 +431,7 @@ class _Known:
 
 
 def _pattern_search(known: _Known, crit, model: _Model, x: np.ndarray, val: float, best_per, lo: np.ndarray,
-             hi: np.ndarray, budget: int, step: float, min_step: float):
+                    hi: np.ndarray, budget: int, step: float, min_step: float):
     """Pattern search on the simulation from ``x`` within [lo, hi] (Hooke and Jeeves; see the
     module docstring).
 
@@ -449,7 +451,7 @@ def _pattern_search(known: _Known, crit, model: _Model, x: np.ndarray, val: floa
     def value_at(p: np.ndarray) -> float:
         i = known.find(p)
         if i is not None:
-            return known.crit(known.ys[i])
+            return crit(known.ys[i])
         if known.runs + known.L > budget:
             raise _Spent
         y = known.run(p[None, :], "poll")[0]

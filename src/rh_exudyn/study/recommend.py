@@ -543,8 +543,20 @@ def settings(factors, coded: Mapping[str, float], car_coded: Mapping[str, float]
         v, bv = f.display(f.natural(c)), f.display(f.natural(b))
         out.append({"factor": f.name, "label": f.label, "unit": f.unit, "value": v, "baseline": bv,
                     "change": v - bv, "change_percent": gain_percent(v - bv, bv),
-                    "coded": c, "at_bound": bound_side(c)})
+                    "coded": c, "at_bound": bound_side(c), "at_limit": limit_side(f, c)})
     return out
+
+
+def limit_side(factor, c: float) -> str | None:
+    """The hard edge a coded value sits on: the factor's engineering limit, or the box bound
+    of a factor without limits (``"low"``/``"high"``); None when the factor could move further.
+    A value on a box bound whose limit lies further out is not at its limit."""
+    lo, hi = factor.coded_limits
+    if abs(c - hi) <= BOUND_TOL:
+        return "high"
+    if abs(c - lo) <= BOUND_TOL:
+        return "low"
+    return None
 
 
 def _sim_dict(c: Candidate, response: str, levels, criterion, k) -> dict:
