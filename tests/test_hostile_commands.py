@@ -286,3 +286,18 @@ def test_an_output_folder_that_is_a_file_is_refused_before_the_work(tmp_path, mo
     assert main(["correlate", str(MINI / "study.yaml"), "--points", "0", "--out", str(out)]) == 2
     assert "the output path exists and is not a folder" in capsys.readouterr().err
     assert out.read_text() == "the user's file\n"
+
+
+def test_retry_failed_refuses_a_results_file_that_is_not_text(tmp_path):
+    """A results.csv with bytes that are not UTF-8: one error line naming it, nothing rewritten."""
+    from rh_exudyn.errors import SpecError
+    from rh_exudyn.study.results import set_failed_aside
+
+    out = tmp_path / "run"
+    _write(out / "results.csv", [HEADER, ["1", "ok", "", "5.0"], ["2", "failed", "boom", ""]])
+    before = (out / "results.csv").read_bytes() + b"\xff\xfe\n"
+    (out / "results.csv").write_bytes(before)
+    with pytest.raises(SpecError, match="expected a UTF-8 text file") as info:
+        set_failed_aside(out)
+    assert info.value.file == str(out / "results.csv")
+    assert (out / "results.csv").read_bytes() == before and not (out / "results.failed.csv").exists()

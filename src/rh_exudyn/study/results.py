@@ -747,6 +747,14 @@ def rows_by_id(path) -> dict[int, dict[str, str]]:
 FAILED_FILE = "results.failed.csv"
 
 
+def _utf8(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise SpecError(f"expected a UTF-8 text file, found bytes that are not ({exc.reason} at byte {exc.start})",
+                        file=str(path)) from None
+
+
 def set_failed_aside(folder: str | os.PathLike) -> int:
     """Take the failed runs out of every ``results.csv`` under ``folder`` (the folder and its
     stage folders), so that a resumed batch runs them again (``--resume --retry-failed``).
@@ -764,13 +772,13 @@ def set_failed_aside(folder: str | os.PathLike) -> int:
     # a copy the user keeps in a subfolder of its own is not a batch's
     files = sorted(p for p in top.rglob(RESULTS_FILE) if p.parent == top or (p.parent / MANIFEST_FILE).is_file())
     for path in files:  # every check first: a refusal touches nothing
-        with open(path, encoding="utf-8") as fh:
-            first = fh.readline()
+        first = (_utf8(path).splitlines(keepends=True) or [""])[0]  # the whole file reads before any is rewritten
+        aside_text = _utf8(path.parent / FAILED_FILE) if (path.parent / FAILED_FILE).is_file() else None
         if first and STATUS not in next(csv.reader([first])):
             raise SpecError(f"expected a '{STATUS}' column in the header", file=str(path))
         aside = path.parent / FAILED_FILE
-        if aside.is_file():
-            text = aside.read_text(encoding="utf-8")
+        if aside_text is not None:
+            text = aside_text
             if text and not text.endswith("\n"):
                 raise SpecError("its last line is torn (no end of line: a kill or a full disk while it was "
                                 "written); repair or move it, then retry", file=str(aside))
